@@ -1,0 +1,150 @@
+//! Panel sums → force and moment coefficients (REFERENCE.md §3).
+//!
+//! `C_F = (1/A_ref) Σ f_i A_i (−c_p n_i + c_τ t_i)` and
+//! `C_M = (1/(A_ref L_ref)) Σ f_i A_i (r_i − r_ref) × (−c_p n_i + c_τ t_i)`, body frame, with
+//! `r_i` the lit centroid. Wind-frame `C_D = −C_F·x_w`, `C_S = C_F·y_w`, `C_L = −C_F·z_w`.
+
+use crate::frames::FlowAngles;
+use crate::gsi::PanelLaw;
+use crate::mesh::Panel;
+use crate::shadow::LitPanel;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Reference quantities of a coefficient set.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct Reference {
+    /// Reference area `A_ref` [m²].
+    pub area: f64,
+    /// Reference length `L_ref` [m].
+    pub length: f64,
+    /// Moment reference point [m], body frame.
+    pub point_body: [f64; 3],
+}
+
+/// Dimensional panel sums of one attitude, divided by the dynamic pressure.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PanelSums {
+    /// `Σ f A (−c_p n + c_τ t)` [m²], body frame: the force over `q`.
+    pub force: DVec3,
+    /// `Σ f A (r − r_ref) × (−c_p n + c_τ t)` [m³], body frame: the moment over `q`.
+    pub moment: DVec3,
+    /// `Σ f A max(γ, 0)` [m²]: the lit area projected on the plane normal to the flow (the
+    /// silhouette area for a convex body).
+    pub projected_area: f64,
+}
+
+impl std::ops::Add for PanelSums {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            force: self.force + o.force,
+            moment: self.moment + o.moment,
+            projected_area: self.projected_area + o.projected_area,
+        }
+    }
+}
+
+/// The coefficients of one attitude.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Coefficients {
+    /// Drag coefficient `C_D` (wind frame).
+    pub cd: f64,
+    /// Side-force coefficient `C_S` (wind frame, along `y_w`).
+    pub cs: f64,
+    /// Lift coefficient `C_L` (wind frame, along `−z_w`).
+    pub cl: f64,
+    /// Body-axis force coefficient `C_X`.
+    pub cx: f64,
+    /// Body-axis force coefficient `C_Y`.
+    pub cy: f64,
+    /// Body-axis force coefficient `C_Z`.
+    pub cz: f64,
+    /// Roll moment coefficient `C_l` (body x) about the reference point.
+    pub cmx: f64,
+    /// Pitch moment coefficient `C_m` (body y).
+    pub cmy: f64,
+    /// Yaw moment coefficient `C_n` (body z).
+    pub cmz: f64,
+    /// Projected lit area [m²].
+    pub aproj_m2: f64,
+}
+
+/// Panels per work unit of the parallel sum. Partial sums are added in chunk order, so the
+/// result does not depend on the thread count.
+const CHUNK: usize = 8192;
+
+/// Force per unit area over `q` on one panel: `−c_p n + c_τ t`, with `γ = −u·n` and
+/// `t = (u − (u·n)n)/‖…‖` (0 at normal incidence). Returns `(γ, −c_p n + c_τ t)`.
+#[inline]
+pub fn panel_traction(normal: DVec3, flow_dir_body: DVec3, law: &PanelLaw) -> (f64, DVec3) {
+    let gamma = -flow_dir_body.dot(normal);
+    let t_raw = flow_dir_body + gamma * normal;
+    let s_delta = t_raw.length();
+    let t = if s_delta > 1e-12 {
+        t_raw / s_delta
+    } else {
+        DVec3::ZERO
+    };
+    let (cp, ct) = law.coefficients(gamma.clamp(-1.0, 1.0));
+    (gamma, -cp * normal + ct * t)
+}
+
+/// Sums forces and moments over panels for gas direction `flow_dir_body`; `laws[m]` is the law
+/// of material `m`; `lit` is `None` when every panel is fully lit.
+pub fn integrate(
+    panels: &[Panel],
+    laws: &[PanelLaw],
+    lit: Option<&[LitPanel]>,
+    flow_dir_body: DVec3,
+    ref_point_body: DVec3,
+) -> PanelSums {
+    let partials: Vec<PanelSums> = panels
+        .par_chunks(CHUNK)
+        .enumerate()
+        .map(|(c, chunk)| {
+            let base = c * CHUNK;
+            let mut s = PanelSums::default();
+            for (k, p) in chunk.iter().enumerate() {
+                let (frac, centroid) = match lit {
+                    Some(l) => (l[base + k].fraction, l[base + k].centroid),
+                    None => (1.0, p.centroid),
+                };
+                if frac <= 0.0 {
+                    continue;
+                }
+                let (gamma, traction) =
+                    panel_traction(p.normal, flow_dir_body, &laws[p.material as usize]);
+                let f = (frac * p.area) * traction;
+                s.force += f;
+                s.moment += (centroid - ref_point_body).cross(f);
+                s.projected_area += frac * p.area * gamma.max(0.0);
+            }
+            s
+        })
+        .collect();
+    partials
+        .into_iter()
+        .fold(PanelSums::default(), |a, b| a + b)
+}
+
+impl PanelSums {
+    /// Non-dimensionalises with `reference` and resolves the force in wind axes.
+    pub fn coefficients(&self, angles: &FlowAngles, reference: &Reference) -> Coefficients {
+        let cf = self.force / reference.area;
+        let cm = self.moment / (reference.area * reference.length);
+        let [x_w, y_w, z_w] = angles.wind_axes_body();
+        Coefficients {
+            cd: -cf.dot(x_w),
+            cs: cf.dot(y_w),
+            cl: -cf.dot(z_w),
+            cx: cf.x,
+            cy: cf.y,
+            cz: cf.z,
+            cmx: cm.x,
+            cmy: cm.y,
+            cmz: cm.z,
+            aproj_m2: self.projected_area,
+        }
+    }
+}

@@ -1,0 +1,174 @@
+//! Raw command-line flags (clap). Checked and turned into a run by [`super::config`].
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// fmfray: free-molecular-flow forces and torques on satellites.
+#[derive(Parser, Debug)]
+#[command(name = "fmfray", version, about, long_about = None)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Print a mesh's triangle count, area, bounding box, closedness, volume, materials, warnings.
+    Info(InfoArgs),
+    /// Build an aerodynamic database over an α/β grid.
+    Sweep(SweepArgs),
+    /// Generate reference meshes (`fmfray mesh all --dir meshes` regenerates the shipped ones).
+    Mesh(MeshGenArgs),
+}
+
+/// How to read the mesh (shared by every command that loads one).
+#[derive(Args, Debug, Clone)]
+pub struct MeshOpts {
+    /// Mesh file (.obj or .stl), in the mesh frame: x forward, y left, z up.
+    pub mesh: PathBuf,
+    /// Factor from file units to metres (0.001 for a CAD mesh in mm).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// Reverse the winding of every triangle (for meshes whose normals point inward).
+    #[arg(long)]
+    pub flip_normals: bool,
+    /// Drop zero-area triangles with a warning instead of failing.
+    #[arg(long)]
+    pub drop_degenerate: bool,
+    /// Report inconsistent winding as a warning instead of an error.
+    #[arg(long)]
+    pub lenient: bool,
+}
+
+/// The flow and the gas–surface interaction model (shared by every command that integrates).
+#[derive(Args, Debug, Clone)]
+pub struct FlowOpts {
+    /// GSI model: newton, maxwell, schaaf-chambre, storch, sentman, cook, dria, cll.
+    #[arg(long, default_value = "sentman")]
+    pub model: String,
+    /// Speed ratio s = V / sqrt(2kT∞/m) [default 8, the thesis reference case].
+    #[arg(long, conflicts_with = "velocity", allow_hyphen_values = true)]
+    pub speed_ratio: Option<f64>,
+    /// Relative speed V [m/s]; s then follows from --molar-mass and --t-inf.
+    #[arg(long, allow_hyphen_values = true)]
+    pub velocity: Option<f64>,
+    /// Molar mass M [g/mol] for --velocity [default: that of --gas].
+    #[arg(long, requires = "velocity", allow_hyphen_values = true)]
+    pub molar_mass: Option<f64>,
+    /// Free-stream temperature T∞ [K].
+    #[arg(long, default_value_t = 1000.0, allow_hyphen_values = true)]
+    pub t_inf: f64,
+    /// Wall temperature T_w [K].
+    #[arg(long, default_value_t = 300.0, allow_hyphen_values = true)]
+    pub t_wall: f64,
+    /// Energy accommodation α_E in [0, 1] (maxwell: diffuse fraction; sentman, cook, dria).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub accommodation: f64,
+    /// Normal momentum accommodation σ_n (schaaf-chambre, storch).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub sigma_n: f64,
+    /// Tangential momentum accommodation σ_t (schaaf-chambre, storch, cll).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub sigma_t: f64,
+    /// CLL normal energy accommodation α_n in (0, 1].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub alpha_n: f64,
+    /// Sentman T_r convention: koppenwallner (T_r/T∞ = (1−α_E)s²/2 + α_E τ_w) or moe (2s²/3).
+    #[arg(long, default_value = "koppenwallner")]
+    pub tr_convention: String,
+    /// Gas species: O, N2, O2, N, He, H, Ar (CLL fit; molar mass for --velocity).
+    #[arg(long, default_value = "O")]
+    pub gas: String,
+    /// Per-material parameters, repeatable: NAME:key=value[,key=value...] with keys
+    /// accommodation, sigma-n, sigma-t, alpha-n, t-wall (e.g. --material array:accommodation=0.9).
+    #[arg(long = "material", value_name = "NAME:KEY=VALUE,...")]
+    pub materials: Vec<String>,
+}
+
+/// Reference quantities.
+#[derive(Args, Debug, Clone)]
+pub struct RefOpts {
+    /// Reference area A_ref [m²] [default: frontal area at α = β = 0].
+    #[arg(long, allow_hyphen_values = true)]
+    pub aref: Option<f64>,
+    /// Reference length L_ref [m] [default: body length along x].
+    #[arg(long, allow_hyphen_values = true)]
+    pub lref: Option<f64>,
+    /// Moment reference point x,y,z [m], mesh frame [default: 0,0,0].
+    #[arg(long, allow_hyphen_values = true)]
+    pub ref_point: Option<String>,
+}
+
+/// `fmfray info`.
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// Mesh options.
+    #[command(flatten)]
+    pub mesh: MeshOpts,
+    /// Output format: text or json.
+    #[arg(long, default_value = "text")]
+    pub format: String,
+}
+
+/// `fmfray sweep`.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// Mesh options.
+    #[command(flatten)]
+    pub mesh: MeshOpts,
+    /// Flow and model.
+    #[command(flatten)]
+    pub flow: FlowOpts,
+    /// Reference quantities.
+    #[command(flatten)]
+    pub reference: RefOpts,
+    /// Angles of attack [deg]: start:end:step or a,b,c.
+    #[arg(long, default_value = "-30:30:5", allow_hyphen_values = true)]
+    pub alpha: String,
+    /// Sideslip angles [deg]: start:end:step or a,b,c.
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub beta: String,
+    /// Shadow method: none (back-face rule of each model only).
+    #[arg(long, default_value = "none")]
+    pub shadow: String,
+    /// Output format: csv or json.
+    #[arg(long, default_value = "csv")]
+    pub format: String,
+    /// Output file (written whole or not at all) [default: stdout].
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Print stage times to stderr.
+    #[arg(long)]
+    pub timing: bool,
+    /// No input echo or progress on stderr (warnings and errors still print).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `fmfray mesh`.
+#[derive(Args, Debug)]
+pub struct MeshGenArgs {
+    /// What to generate: all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone,
+    /// cubesat-3u-panels, box-wing.
+    pub kind: String,
+    /// Output file (.obj) for one mesh.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Output folder for `all`.
+    #[arg(long, default_value = "meshes")]
+    pub dir: PathBuf,
+    /// Icosphere subdivision level (20·4^level triangles).
+    #[arg(long, default_value_t = 3)]
+    pub level: u32,
+    /// Segments around (cylinder, cone).
+    #[arg(long, default_value_t = 128)]
+    pub segments: usize,
+    /// Cylinder length / diameter (diameter 1 m).
+    #[arg(long, default_value_t = 5.0)]
+    pub length_over_diameter: f64,
+    /// Cone half-angle [deg] (base radius 0.5 m).
+    #[arg(long, default_value_t = 18.5)]
+    pub half_angle: f64,
+}

@@ -1,0 +1,229 @@
+//! Checked run configuration: raw flags become a mesh, panel laws, reference and grid, with
+//! every range checked before any work starts.
+
+use super::args::{FlowOpts, MeshOpts, RefOpts};
+use crate::database::{default_reference, ReferenceChoice};
+use crate::error::{Error, Result};
+use crate::gsi::{FreeStream, GsiModel, PanelLaw, Species, SurfaceParams, TrConvention};
+use crate::mesh::{load, LoadOptions, Mesh, MeshReport, Panels};
+use glam::DVec3;
+
+/// A loaded, checked mesh with its body-frame panels.
+pub struct LoadedMesh {
+    /// The mesh (mesh frame).
+    pub mesh: Mesh,
+    /// Its report (warnings included).
+    pub report: MeshReport,
+    /// Body-frame panels.
+    pub panels: Panels,
+    /// The load options used.
+    pub options: LoadOptions,
+}
+
+impl MeshOpts {
+    /// Loads and checks the mesh.
+    pub fn load(&self) -> Result<LoadedMesh> {
+        let options = LoadOptions {
+            scale: self.scale,
+            flip_normals: self.flip_normals,
+            drop_degenerate: self.drop_degenerate,
+            lenient: self.lenient,
+        };
+        let (mesh, report) = load(&self.mesh, &options)?;
+        let panels = mesh.panels();
+        Ok(LoadedMesh {
+            mesh,
+            report,
+            panels,
+            options,
+        })
+    }
+}
+
+/// The flow and the per-material panel laws of a run.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FlowSetup {
+    /// The model.
+    pub model: GsiModel,
+    /// The free stream.
+    pub stream: FreeStream,
+    /// Surface parameters of each material id (same order as the mesh's material names).
+    pub materials: Vec<(String, SurfaceParams)>,
+    /// How the speed ratio was obtained.
+    pub speed_ratio_source: String,
+    #[serde(skip)]
+    /// Panel law of each material id.
+    pub laws: Vec<PanelLaw>,
+}
+
+impl FlowOpts {
+    /// Checks the flow options and binds a panel law to each material of `mesh`.
+    pub fn setup(&self, mesh: &Mesh) -> Result<FlowSetup> {
+        let model: GsiModel = self.model.parse()?;
+        let species: Species = self.gas.parse()?;
+        let tr_convention = match self.tr_convention.as_str() {
+            "koppenwallner" => TrConvention::Koppenwallner,
+            "moe" => TrConvention::Moe,
+            other => {
+                return Err(Error::parameter(
+                    "--tr-convention",
+                    other,
+                    "koppenwallner or moe",
+                ))
+            }
+        };
+        let (stream, speed_ratio_source) = match (self.speed_ratio, self.velocity) {
+            (Some(s), _) => (
+                FreeStream::from_speed_ratio(s, self.t_inf, species)?,
+                "given (--speed-ratio)".to_string(),
+            ),
+            (None, Some(v)) => {
+                let m = self.molar_mass.unwrap_or(species.molar_mass_g_per_mol());
+                (
+                    FreeStream::from_velocity(v, m, self.t_inf, species)?,
+                    format!("from V = {v} m/s, M = {m} g/mol, T∞ = {} K", self.t_inf),
+                )
+            }
+            (None, None) => (
+                FreeStream::from_speed_ratio(8.0, self.t_inf, species)?,
+                "default".to_string(),
+            ),
+        };
+        let base = SurfaceParams {
+            wall_temperature: self.t_wall,
+            accommodation: self.accommodation,
+            sigma_n: self.sigma_n,
+            sigma_t: self.sigma_t,
+            alpha_n: self.alpha_n,
+            tr_convention,
+        };
+        base.validate()?;
+        let mut materials: Vec<(String, SurfaceParams)> = mesh
+            .material_names
+            .iter()
+            .map(|n| (n.clone(), base))
+            .collect();
+        for spec in &self.materials {
+            apply_material_spec(spec, &mut materials)?;
+        }
+        let laws = materials
+            .iter()
+            .map(|(name, p)| {
+                PanelLaw::new(model, p, &stream).map_err(|e| match e {
+                    Error::Parameter {
+                        name: n,
+                        value,
+                        expected,
+                    } => Error::Parameter {
+                        name: format!("{n} (material {name})"),
+                        value,
+                        expected,
+                    },
+                    e => e,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(FlowSetup {
+            model,
+            stream,
+            materials,
+            speed_ratio_source,
+            laws,
+        })
+    }
+}
+
+/// Applies `NAME:key=value,...` to the named material.
+fn apply_material_spec(spec: &str, materials: &mut [(String, SurfaceParams)]) -> Result<()> {
+    let bad = |why: String| Error::parameter("--material", spec, &why);
+    let (name, kvs) = spec
+        .split_once(':')
+        .ok_or_else(|| bad("NAME:key=value[,key=value...]".into()))?;
+    let names: Vec<String> = materials.iter().map(|(n, _)| n.clone()).collect();
+    let entry = materials
+        .iter_mut()
+        .find(|(n, _)| n == name)
+        .ok_or_else(|| bad(format!("a material of the mesh: {}", names.join(", "))))?;
+    for kv in kvs.split(',') {
+        let (k, v) = kv
+            .split_once('=')
+            .ok_or_else(|| bad(format!("key=value, not '{kv}'")))?;
+        let v: f64 = v
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("a number for {k}")))?;
+        let p = &mut entry.1;
+        match k.trim() {
+            "accommodation" => p.accommodation = v,
+            "sigma-n" => p.sigma_n = v,
+            "sigma-t" => p.sigma_t = v,
+            "alpha-n" => p.alpha_n = v,
+            "t-wall" => p.wall_temperature = v,
+            other => {
+                return Err(bad(format!(
+                    "keys accommodation, sigma-n, sigma-t, alpha-n, t-wall (not '{other}')"
+                )))
+            }
+        }
+    }
+    Ok(())
+}
+
+impl RefOpts {
+    /// Reference area, length and point, with defaults as [`default_reference`] documents.
+    pub fn resolve(&self, loaded: &LoadedMesh) -> Result<ReferenceChoice> {
+        let point = match &self.ref_point {
+            None => None,
+            Some(s) => Some(parse_point("--ref-point", s)?),
+        };
+        default_reference(&loaded.mesh, &loaded.panels, self.aref, self.lref, point)
+    }
+}
+
+/// Parses `x,y,z` [m].
+pub fn parse_point(name: &str, s: &str) -> Result<DVec3> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| Error::parameter(name, s, "three numbers x,y,z in metres"))?;
+    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+        return Err(Error::parameter(
+            name,
+            s,
+            "three finite numbers x,y,z in metres",
+        ));
+    }
+    Ok(DVec3::new(v[0], v[1], v[2]))
+}
+
+/// One line per material describing the parameters the model reads.
+pub fn describe_materials(setup: &FlowSetup) -> Vec<String> {
+    setup
+        .materials
+        .iter()
+        .map(|(name, p)| {
+            let parts: Vec<String> = setup
+                .model
+                .parameter_names()
+                .iter()
+                .map(|k| match *k {
+                    "accommodation" => format!("α_E = {}", p.accommodation),
+                    "t-wall" => format!("T_w = {} K", p.wall_temperature),
+                    "tr-convention" => format!("T_r: {}", p.tr_convention.name()),
+                    "sigma-n" => format!("σ_n = {}", p.sigma_n),
+                    "sigma-t" => format!("σ_t = {}", p.sigma_t),
+                    "alpha-n" => format!("α_n = {}", p.alpha_n),
+                    "gas" => format!("fit for {}", setup.stream.species.name()),
+                    _ => String::new(),
+                })
+                .collect();
+            let parts = if parts.is_empty() {
+                "no parameters".to_string()
+            } else {
+                parts.join(", ")
+            };
+            format!("material {name}: {parts}")
+        })
+        .collect()
+}

@@ -1,0 +1,289 @@
+//! The command-line interface: flags → checked configuration → run. Results go to stdout or
+//! `--out`; inputs, warnings, progress and timing go to stderr.
+
+pub mod args;
+pub mod config;
+
+use crate::database::{parse_angles, AngleGrid};
+use crate::error::{Error, Result};
+use crate::mesh::generate;
+use crate::output::{to_csv, write_atomic};
+use crate::shadow::ShadowKind;
+use args::{Cli, Command, InfoArgs, MeshGenArgs, SweepArgs};
+use config::describe_materials;
+use std::io::{IsTerminal, Write};
+use std::time::Instant;
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Info(a) => info(a),
+        Command::Sweep(a) => sweep(a),
+        Command::Mesh(a) => mesh_gen(a),
+    }
+}
+
+fn emit(out: Option<&std::path::Path>, text: &str) -> Result<()> {
+    match out {
+        Some(p) => write_atomic(p, text.as_bytes()),
+        None => {
+            let mut so = std::io::stdout().lock();
+            so.write_all(text.as_bytes())
+                .and_then(|_| so.flush())
+                .map_err(|source| Error::Io {
+                    path: "<stdout>".into(),
+                    source,
+                })
+        }
+    }
+}
+
+fn info(a: InfoArgs) -> Result<()> {
+    let m = a.mesh.load()?;
+    let r = &m.report;
+    let text = match a.format.as_str() {
+        "json" => serde_json::to_string_pretty(r).map_err(|e| Error::Output(e.to_string()))? + "\n",
+        "text" => {
+            let mut s = String::new();
+            s += &format!("mesh: {}\n", a.mesh.mesh.display());
+            s += &format!("triangles: {}\nvertices: {}\n", r.triangles, r.vertices);
+            s += &format!("total area: {:.9} m²\n", r.total_area_m2);
+            s += &format!(
+                "bounding box (mesh frame, m): x [{}, {}]  y [{}, {}]  z [{}, {}]\n",
+                r.bbox_min_m[0],
+                r.bbox_max_m[0],
+                r.bbox_min_m[1],
+                r.bbox_max_m[1],
+                r.bbox_min_m[2],
+                r.bbox_max_m[2]
+            );
+            s += &format!(
+                "components: {}\nclosed: {}\nopen edges: {}\n",
+                r.components,
+                if r.closed { "yes" } else { "no" },
+                r.open_edges
+            );
+            s += &format!(
+                "enclosed volume: {:.9} m³ (closed components)\n",
+                r.enclosed_volume_m3
+            );
+            s += "materials:\n";
+            for (name, n, area) in &r.materials {
+                s += &format!("  {name}: {n} triangles, {area:.9} m²\n");
+            }
+            if r.warnings.is_empty() {
+                s += "warnings: none\n";
+            } else {
+                s += "warnings:\n";
+                for w in &r.warnings {
+                    s += &format!("  {w}\n");
+                }
+            }
+            s
+        }
+        other => return Err(Error::parameter("--format", other, "text or json")),
+    };
+    emit(None, &text)
+}
+
+/// Prints progress on stderr at most once a second, only to a terminal.
+struct Progress {
+    start: Instant,
+    last: std::sync::Mutex<Instant>,
+    total: usize,
+    enabled: bool,
+}
+
+impl Progress {
+    fn new(total: usize, quiet: bool) -> Self {
+        let now = Instant::now();
+        Self {
+            start: now,
+            last: std::sync::Mutex::new(now),
+            total,
+            enabled: !quiet && std::io::stderr().is_terminal(),
+        }
+    }
+    fn tick(&self, done: usize) {
+        if !self.enabled {
+            return;
+        }
+        if let Ok(mut last) = self.last.try_lock() {
+            if last.elapsed().as_secs_f64() >= 1.0
+                || (done == self.total && self.start.elapsed().as_secs_f64() > 1.0)
+            {
+                *last = Instant::now();
+                eprint!(
+                    "\rsweep: {done}/{} attitudes, {:.1} s",
+                    self.total,
+                    self.start.elapsed().as_secs_f64()
+                );
+                if done == self.total {
+                    eprintln!();
+                }
+            }
+        }
+    }
+}
+
+fn sweep(a: SweepArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let grid = AngleGrid {
+        alpha_deg: parse_angles("--alpha", &a.alpha)?,
+        beta_deg: parse_angles("--beta", &a.beta)?,
+    };
+    if !matches!(a.format.as_str(), "csv" | "json") {
+        return Err(Error::parameter("--format", &a.format, "csv or json"));
+    }
+    let shadow_kind: ShadowKind = a.shadow.parse()?;
+    let loaded = a.mesh.load()?;
+    let t_load = t0.elapsed();
+    let flow = a.flow.setup(&loaded.mesh)?;
+    let choice = a.reference.resolve(&loaded)?;
+    let shadow = shadow_kind.build(&loaded.panels)?;
+    let reference = choice.reference;
+    for w in &loaded.report.warnings {
+        eprintln!("fmfray: warning: {}: {w}", a.mesh.mesh.display());
+    }
+    if !a.quiet {
+        let r = &loaded.report;
+        eprintln!(
+            "fmfray sweep: {} — {} triangles, materials {}, closed: {}",
+            a.mesh.mesh.display(),
+            r.triangles,
+            loaded.mesh.material_names.join(", "),
+            if r.closed { "yes" } else { "no" }
+        );
+        let s = &flow.stream;
+        eprintln!(
+            "  model {}, s = {} ({}), T∞ = {} K, gas {} ({} g/mol)",
+            flow.model.name(),
+            s.speed_ratio,
+            flow.speed_ratio_source,
+            s.temperature,
+            s.species.name(),
+            s.molar_mass
+        );
+        for line in describe_materials(&flow) {
+            eprintln!("  {line}");
+        }
+        let p = crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body));
+        eprintln!("  A_ref = {} m² ({})", reference.area, choice.area_note);
+        eprintln!("  L_ref = {} m ({})", reference.length, choice.length_note);
+        eprintln!("  moments about ({}, {}, {}) m, mesh frame; coefficients cmx/cmy/cmz in body axes (x fwd, y right, z down)", p.x, p.y, p.z);
+        eprintln!(
+            "  α: {} values [{} … {}] deg, β: {} values [{} … {}] deg, shadow {}",
+            grid.alpha_deg.len(),
+            grid.alpha_deg[0],
+            grid.alpha_deg[grid.alpha_deg.len() - 1],
+            grid.beta_deg.len(),
+            grid.beta_deg[0],
+            grid.beta_deg[grid.beta_deg.len() - 1],
+            shadow.name()
+        );
+    }
+    let t_setup = t0.elapsed();
+    let case = crate::database::Case {
+        panels: &loaded.panels,
+        laws: flow.laws.clone(),
+        shadow: shadow.as_ref(),
+        reference,
+    };
+    let n = grid.alpha_deg.len() * grid.beta_deg.len();
+    let progress = Progress::new(n, a.quiet);
+    let rows = case.sweep(&grid, &|d| progress.tick(d))?;
+    let t_sweep = t0.elapsed();
+    let text = if a.format == "csv" {
+        to_csv(&rows, reference.area, reference.length)
+    } else {
+        let doc = serde_json::json!({
+            "fmfray_version": env!("CARGO_PKG_VERSION"),
+            "command": "sweep",
+            "inputs": {
+                "mesh": a.mesh.mesh,
+                "load_options": loaded.options,
+                "model": flow.model,
+                "free_stream": flow.stream,
+                "speed_ratio_source": flow.speed_ratio_source,
+                "materials": flow.materials,
+                "reference": reference,
+                "reference_point_mesh_m": crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body)).to_array(),
+                "area_note": choice.area_note,
+                "length_note": choice.length_note,
+                "grid": grid,
+                "shadow": shadow.name(),
+            },
+            "mesh": loaded.report,
+            "rows": rows,
+        });
+        serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
+    };
+    emit(a.out.as_deref(), &text)?;
+    if a.timing {
+        let t_out = t0.elapsed();
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        eprintln!(
+            "timing [ms]: load {:.3}  setup {:.3}  sweep {:.3}  output {:.3}  total {:.3}  ({} attitudes × {} panels, backend cpu-f64, {} threads)",
+            ms(t_load),
+            ms(t_setup - t_load),
+            ms(t_sweep - t_setup),
+            ms(t_out - t_sweep),
+            ms(t_out),
+            n,
+            loaded.panels.panels.len(),
+            rayon::current_num_threads()
+        );
+    }
+    Ok(())
+}
+
+fn mesh_gen(a: MeshGenArgs) -> Result<()> {
+    if a.kind == "all" {
+        std::fs::create_dir_all(&a.dir).map_err(|source| Error::Io {
+            path: a.dir.clone(),
+            source,
+        })?;
+        for s in generate::shipped()? {
+            let path = a.dir.join(s.file);
+            write_atomic(
+                &path,
+                generate::to_obj(&s.mesh, &format!("{}: {}", s.file, s.description)).as_bytes(),
+            )?;
+            eprintln!(
+                "wrote {} ({} triangles)",
+                path.display(),
+                s.mesh.triangles.len()
+            );
+        }
+        return Ok(());
+    }
+    let (mesh, _) = match a.kind.as_str() {
+        "flat-plate" => generate::flat_plate(1.0)?,
+        "cube" => generate::cuboid(glam::DVec3::ONE, [1, 1, 1], "default", "cube")?,
+        "cuboid-3u" => generate::cuboid(glam::DVec3::new(0.3405, 0.1, 0.1), [1, 1, 1], "default", "cuboid_3u")?,
+        "icosphere" => generate::icosphere(a.level, 1.0)?,
+        "cylinder" => {
+            if !(a.length_over_diameter.is_finite() && a.length_over_diameter > 0.0) {
+                return Err(Error::parameter("--length-over-diameter", a.length_over_diameter, "a value > 0"));
+            }
+            generate::cylinder(0.5, a.length_over_diameter, a.segments.max(3), 4)?
+        }
+        "cone" => {
+            if !(a.half_angle > 0.0 && a.half_angle < 90.0) {
+                return Err(Error::parameter("--half-angle", a.half_angle, "a half-angle in (0, 90) degrees"));
+            }
+            generate::cone(a.half_angle.to_radians(), 0.5, a.segments.max(3), 4)?
+        }
+        "cubesat-3u-panels" => generate::cubesat_3u_panels()?,
+        "box-wing" => generate::box_wing()?,
+        other => {
+            return Err(Error::parameter(
+                "KIND",
+                other,
+                "all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone, cubesat-3u-panels, box-wing",
+            ))
+        }
+    };
+    let text = generate::to_obj(&mesh, &format!("fmfray mesh {}", a.kind));
+    emit(a.out.as_deref(), &text)
+}

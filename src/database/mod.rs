@@ -1,0 +1,218 @@
+//! The aerodynamic database: an α/β grid of coefficient sets for one mesh, model and free stream.
+
+use crate::aero::{integrate, Coefficients, Reference};
+use crate::error::{Error, Result};
+use crate::frames::{mesh_to_body, FlowAngles};
+use crate::gsi::PanelLaw;
+use crate::mesh::{Mesh, Panels};
+use crate::shadow::ShadowMethod;
+use glam::DVec3;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Parses an angle list in degrees: `a:b:step` (inclusive of `b` when it falls on the grid) or
+/// `a,b,c`. Negative values are fine (`-30:30:5`). `name` labels errors (`--alpha`).
+pub fn parse_angles(name: &str, text: &str) -> Result<Vec<f64>> {
+    let bad = |why: &str| Error::parameter(name, text, why);
+    let num = |s: &str| -> Result<f64> {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| bad("numbers in degrees: a:b:step or a,b,c"))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(bad("finite angles in degrees"))
+        }
+    };
+    let out = if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        if parts.len() != 3 {
+            return Err(bad("a range start:end:step, e.g. -30:30:5"));
+        }
+        let (a, b, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+        if step <= 0.0 {
+            return Err(bad("a positive step (start:end:step with start ≤ end)"));
+        }
+        if b < a {
+            return Err(bad("start ≤ end in start:end:step"));
+        }
+        let n = ((b - a) / step + 1e-9).floor();
+        if n > 1e6 {
+            return Err(bad("at most a million angles"));
+        }
+        (0..=n as usize).map(|i| a + step * i as f64).collect()
+    } else {
+        text.split(',').map(num).collect::<Result<Vec<_>>>()?
+    };
+    if out.is_empty() {
+        return Err(bad("at least one angle"));
+    }
+    if let Some(v) = out.iter().find(|v| v.abs() > 180.0) {
+        return Err(Error::parameter(name, v, "angles within ±180°"));
+    }
+    Ok(out)
+}
+
+/// The α/β grid of a sweep [deg]; rows run over α for each β in turn.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AngleGrid {
+    /// Angles of attack [deg].
+    pub alpha_deg: Vec<f64>,
+    /// Sideslip angles [deg].
+    pub beta_deg: Vec<f64>,
+}
+
+impl AngleGrid {
+    /// Every `(α, β)` pair [deg], β-major.
+    pub fn attitudes(&self) -> Vec<(f64, f64)> {
+        self.beta_deg
+            .iter()
+            .flat_map(|&b| self.alpha_deg.iter().map(move |&a| (a, b)))
+            .collect()
+    }
+}
+
+/// One row of the database.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct Row {
+    /// Angle of attack [deg].
+    pub alpha_deg: f64,
+    /// Sideslip [deg].
+    pub beta_deg: f64,
+    /// The coefficients.
+    #[serde(flatten)]
+    pub coefficients: Coefficients,
+}
+
+/// Everything an attitude evaluation needs, built once per run.
+pub struct Case<'a> {
+    /// Body-frame panels (computed once per mesh).
+    pub panels: &'a Panels,
+    /// Panel law of each material id.
+    pub laws: Vec<PanelLaw>,
+    /// The shadow method.
+    pub shadow: &'a dyn ShadowMethod,
+    /// Reference area, length and point.
+    pub reference: Reference,
+}
+
+impl Case<'_> {
+    /// The coefficients at one attitude.
+    pub fn evaluate(&self, angles: FlowAngles) -> Result<Coefficients> {
+        let u = angles.flow_dir_body();
+        let lit = self.shadow.lit(self.panels, u)?;
+        let sums = integrate(
+            &self.panels.panels,
+            &self.laws,
+            lit.as_deref(),
+            u,
+            DVec3::from_array(self.reference.point_body),
+        );
+        Ok(sums.coefficients(&angles, &self.reference))
+    }
+
+    /// Evaluates every attitude of `grid`, in parallel, in grid order. `progress` is called with
+    /// the number of attitudes done so far (from worker threads).
+    pub fn sweep(&self, grid: &AngleGrid, progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Row>> {
+        let done = AtomicUsize::new(0);
+        grid.attitudes()
+            .par_iter()
+            .map(|&(a, b)| {
+                let coefficients = self.evaluate(FlowAngles::from_degrees(a, b))?;
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                Ok(Row {
+                    alpha_deg: a,
+                    beta_deg: b,
+                    coefficients,
+                })
+            })
+            .collect()
+    }
+}
+
+/// How the default reference quantities were chosen, for the stderr echo.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ReferenceChoice {
+    /// The values.
+    pub reference: Reference,
+    /// Why `A_ref` has its value.
+    pub area_note: String,
+    /// Why `L_ref` has its value.
+    pub length_note: String,
+}
+
+/// Default reference quantities (used unless `--aref`, `--lref`, `--ref-point` are given):
+///
+/// * `A_ref` = the frontal area, `Σ A_i max(0, n_i·x_b)`: the area projected along the body x
+///   axis by the back-face rule, i.e. what the flow meets at α = β = 0. Drag coefficients of
+///   satellites are quoted on this area (C_D ≈ 2–2.5), so it is what an engineer expects. It is
+///   exact for convex bodies and over-counts overlapping parts of non-convex ones. A body with
+///   no frontal area (a plate edge-on) falls back to ADBSat's half the total area.
+/// * `L_ref` = the body length, the mesh's extent along x.
+/// * Reference point = the mesh origin (ADBSat's choice: put the centre of mass there).
+pub fn default_reference(
+    mesh: &Mesh,
+    panels: &Panels,
+    area: Option<f64>,
+    length: Option<f64>,
+    point_mesh: Option<DVec3>,
+) -> Result<ReferenceChoice> {
+    let total: f64 = panels.panels.iter().map(|p| p.area).sum();
+    let (area, area_note) = match area {
+        Some(a) if a.is_finite() && a > 0.0 => (a, "given (--aref)".to_string()),
+        Some(a) => return Err(Error::parameter("--aref", a, "a reference area > 0 m²")),
+        None => {
+            let frontal: f64 = panels
+                .panels
+                .iter()
+                .map(|p| p.area * p.normal.x.max(0.0))
+                .sum();
+            if frontal > 1e-9 * total {
+                (
+                    frontal,
+                    "default: frontal area at α = β = 0 (back-face rule)".to_string(),
+                )
+            } else {
+                (
+                    0.5 * total,
+                    "default: half the total area (no frontal area at α = β = 0)".to_string(),
+                )
+            }
+        }
+    };
+    let (lo, hi) = mesh.bounding_box();
+    let (length, length_note) = match length {
+        Some(l) if l.is_finite() && l > 0.0 => (l, "given (--lref)".to_string()),
+        Some(l) => return Err(Error::parameter("--lref", l, "a reference length > 0 m")),
+        None => {
+            let l = hi.x - lo.x;
+            if l > 0.0 {
+                (l, "default: body length along x".to_string())
+            } else {
+                let d = (hi - lo).length();
+                (
+                    d,
+                    "default: bounding-box diagonal (the mesh has no extent along x)".to_string(),
+                )
+            }
+        }
+    };
+    let p = point_mesh.unwrap_or(DVec3::ZERO);
+    if !p.is_finite() {
+        return Err(Error::parameter(
+            "--ref-point",
+            format!("{p}"),
+            "finite coordinates x,y,z in metres",
+        ));
+    }
+    Ok(ReferenceChoice {
+        reference: Reference {
+            area,
+            length,
+            point_body: mesh_to_body(p).to_array(),
+        },
+        area_note,
+        length_note,
+    })
+}

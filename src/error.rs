@@ -1,0 +1,64 @@
+//! The crate's error type: every failure a user can cause, with what to do about it.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in fmfray. Each message names the file, line, triangle or
+/// parameter at fault and, where there is one, the fix.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// A mesh file is malformed or describes an unusable surface.
+    #[error("{path}: {message}")]
+    Mesh {
+        /// The mesh file.
+        path: PathBuf,
+        /// What is wrong, naming the line, vertex or triangle, and what to do.
+        message: String,
+    },
+    /// A physical or numerical parameter is outside its valid range.
+    #[error("invalid {name} = {value}: {expected}")]
+    Parameter {
+        /// The option or parameter name as the user typed it (e.g. `--t-wall`).
+        name: String,
+        /// The offending value, as given.
+        value: String,
+        /// What is allowed.
+        expected: String,
+    },
+    /// A GPU was required but none was usable.
+    #[error("GPU: {0}")]
+    Gpu(String),
+    /// Output could not be encoded.
+    #[error("output: {0}")]
+    Output(String),
+}
+
+impl Error {
+    /// Shorthand for [`Error::Parameter`].
+    pub fn parameter(name: &str, value: impl ToString, expected: &str) -> Self {
+        Error::Parameter {
+            name: name.to_string(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+
+    /// Shorthand for [`Error::Mesh`].
+    pub fn mesh(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Error::Mesh {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// The crate's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

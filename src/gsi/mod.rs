@@ -1,0 +1,329 @@
+//! Gas–surface interaction (GSI) models: the f64 reference panel laws (REFERENCE.md §4).
+//!
+//! Each model is a pure function of the panel incidence `γ = cos δ = −u·n` returning
+//! `(c_p, c_τ)`, the pressure and shear coefficients (`p = q c_p` into the wall,
+//! `τ = q c_τ` along `t`). [`PanelLaw`] binds a model to one material's parameters and the free
+//! stream, checking every range once, so that the per-panel call does no validation.
+
+pub mod cll;
+pub mod cook;
+pub mod dria;
+pub mod flux;
+pub mod maxwell;
+pub mod newton;
+pub mod schaaf_chambre;
+pub mod sentman;
+pub mod species;
+pub mod storch;
+
+pub use sentman::TrConvention;
+pub use species::Species;
+
+use crate::error::{Error, Result};
+use std::str::FromStr;
+
+/// Universal gas constant [J/(mol·K)].
+pub const R_UNIVERSAL: f64 = 8.314_462_618;
+
+/// The gas–surface interaction model of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GsiModel {
+    /// Newton hyperthermal impact (§4.1). No parameters.
+    Newton,
+    /// Maxwell specular/diffuse mix, one-sided (§4.2). Uses `α_E` (diffuse fraction), `T_w`.
+    Maxwell,
+    /// Schaaf & Chambré (§4.3). Uses `σ_n`, `σ_t`, `T_w`.
+    SchaafChambre,
+    /// Storch hyperthermal (§4.4). Uses `σ_n`, `σ_t`, `T_w`.
+    Storch,
+    /// Sentman diffuse at `T_r` (§4.5). Uses `α_E`, `T_w` and the `T_r` convention.
+    Sentman,
+    /// Cook hyperthermal diffuse (§4.7). Uses `α_E`, `T_w`.
+    Cook,
+    /// DRIA (§4.6), Koppenwallner `T_r`. Uses `α_E`, `T_w`.
+    Dria,
+    /// CLL closed-form fit (§4.8), per species. Uses `α_n`, `σ_t`, `T_w` and the gas.
+    Cll,
+}
+
+impl GsiModel {
+    /// Every model, in documentation order.
+    pub const ALL: [GsiModel; 8] = [
+        GsiModel::Newton,
+        GsiModel::Maxwell,
+        GsiModel::SchaafChambre,
+        GsiModel::Storch,
+        GsiModel::Sentman,
+        GsiModel::Cook,
+        GsiModel::Dria,
+        GsiModel::Cll,
+    ];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            GsiModel::Newton => "newton",
+            GsiModel::Maxwell => "maxwell",
+            GsiModel::SchaafChambre => "schaaf-chambre",
+            GsiModel::Storch => "storch",
+            GsiModel::Sentman => "sentman",
+            GsiModel::Cook => "cook",
+            GsiModel::Dria => "dria",
+            GsiModel::Cll => "cll",
+        }
+    }
+
+    /// True for the hyperthermal laws, which put no load on back faces (`γ ≤ 0`).
+    pub fn is_hyperthermal(self) -> bool {
+        matches!(self, GsiModel::Newton | GsiModel::Storch | GsiModel::Cook)
+    }
+
+    /// The parameters this model reads, for echoing the inputs of a run.
+    pub fn parameter_names(self) -> &'static [&'static str] {
+        match self {
+            GsiModel::Newton => &[],
+            GsiModel::Maxwell | GsiModel::Cook | GsiModel::Dria => &["accommodation", "t-wall"],
+            GsiModel::Sentman => &["accommodation", "t-wall", "tr-convention"],
+            GsiModel::SchaafChambre | GsiModel::Storch => &["sigma-n", "sigma-t", "t-wall"],
+            GsiModel::Cll => &["alpha-n", "sigma-t", "t-wall", "gas"],
+        }
+    }
+}
+
+impl FromStr for GsiModel {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        GsiModel::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                Error::parameter(
+                    "--model",
+                    s,
+                    "one of newton, maxwell, schaaf-chambre, storch, sentman, cook, dria, cll",
+                )
+            })
+    }
+}
+
+/// The free stream seen by the body, as the panel laws need it.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct FreeStream {
+    /// Speed ratio `s = V / sqrt(2 k T∞ / m)` [–].
+    pub speed_ratio: f64,
+    /// Free-stream (kinetic) temperature `T∞` [K].
+    pub temperature: f64,
+    /// The single gas of the run (sets CLL's fit and, with a velocity, the molar mass).
+    pub species: Species,
+    /// Molar mass of the gas [g/mol].
+    pub molar_mass: f64,
+}
+
+impl FreeStream {
+    /// From a given speed ratio; the molar mass is the species'.
+    pub fn from_speed_ratio(speed_ratio: f64, temperature: f64, species: Species) -> Result<Self> {
+        let fs = Self {
+            speed_ratio,
+            temperature,
+            species,
+            molar_mass: species.molar_mass_g_per_mol(),
+        };
+        fs.validate()?;
+        Ok(fs)
+    }
+
+    /// From the relative speed `V` [m/s] and molar mass `M` [g/mol]:
+    /// `s = V / sqrt(2 R_u T∞ / M)` (REFERENCE.md §2).
+    pub fn from_velocity(
+        velocity: f64,
+        molar_mass: f64,
+        temperature: f64,
+        species: Species,
+    ) -> Result<Self> {
+        check_positive("--velocity", velocity, "a relative speed > 0 m/s")?;
+        check_positive("--molar-mass", molar_mass, "a molar mass > 0 g/mol")?;
+        check_positive("--t-inf", temperature, "a free-stream temperature > 0 K")?;
+        let r = R_UNIVERSAL / (molar_mass * 1e-3);
+        let fs = Self {
+            speed_ratio: velocity / (2.0 * r * temperature).sqrt(),
+            temperature,
+            species,
+            molar_mass,
+        };
+        fs.validate()?;
+        Ok(fs)
+    }
+
+    fn validate(&self) -> Result<()> {
+        check_positive("--speed-ratio", self.speed_ratio, "a speed ratio > 0")?;
+        if self.speed_ratio > 1e4 {
+            return Err(Error::parameter(
+                "--speed-ratio",
+                self.speed_ratio,
+                "a speed ratio ≤ 1e4 (use --model newton for the hyperthermal limit)",
+            ));
+        }
+        check_positive(
+            "--t-inf",
+            self.temperature,
+            "a free-stream temperature > 0 K",
+        )
+    }
+}
+
+/// Surface (material) parameters of the panel laws.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct SurfaceParams {
+    /// Wall temperature `T_w` [K].
+    pub wall_temperature: f64,
+    /// Energy accommodation coefficient `α_E` ∈ [0, 1] (Maxwell: diffuse fraction).
+    pub accommodation: f64,
+    /// Normal momentum accommodation `σ_n` ∈ [0, 2] (values above 1 mean back-scattering).
+    pub sigma_n: f64,
+    /// Tangential momentum accommodation `σ_t` ∈ [0, 2].
+    pub sigma_t: f64,
+    /// CLL normal energy accommodation `α_n` ∈ (0, 1].
+    pub alpha_n: f64,
+    /// How Sentman's `T_r` follows from `α_E`.
+    pub tr_convention: TrConvention,
+}
+
+impl Default for SurfaceParams {
+    /// The thesis reference case: `T_w = 300 K`, full accommodation, Koppenwallner `T_r`.
+    fn default() -> Self {
+        Self {
+            wall_temperature: 300.0,
+            accommodation: 1.0,
+            sigma_n: 1.0,
+            sigma_t: 1.0,
+            alpha_n: 1.0,
+            tr_convention: TrConvention::Koppenwallner,
+        }
+    }
+}
+
+impl SurfaceParams {
+    /// Checks every range, naming the option at fault.
+    pub fn validate(&self) -> Result<()> {
+        check_positive(
+            "--t-wall",
+            self.wall_temperature,
+            "a wall temperature > 0 K",
+        )?;
+        check_range("--accommodation", self.accommodation, 0.0, 1.0)?;
+        check_range("--sigma-n", self.sigma_n, 0.0, 2.0)?;
+        check_range("--sigma-t", self.sigma_t, 0.0, 2.0)?;
+        check_range("--alpha-n", self.alpha_n, 0.0, 1.0)?;
+        if self.alpha_n <= 0.0 {
+            return Err(Error::parameter(
+                "--alpha-n",
+                self.alpha_n,
+                "a value in (0, 1]",
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn check_positive(name: &str, v: f64, expected: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::parameter(name, v, expected))
+    }
+}
+
+fn check_range(name: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(Error::parameter(
+            name,
+            v,
+            &format!("a value in [{lo}, {hi}]"),
+        ))
+    }
+}
+
+/// A model bound to one material's parameters and the free stream: everything that does not
+/// depend on the panel is computed once here.
+#[derive(Clone, Copy, Debug)]
+pub struct PanelLaw {
+    /// The model.
+    pub model: GsiModel,
+    /// Speed ratio `s`.
+    pub s: f64,
+    /// `τ_w = T_w / T∞`.
+    pub tau_w: f64,
+    /// The material parameters.
+    pub params: SurfaceParams,
+    /// Sentman's `T_r/T∞` (for the other models: unused).
+    pub tr_over_tinf: f64,
+    /// CLL fit `(β, γ, δ, ζ)` (for the other models: unused).
+    pub cll_fit: [f64; 4],
+}
+
+impl PanelLaw {
+    /// Binds `model` to `params` and `stream`, checking every parameter range.
+    pub fn new(model: GsiModel, params: &SurfaceParams, stream: &FreeStream) -> Result<Self> {
+        params.validate()?;
+        stream.validate()?;
+        if model == GsiModel::Dria && params.tr_convention != TrConvention::Koppenwallner {
+            return Err(Error::parameter(
+                "--tr-convention",
+                params.tr_convention.name(),
+                "koppenwallner for --model dria (DRIA is defined with it); \
+                 use --model sentman --tr-convention moe for Moe's T_r",
+            ));
+        }
+        let s = stream.speed_ratio;
+        let tau_w = params.wall_temperature / stream.temperature;
+        let cll_fit = if model == GsiModel::Cll {
+            cll::fit_parameters(stream.species, params.alpha_n)?
+        } else {
+            [0.0; 4]
+        };
+        Ok(Self {
+            model,
+            s,
+            tau_w,
+            params: *params,
+            tr_over_tinf: sentman::tr_over_tinf(
+                params.accommodation,
+                s,
+                tau_w,
+                params.tr_convention,
+            ),
+            cll_fit,
+        })
+    }
+
+    /// `(c_p, c_τ)` of one panel side at incidence `γ = cos δ` ∈ [−1, 1].
+    #[inline]
+    pub fn coefficients(&self, gamma: f64) -> (f64, f64) {
+        let p = &self.params;
+        match self.model {
+            GsiModel::Newton => newton::newton(gamma),
+            GsiModel::Maxwell => maxwell::maxwell(gamma, self.s, p.accommodation, self.tau_w),
+            GsiModel::SchaafChambre => {
+                schaaf_chambre::schaaf_chambre(gamma, self.s, p.sigma_n, p.sigma_t, self.tau_w)
+            }
+            GsiModel::Storch => storch::storch(gamma, self.s, p.sigma_n, p.sigma_t, self.tau_w),
+            GsiModel::Sentman => sentman::sentman(gamma, self.s, self.tr_over_tinf),
+            GsiModel::Cook => cook::cook(gamma, self.s, p.accommodation, self.tau_w),
+            GsiModel::Dria => dria::dria(gamma, self.s, p.accommodation, self.tau_w),
+            GsiModel::Cll => cll::cll(
+                gamma,
+                self.s,
+                p.alpha_n,
+                p.sigma_t,
+                self.tau_w,
+                self.cll_fit,
+            ),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

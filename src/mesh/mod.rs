@@ -1,0 +1,107 @@
+//! Triangle surface meshes: import (OBJ, STL), checks, and per-panel geometry in the body frame.
+//!
+//! A [`Mesh`] holds vertices in the **mesh frame** (x fwd, y left, z up) in metres, after
+//! `--scale`. [`Panels`] holds what the panel method needs, in the **body frame** (x fwd,
+//! y right, z down): area [m²], outward unit normal, centroid [m] and material id. Panels are
+//! computed once per mesh and reused for every attitude.
+
+pub mod check;
+pub mod generate;
+pub mod load;
+
+pub use check::MeshReport;
+pub use load::{load, LoadOptions};
+
+use crate::frames::mesh_to_body;
+use glam::DVec3;
+use std::path::PathBuf;
+
+/// A checked triangle mesh in the mesh frame, metres.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    /// Vertex positions [m], mesh frame.
+    pub vertices: Vec<DVec3>,
+    /// Triangles as vertex indices, counter-clockwise seen from outside (right-hand normal out).
+    pub triangles: Vec<[u32; 3]>,
+    /// Material id of each triangle, indexing [`Mesh::material_names`].
+    pub material: Vec<u32>,
+    /// Material (OBJ `usemtl`) names; `default` for faces without one, and for STL.
+    pub material_names: Vec<String>,
+    /// The file it came from (for messages), or a generator name.
+    pub source: PathBuf,
+}
+
+/// One flat panel (triangle) in the body frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Panel {
+    /// Centroid [m], body frame.
+    pub centroid: DVec3,
+    /// Outward unit normal, body frame.
+    pub normal: DVec3,
+    /// Area [m²].
+    pub area: f64,
+    /// Material id.
+    pub material: u32,
+}
+
+/// Every panel of a mesh, body frame, plus the triangle corners for shadow methods.
+#[derive(Clone, Debug)]
+pub struct Panels {
+    /// The panels, in triangle order.
+    pub panels: Vec<Panel>,
+    /// Triangle corners [m], body frame.
+    pub corners: Vec<[DVec3; 3]>,
+}
+
+impl Mesh {
+    /// The corners of triangle `i` [m], mesh frame.
+    pub fn triangle(&self, i: usize) -> [DVec3; 3] {
+        let [a, b, c] = self.triangles[i];
+        [
+            self.vertices[a as usize],
+            self.vertices[b as usize],
+            self.vertices[c as usize],
+        ]
+    }
+
+    /// Area-weighted normal `(b − a) × (c − a) / 2` of triangle `i` (mesh frame): its length is
+    /// the area.
+    pub fn area_vector(&self, i: usize) -> DVec3 {
+        let [a, b, c] = self.triangle(i);
+        0.5 * (b - a).cross(c - a)
+    }
+
+    /// Per-panel geometry in the body frame.
+    pub fn panels(&self) -> Panels {
+        let mut panels = Vec::with_capacity(self.triangles.len());
+        let mut corners = Vec::with_capacity(self.triangles.len());
+        for i in 0..self.triangles.len() {
+            let t = self.triangle(i).map(mesh_to_body);
+            let av = 0.5 * (t[1] - t[0]).cross(t[2] - t[0]);
+            let area = av.length();
+            panels.push(Panel {
+                centroid: (t[0] + t[1] + t[2]) / 3.0,
+                normal: av / area,
+                area,
+                material: self.material[i],
+            });
+            corners.push(t);
+        }
+        Panels { panels, corners }
+    }
+
+    /// Axis-aligned bounding box `(min, max)` [m], mesh frame.
+    pub fn bounding_box(&self) -> (DVec3, DVec3) {
+        self.vertices.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &v| (lo.min(v), hi.max(v)),
+        )
+    }
+
+    /// Total surface area [m²].
+    pub fn total_area(&self) -> f64 {
+        (0..self.triangles.len())
+            .map(|i| self.area_vector(i).length())
+            .sum()
+    }
+}

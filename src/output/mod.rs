@@ -1,0 +1,82 @@
+//! Writers for the coefficient database: CSV and JSON, written whole or not at all.
+
+use crate::database::Row;
+use crate::error::{Error, Result};
+use std::io::Write;
+use std::path::Path;
+
+/// The CSV header, one row per attitude (scripts rely on it: keep it stable).
+pub const CSV_HEADER: &str =
+    "alpha_deg,beta_deg,cd,cs,cl,cx,cy,cz,cmx,cmy,cmz,aref_m2,lref_m,aproj_m2";
+
+/// Formats the database as CSV. Numbers use Rust's shortest round-trip form, so no digit is lost.
+pub fn to_csv(rows: &[Row], aref: f64, lref: f64) -> String {
+    let mut s = String::with_capacity(64 + rows.len() * 200);
+    s.push_str(CSV_HEADER);
+    s.push('\n');
+    for r in rows {
+        let c = &r.coefficients;
+        let v = [
+            r.alpha_deg,
+            r.beta_deg,
+            c.cd,
+            c.cs,
+            c.cl,
+            c.cx,
+            c.cy,
+            c.cz,
+            c.cmx,
+            c.cmy,
+            c.cmz,
+            aref,
+            lref,
+            c.aproj_m2,
+        ];
+        let line: Vec<String> = v.iter().map(|&x| format_number(x)).collect();
+        s.push_str(&line.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// Shortest round-trip text of `x`: plain for 1e-4 ≤ |x| < 1e15, scientific otherwise;
+/// `-0` prints as `0`.
+pub fn format_number(x: f64) -> String {
+    let x = x + 0.0;
+    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Writes `contents` to `path` atomically: into a temporary file beside it, then renamed over
+/// it, so a failure leaves no partial file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::Output(format!("{}: not a file name", path.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(contents)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io)
+}
