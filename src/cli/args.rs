@@ -18,7 +18,7 @@ pub enum Command {
     /// Print a mesh's triangle count, area, bounding box, closedness, volume, materials, warnings.
     Info(InfoArgs),
     /// Build an aerodynamic database over an α/β grid.
-    Sweep(SweepArgs),
+    Sweep(Box<SweepArgs>),
     /// Generate reference meshes (`fmfray mesh all --dir meshes` regenerates the shipped ones).
     Mesh(MeshGenArgs),
 }

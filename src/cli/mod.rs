@@ -18,7 +18,7 @@ use std::time::Instant;
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Info(a) => info(a),
-        Command::Sweep(a) => sweep(a),
+        Command::Sweep(a) => sweep(*a),
         Command::Mesh(a) => mesh_gen(a),
     }
 }

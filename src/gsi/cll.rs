@@ -53,23 +53,20 @@ pub fn fit_parameters(species: Species, alpha_n: f64) -> Result<[f64; 4]> {
     })
 }
 
-/// CLL-fit panel law for one species: with `F = exp(−β(1−α_n)^γ) τ_w^δ ζ / s`,
+/// The panel-independent factor `F = exp(−β(1−α_n)^γ) τ_w^δ ζ / s` of the fit.
+pub fn fit_factor(s: f64, alpha_n: f64, tau_w: f64, fit: [f64; 4]) -> f64 {
+    let [b, g, d, zeta] = fit;
+    (-b * (1.0 - alpha_n).powf(g)).exp() * tau_w.powf(d) * zeta / s
+}
+
+/// CLL-fit panel law for one species: with `F` from [`fit_factor`],
 /// `c_p = (1 + sqrt(1−α_n)) P_i(γ) + F (√π/(2s)) sqrt(τ_w) h(γ)`, `c_τ = σ_t sin δ h(γ)`.
-/// `fit` comes from [`fit_parameters`]; `0 < α_n ≤ 1`.
+/// `0 < α_n ≤ 1`; at `α_n = 1` this is Schaaf–Chambré with `σ_n = 1`.
 #[inline]
-pub fn cll(
-    gamma: f64,
-    s: f64,
-    alpha_n: f64,
-    sigma_t: f64,
-    tau_w: f64,
-    fit: [f64; 4],
-) -> (f64, f64) {
+pub fn cll(gamma: f64, s: f64, alpha_n: f64, sigma_t: f64, tau_w: f64, big_f: f64) -> (f64, f64) {
     if alpha_n >= 1.0 {
         return schaaf_chambre(gamma, s, 1.0, sigma_t, tau_w);
     }
-    let [b, g, d, zeta] = fit;
-    let big_f = (-b * (1.0 - alpha_n).powf(g)).exp() * tau_w.powf(d) * zeta / s;
     let f = FaceFlux::new(gamma, s);
     let cp =
         (1.0 + (1.0 - alpha_n).sqrt()) * f.p_i + big_f * (SQRT_PI / (2.0 * s)) * tau_w.sqrt() * f.h;

@@ -262,6 +262,8 @@ pub struct PanelLaw {
     pub tr_over_tinf: f64,
     /// CLL fit `(β, γ, δ, ζ)` (for the other models: unused).
     pub cll_fit: [f64; 4],
+    /// CLL fit factor `F` of [`cll::fit_factor`] (for the other models: unused).
+    pub cll_factor: f64,
 }
 
 impl PanelLaw {
@@ -296,6 +298,7 @@ impl PanelLaw {
                 params.tr_convention,
             ),
             cll_fit,
+            cll_factor: cll::fit_factor(s, params.alpha_n, tau_w, cll_fit),
         })
     }
 
@@ -319,7 +322,7 @@ impl PanelLaw {
                 p.alpha_n,
                 p.sigma_t,
                 self.tau_w,
-                self.cll_fit,
+                self.cll_factor,
             ),
         }
     }

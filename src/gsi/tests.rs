@@ -235,5 +235,5 @@ fn speed_ratio_from_velocity() {
     let fs = FreeStream::from_velocity(7800.0, 16.0, 1000.0, Species::O).unwrap();
     let expect = 7800.0 / (2.0 * 8.314_462_618 / 0.016 * 1000.0_f64).sqrt();
     assert!((fs.speed_ratio - expect).abs() < 1e-12);
-    assert!((fs.speed_ratio - 7.6503).abs() < 1e-3);
+    assert!((fs.speed_ratio - 7.65108).abs() < 1e-5);
 }

@@ -6,7 +6,7 @@
 use super::Mesh;
 use crate::error::{Error, Result};
 use glam::DVec3;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// What `fmfray info` prints, and the warnings a load produced.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -58,7 +58,7 @@ pub fn degenerate_triangles(mesh: &Mesh) -> Vec<usize> {
                 .max((r - q).length_squared())
                 .max((p - r).length_squared());
             let twice_area = (q - p).cross(r - p).length();
-            !(twice_area > 1e-10 * e2)
+            twice_area.is_nan() || twice_area <= 1e-10 * e2
         })
         .collect()
 }
@@ -87,7 +87,7 @@ impl Dsu {
 pub fn check_topology(mesh: &Mesh, lines: Option<&[u32]>, lenient: bool) -> Result<MeshReport> {
     let path = mesh.source.clone();
     // Undirected edge (lo, hi) -> (uses lo→hi, uses hi→lo, first triangle each way).
-    let mut edges: HashMap<(u32, u32), [u32; 4]> = HashMap::with_capacity(mesh.triangles.len() * 2);
+    let mut edges: HashMap<(u32, u32), [u32; 4]> = HashMap::with_capacity_and_hasher(mesh.triangles.len() * 2, Default::default());
     let mut dsu = Dsu((0..mesh.triangles.len() as u32).collect());
     for (t, tri) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {
@@ -162,7 +162,7 @@ pub fn check_topology(mesh: &Mesh, lines: Option<&[u32]>, lenient: bool) -> Resu
     }
 
     // Components, their closedness and signed volume.
-    let mut comp_volume: HashMap<u32, (f64, u32, usize)> = HashMap::new();
+    let mut comp_volume: HashMap<u32, (f64, u32, usize)> = HashMap::default();
     for (t, _) in mesh.triangles.iter().enumerate() {
         let [a, b, c] = mesh.triangle(t);
         let v6 = a.dot(b.cross(c));
@@ -225,7 +225,7 @@ pub fn check_topology(mesh: &Mesh, lines: Option<&[u32]>, lenient: bool) -> Resu
 
 /// Welds vertices with bit-identical positions; returns the new vertex list and the remap.
 pub(crate) fn weld(positions: &[DVec3]) -> (Vec<DVec3>, Vec<u32>) {
-    let mut map: HashMap<[u64; 3], u32> = HashMap::with_capacity(positions.len());
+    let mut map: HashMap<[u64; 3], u32> = HashMap::with_capacity_and_hasher(positions.len(), Default::default());
     let mut out = Vec::new();
     let remap = positions
         .iter()

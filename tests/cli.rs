@@ -1,0 +1,354 @@
+//! End-to-end: the `fmfray` binary on shipped meshes, and bad input turned into clear errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const HEADER: &str = "alpha_deg,beta_deg,cd,cs,cl,cx,cy,cz,cmx,cmy,cmz,aref_m2,lref_m,aproj_m2";
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fmfray(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fmfray"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+/// Parses the CSV into rows of numbers.
+fn rows(csv: &str) -> Vec<Vec<f64>> {
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(HEADER));
+    lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+/// A failing run: non-zero exit, a message containing every `needles`, and no panic.
+fn fails(args: &[&str], needles: &[&str]) {
+    let o = fmfray(args);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{args:?} should fail");
+    assert!(!e.contains("panicked"), "{args:?} panicked: {e}");
+    for n in needles {
+        assert!(e.contains(n), "{args:?}: '{n}' not in: {e}");
+    }
+    assert!(stdout(&o).is_empty(), "no partial output on stdout");
+}
+
+#[test]
+fn sweep_shipped_satellites_with_defaults() {
+    for mesh in ["meshes/box_wing.obj", "meshes/cubesat_3u_panels.obj"] {
+        let o = fmfray(&["sweep", mesh]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let r = rows(&stdout(&o));
+        assert_eq!(r.len(), 13, "default α grid -30:30:5");
+        assert_eq!(r[0][0], -30.0);
+        assert_eq!(r[12][0], 30.0);
+        for row in &r {
+            assert!(row.iter().all(|x| x.is_finite()));
+            assert!(row[2] > 1.0 && row[2] < 20.0, "C_D {row:?}");
+        }
+        let e = stderr(&o);
+        for needle in [
+            "model sentman",
+            "s = 8",
+            "T∞ = 1000 K",
+            "T_w = 300 K",
+            "A_ref =",
+            "L_ref =",
+            "frontal area",
+        ] {
+            assert!(e.contains(needle), "echo lacks '{needle}': {e}");
+        }
+    }
+}
+
+#[test]
+fn cube_matches_closed_form_through_the_cli() {
+    let o = fmfray(&[
+        "sweep",
+        "meshes/cube.obj",
+        "--alpha",
+        "0",
+        "--beta",
+        "0,45",
+        "--aref",
+        "1",
+        "-q",
+    ]);
+    assert!(o.status.success());
+    let r = rows(&stdout(&o));
+    assert!(
+        (r[0][2] - 2.419071).abs() < 6e-7 && (r[1][2] - 3.112923).abs() < 6e-7,
+        "{r:?}"
+    );
+    // Default A_ref of the cube is its frontal area, 1 m², and L_ref its length, 1 m.
+    let o = fmfray(&["sweep", "meshes/cube.obj", "--alpha", "0"]);
+    let r = rows(&stdout(&o));
+    assert!((r[0][11] - 1.0).abs() < 1e-12 && (r[0][12] - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn negative_ranges_parse_as_typed() {
+    for args in [["--alpha", "-30:30:5"], ["--alpha=-30:30:5", "-q"]] {
+        let mut a = vec!["sweep", "meshes/cube.obj", "--beta", "-10,10"];
+        a.extend(args);
+        let o = fmfray(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let r = rows(&stdout(&o));
+        assert_eq!(r.len(), 26);
+        assert_eq!((r[0][0], r[0][1]), (-30.0, -10.0));
+        assert_eq!((r[25][0], r[25][1]), (30.0, 10.0));
+    }
+}
+
+#[test]
+fn velocity_and_molar_mass_set_the_speed_ratio() {
+    let o = fmfray(&[
+        "sweep",
+        "meshes/cube.obj",
+        "--alpha",
+        "0",
+        "--velocity",
+        "7800",
+        "--molar-mass",
+        "16",
+        "--t-inf",
+        "1000",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("s = 7.6510"), "{}", stderr(&o));
+}
+
+#[test]
+fn json_carries_inputs_version_and_rows() {
+    let o = fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--format",
+        "json",
+        "--alpha",
+        "0,10",
+        "--material",
+        "array:accommodation=0.9",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["fmfray_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(v["rows"].as_array().unwrap().len(), 2);
+    assert_eq!(v["inputs"]["model"], "sentman");
+    assert_eq!(v["inputs"]["materials"][1][0], "array");
+    assert_eq!(v["inputs"]["materials"][1][1]["accommodation"], 0.9);
+    assert_eq!(v["mesh"]["triangles"], 740);
+    assert!(v["rows"][1]["cd"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn per_material_parameters_change_the_answer() {
+    let base = rows(&stdout(&fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--alpha",
+        "20",
+        "-q",
+    ])));
+    let edit = rows(&stdout(&fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--alpha",
+        "20",
+        "-q",
+        "--material",
+        "array:accommodation=0.5,t-wall=500",
+    ])));
+    assert!((base[0][2] - edit[0][2]).abs() > 1e-3);
+}
+
+#[test]
+fn out_file_written_whole() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("db.csv");
+    let o = fmfray(&[
+        "sweep",
+        "meshes/cube.obj",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success());
+    assert!(stdout(&o).is_empty());
+    assert_eq!(rows(&std::fs::read_to_string(&out).unwrap()).len(), 13);
+    // A failing run leaves nothing behind.
+    let bad = d.path().join("bad.csv");
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--t-wall",
+            "-5",
+            "--out",
+            bad.to_str().unwrap(),
+        ],
+        &["--t-wall"],
+    );
+    assert!(!bad.exists());
+    assert_eq!(
+        std::fs::read_dir(d.path()).unwrap().count(),
+        1,
+        "no temporary files left"
+    );
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--out",
+            "/nonexistent-dir/db.csv",
+        ],
+        &["/nonexistent-dir/db.csv"],
+    );
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let d = tempfile::tempdir().unwrap();
+    let nan = write(
+        d.path(),
+        "nan.obj",
+        "v 0 0 0\nv 1 0 NaN\nv 0 1 0\nf 1 2 3\n",
+    );
+    fails(&["sweep", &nan], &["nan.obj", "line 2", "non-finite"]);
+    let empty = write(d.path(), "empty.obj", "");
+    fails(&["sweep", &empty], &["empty.obj", "no triangles"]);
+    fails(
+        &["sweep", "meshes/does_not_exist.obj"],
+        &["does_not_exist.obj"],
+    );
+    let cube = std::fs::read_to_string(root().join("meshes/cube.obj")).unwrap();
+    let inward: String = cube
+        .lines()
+        .map(|l| match l.strip_prefix("f ") {
+            Some(f) => {
+                let w: Vec<&str> = f.split_whitespace().collect();
+                format!("f {} {} {}\n", w[0], w[2], w[1])
+            }
+            None => format!("{l}\n"),
+        })
+        .collect();
+    let inward = write(d.path(), "inward.obj", &inward);
+    fails(&["sweep", &inward], &["inward.obj", "--flip-normals"]);
+    assert!(
+        fmfray(&["sweep", &inward, "--flip-normals", "-q", "--alpha", "0"])
+            .status
+            .success()
+    );
+    for bad in ["-30:30", "a:b:c", "30:-30:5", "0:10:0", "1,,2", "400"] {
+        fails(&["sweep", "meshes/cube.obj", "--alpha", bad], &["--alpha"]);
+    }
+    fails(
+        &["sweep", "meshes/cube.obj", "--t-inf", "-100"],
+        &["--t-inf"],
+    );
+    fails(
+        &["sweep", "meshes/cube.obj", "--t-wall", "-5"],
+        &["--t-wall"],
+    );
+    fails(
+        &["sweep", "meshes/cube.obj", "--accommodation", "1.5"],
+        &["--accommodation"],
+    );
+    fails(
+        &["sweep", "meshes/cube.obj", "--speed-ratio", "0"],
+        &["--speed-ratio"],
+    );
+    fails(
+        &["sweep", "meshes/cube.obj", "--model", "magic"],
+        &["--model", "sentman"],
+    );
+    fails(&["sweep", "meshes/cube.obj", "--gas", "Xe"], &["--gas"]);
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--material",
+            "gold:accommodation=0.5",
+        ],
+        &["--material", "default"],
+    );
+    fails(
+        &["sweep", "meshes/cube.obj", "--ref-point", "1,2"],
+        &["--ref-point"],
+    );
+    fails(&["sweep", "meshes/cube.obj", "--aref", "0"], &["--aref"]);
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--model",
+            "cll",
+            "--alpha-n",
+            "0.9",
+            "--gas",
+            "Ar",
+        ],
+        &["Ar"],
+    );
+    fails(
+        &["sweep", "meshes/cube.obj", "--shadow", "magic"],
+        &["--shadow"],
+    );
+}
+
+#[test]
+fn info_reports_the_mesh() {
+    let o = fmfray(&["info", "meshes/box_wing.obj"]);
+    assert!(o.status.success());
+    let s = stdout(&o);
+    for n in [
+        "triangles: 740",
+        "total area: 14.800000000 m²",
+        "closed: yes",
+        "bus: 340 triangles",
+        "array: 400 triangles",
+        "enclosed volume: 1.200000000",
+    ] {
+        assert!(s.contains(n), "'{n}' not in {s}");
+    }
+    let o = fmfray(&["info", "meshes/cube.obj", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["triangles"], 12);
+}
+
+#[test]
+fn mesh_generator_writes_loadable_obj() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("ico.obj");
+    let o = fmfray(&[
+        "mesh",
+        "icosphere",
+        "--level",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = fmfray(&["info", out.to_str().unwrap()]);
+    assert!(stdout(&o).contains("triangles: 320"));
+    fails(&["mesh", "teapot"], &["KIND"]);
+}
