@@ -44,7 +44,11 @@ pub mod cli;
 pub mod database;
 pub mod error;
 pub mod frames;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 pub mod gsi;
+pub mod kernels;
+pub mod layout;
 pub mod mesh;
 pub mod output;
 pub mod shadow;

@@ -9,12 +9,23 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Runs the binary on the f64 CPU path unless the arguments choose a backend (the closed-form
+/// checks here need f64).
 fn fmfray(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fmfray"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
+    let mut a: Vec<&str> = args.to_vec();
+    if args.first() == Some(&"sweep") && !args.iter().any(|x| x.starts_with("--backend")) {
+        a.extend(["--backend", "cpu"]);
+    }
+    fmfray_env(&a, &[])
+}
+
+fn fmfray_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_fmfray"));
+    c.args(args).current_dir(root()).env("NODEVICE_SELECT", "1");
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
 }
 
 fn stdout(o: &Output) -> String {
@@ -351,4 +362,124 @@ fn mesh_generator_writes_loadable_obj() {
     let o = fmfray(&["info", out.to_str().unwrap()]);
     assert!(stdout(&o).contains("triangles: 320"));
     fails(&["mesh", "teapot"], &["KIND"]);
+}
+
+/// No adapter (`VK_ICD_FILENAMES=/nonexistent WGPU_BACKEND=vulkan`): `auto` gives the CPU answer
+/// with a one-line notice; `gpu` fails with a clear message.
+#[test]
+fn backend_fallback_without_adapter() {
+    let none = [
+        ("VK_ICD_FILENAMES", "/nonexistent"),
+        ("WGPU_BACKEND", "vulkan"),
+    ];
+    let args = ["sweep", "meshes/box_wing.obj", "--alpha", "0,20", "-q"];
+    let cpu = fmfray_env(&[&args[..], &["--backend", "cpu"]].concat(), &none);
+    let auto = fmfray_env(&[&args[..], &["--backend", "auto"]].concat(), &none);
+    assert!(auto.status.success(), "{}", stderr(&auto));
+    assert_eq!(
+        stdout(&auto),
+        stdout(&cpu),
+        "auto must fall back to the f64 CPU answer"
+    );
+    let auto_err = stderr(&auto);
+    let notice: Vec<&str> = auto_err
+        .lines()
+        .filter(|l| l.contains("using the CPU"))
+        .collect();
+    assert_eq!(notice.len(), 1, "one-line notice: {auto_err}");
+    let why = if cfg!(feature = "gpu") {
+        "no usable GPU"
+    } else {
+        "built without the `gpu` feature"
+    };
+    assert!(notice[0].contains(why), "{}", notice[0]);
+    let gpu = fmfray_env(&[&args[..], &["--backend", "gpu"]].concat(), &none);
+    assert!(!gpu.status.success());
+    let e = stderr(&gpu);
+    let why = if cfg!(feature = "gpu") {
+        "no GPU adapter"
+    } else {
+        "built without the `gpu` feature"
+    };
+    assert!(
+        e.contains(why) && e.contains("--backend cpu") && !e.contains("panicked"),
+        "{e}"
+    );
+    if cfg!(feature = "gpu") {
+        let bad = fmfray_env(
+            &[&args[..], &["--backend", "gpu"]].concat(),
+            &[("WGPU_ADAPTER_NAME", "no-such-adapter-xyz")],
+        );
+        assert!(!bad.status.success());
+        assert!(
+            stderr(&bad).contains("matches no adapter") && !stderr(&bad).contains("panicked"),
+            "{}",
+            stderr(&bad)
+        );
+    }
+    fails(
+        &["sweep", "meshes/cube.obj", "--backend", "tpu"],
+        &["--backend"],
+    );
+}
+
+/// With a GPU (lavapipe in CI), `--backend gpu` agrees with the CPU to 1e-5 of C_D and
+/// `--timing` names every stage.
+#[test]
+fn gpu_backend_matches_cpu_through_the_cli() {
+    let args = [
+        "sweep",
+        "meshes/cubesat_3u_panels.obj",
+        "--alpha",
+        "-20:20:10",
+        "--beta",
+        "0,15",
+        "-q",
+        "--model",
+        "dria",
+        "--accommodation",
+        "0.9",
+    ];
+    let gpu = fmfray_env(
+        &[&args[..], &["--backend", "gpu", "--timing"]].concat(),
+        &[],
+    );
+    if !gpu.status.success() {
+        assert_ne!(
+            std::env::var("FMF_REQUIRE_GPU").as_deref(),
+            Ok("1"),
+            "FMF_REQUIRE_GPU=1 but: {}",
+            stderr(&gpu)
+        );
+        eprintln!(
+            "skipping gpu_backend_matches_cpu_through_the_cli: {}",
+            stderr(&gpu)
+        );
+        return;
+    }
+    let cpu = fmfray_env(&[&args[..], &["--backend", "cpu"]].concat(), &[]);
+    let (g, c) = (rows(&stdout(&gpu)), rows(&stdout(&cpu)));
+    assert_eq!(g.len(), 10);
+    for (a, b) in g.iter().zip(&c) {
+        for k in 2..11 {
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-5 * b[2].abs(),
+                "column {k}: {} vs {}",
+                a[k],
+                b[k]
+            );
+        }
+    }
+    let t = stderr(&gpu);
+    for stage in [
+        "load",
+        "setup",
+        "upload",
+        "dispatch",
+        "readback",
+        "total",
+        "backend gpu",
+    ] {
+        assert!(t.contains(stage), "timing lacks {stage}: {t}");
+    }
 }

@@ -139,7 +139,11 @@ pub struct SweepArgs {
     /// Output file (written whole or not at all) [default: stdout].
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
-    /// Print stage times to stderr.
+    /// Compute backend: cpu (f64 reference), gpu (WGSL kernels via wgpu; fails without an
+    /// adapter), auto (a GPU adapter when one exists, else the CPU, saying which on stderr).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+    /// Print stage times to stderr (load, setup, upload, dispatch, readback, output, total).
     #[arg(long)]
     pub timing: bool,
     /// No input echo or progress on stderr (warnings and errors still print).

@@ -182,7 +182,6 @@ fn sweep(a: SweepArgs) -> Result<()> {
             shadow.name()
         );
     }
-    let t_setup = t0.elapsed();
     let case = crate::database::Case {
         panels: &loaded.panels,
         laws: flow.laws.clone(),
@@ -191,7 +190,32 @@ fn sweep(a: SweepArgs) -> Result<()> {
     };
     let n = grid.alpha_deg.len() * grid.beta_deg.len();
     let progress = Progress::new(n, a.quiet);
-    let rows = case.sweep(&grid, &|d| progress.tick(d))?;
+    let backend = choose_backend(&a.backend, a.quiet)?;
+    let t_setup = t0.elapsed();
+    let (rows, stages, backend_name) = match backend {
+        #[cfg(feature = "gpu")]
+        Backend::Gpu(ctx) => {
+            let (rows, t) = crate::gpu::sweep(&ctx, &case, &grid, None)?;
+            (
+                rows,
+                [t.upload, t.dispatch, t.readback],
+                format!("gpu: {}", ctx.info.name),
+            )
+        }
+        Backend::Cpu => {
+            let t = Instant::now();
+            let rows = case.sweep(&grid, &|d| progress.tick(d))?;
+            (
+                rows,
+                [
+                    std::time::Duration::ZERO,
+                    t.elapsed(),
+                    std::time::Duration::ZERO,
+                ],
+                "cpu-f64".to_string(),
+            )
+        }
+    };
     let t_sweep = t0.elapsed();
     let text = if a.format == "csv" {
         to_csv(&rows, reference.area, reference.length)
@@ -212,6 +236,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
                 "length_note": choice.length_note,
                 "grid": grid,
                 "shadow": shadow.name(),
+                "backend": backend_name,
             },
             "mesh": loaded.report,
             "rows": rows,
@@ -223,10 +248,12 @@ fn sweep(a: SweepArgs) -> Result<()> {
         let t_out = t0.elapsed();
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         eprintln!(
-            "timing [ms]: load {:.3}  setup {:.3}  sweep {:.3}  output {:.3}  total {:.3}  ({} attitudes × {} panels, backend cpu-f64, {} threads)",
+            "timing [ms]: load {:.3}  setup {:.3}  upload {:.3}  dispatch {:.3}  readback {:.3}  output {:.3}  total {:.3}  ({} attitudes × {} panels, backend {backend_name}, {} CPU threads)",
             ms(t_load),
             ms(t_setup - t_load),
-            ms(t_sweep - t_setup),
+            ms(stages[0]),
+            ms(stages[1]),
+            ms(stages[2]),
             ms(t_out - t_sweep),
             ms(t_out),
             n,
@@ -235,6 +262,61 @@ fn sweep(a: SweepArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The compute backend of a run.
+pub enum Backend {
+    /// The f64 reference path on the CPU.
+    Cpu,
+    /// The WGSL kernels on a wgpu device.
+    #[cfg(feature = "gpu")]
+    Gpu(Box<crate::gpu::GpuContext>),
+}
+
+/// Resolves `--backend`: `gpu` fails without a usable adapter, `auto` falls back to the CPU with
+/// a one-line notice. Either way the choice is said on stderr (unless `quiet`, for `auto`/`gpu`
+/// successes).
+pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
+    match name {
+        "cpu" => Ok(Backend::Cpu),
+        "gpu" | "auto" => {
+            #[cfg(feature = "gpu")]
+            {
+                match crate::gpu::GpuContext::new() {
+                    Ok(ctx) => {
+                        if !quiet {
+                            eprintln!("fmfray: backend gpu: {}", ctx.describe());
+                        }
+                        Ok(Backend::Gpu(Box::new(ctx)))
+                    }
+                    Err(e)
+                        if name == "auto"
+                            && !matches!(&e, Error::Gpu(m) if m.contains("WGPU_ADAPTER_NAME")) =>
+                    {
+                        eprintln!("fmfray: no usable GPU ({e}); using the CPU (f64 reference)");
+                        Ok(Backend::Cpu)
+                    }
+                    Err(e) => Err(Error::Gpu(
+                        format!("{e} (--backend {name}); use --backend cpu to run on the CPU")
+                            .replace("GPU: ", ""),
+                    )),
+                }
+            }
+            #[cfg(not(feature = "gpu"))]
+            {
+                if name == "gpu" {
+                    Err(Error::Gpu("this fmfray was built without the `gpu` feature; rebuild with default features or use --backend cpu".into()))
+                } else {
+                    let _ = quiet;
+                    eprintln!(
+                        "fmfray: built without the `gpu` feature; using the CPU (f64 reference)"
+                    );
+                    Ok(Backend::Cpu)
+                }
+            }
+        }
+        other => Err(Error::parameter("--backend", other, "cpu, gpu or auto")),
+    }
 }
 
 fn mesh_gen(a: MeshGenArgs) -> Result<()> {

@@ -1,6 +1,6 @@
 //! The aerodynamic database: an α/β grid of coefficient sets for one mesh, model and free stream.
 
-use crate::aero::{integrate, Coefficients, Reference};
+use crate::aero::{integrate, Coefficients, PanelSums, Reference};
 use crate::error::{Error, Result};
 use crate::frames::{mesh_to_body, FlowAngles};
 use crate::gsi::PanelLaw;
@@ -98,37 +98,52 @@ pub struct Case<'a> {
 }
 
 impl Case<'_> {
-    /// The coefficients at one attitude.
-    pub fn evaluate(&self, angles: FlowAngles) -> Result<Coefficients> {
+    /// The dimensional panel sums (over `q`) at one attitude, f64 reference path.
+    pub fn sums(&self, angles: FlowAngles) -> Result<PanelSums> {
         let u = angles.flow_dir_body();
         let lit = self.shadow.lit(self.panels, u)?;
-        let sums = integrate(
+        Ok(integrate(
             &self.panels.panels,
             &self.laws,
             lit.as_deref(),
             u,
             DVec3::from_array(self.reference.point_body),
-        );
-        Ok(sums.coefficients(&angles, &self.reference))
+        ))
     }
 
-    /// Evaluates every attitude of `grid`, in parallel, in grid order. `progress` is called with
-    /// the number of attitudes done so far (from worker threads).
+    /// The coefficients at one attitude.
+    pub fn evaluate(&self, angles: FlowAngles) -> Result<Coefficients> {
+        Ok(self.sums(angles)?.coefficients(&angles, &self.reference))
+    }
+
+    /// Evaluates every attitude of `grid` on the CPU (f64 reference), in parallel, in grid
+    /// order. `progress` is called with the number of attitudes done so far (from worker threads).
     pub fn sweep(&self, grid: &AngleGrid, progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Row>> {
         let done = AtomicUsize::new(0);
-        grid.attitudes()
+        let sums = grid
+            .attitudes()
             .par_iter()
             .map(|&(a, b)| {
-                let coefficients = self.evaluate(FlowAngles::from_degrees(a, b))?;
+                let s = self.sums(FlowAngles::from_degrees(a, b))?;
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                Ok(Row {
-                    alpha_deg: a,
-                    beta_deg: b,
-                    coefficients,
-                })
+                Ok(s)
             })
-            .collect()
+            .collect::<Result<Vec<_>>>()?;
+        Ok(rows_from_sums(grid, &sums, &self.reference))
     }
+}
+
+/// Turns per-attitude panel sums (in `grid.attitudes()` order, from any backend) into rows.
+pub fn rows_from_sums(grid: &AngleGrid, sums: &[PanelSums], reference: &Reference) -> Vec<Row> {
+    grid.attitudes()
+        .iter()
+        .zip(sums)
+        .map(|(&(a, b), s)| Row {
+            alpha_deg: a,
+            beta_deg: b,
+            coefficients: s.coefficients(&FlowAngles::from_degrees(a, b), reference),
+        })
+        .collect()
 }
 
 /// How the default reference quantities were chosen, for the stderr echo.

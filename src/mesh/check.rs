@@ -87,7 +87,8 @@ impl Dsu {
 pub fn check_topology(mesh: &Mesh, lines: Option<&[u32]>, lenient: bool) -> Result<MeshReport> {
     let path = mesh.source.clone();
     // Undirected edge (lo, hi) -> (uses lo→hi, uses hi→lo, first triangle each way).
-    let mut edges: HashMap<(u32, u32), [u32; 4]> = HashMap::with_capacity_and_hasher(mesh.triangles.len() * 2, Default::default());
+    let mut edges: HashMap<(u32, u32), [u32; 4]> =
+        HashMap::with_capacity_and_hasher(mesh.triangles.len() * 2, Default::default());
     let mut dsu = Dsu((0..mesh.triangles.len() as u32).collect());
     for (t, tri) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {
@@ -225,7 +226,8 @@ pub fn check_topology(mesh: &Mesh, lines: Option<&[u32]>, lenient: bool) -> Resu
 
 /// Welds vertices with bit-identical positions; returns the new vertex list and the remap.
 pub(crate) fn weld(positions: &[DVec3]) -> (Vec<DVec3>, Vec<u32>) {
-    let mut map: HashMap<[u64; 3], u32> = HashMap::with_capacity_and_hasher(positions.len(), Default::default());
+    let mut map: HashMap<[u64; 3], u32> =
+        HashMap::with_capacity_and_hasher(positions.len(), Default::default());
     let mut out = Vec::new();
     let remap = positions
         .iter()

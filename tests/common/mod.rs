@@ -59,3 +59,80 @@ pub fn reference(area: f64, length: f64) -> Reference {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// A GPU context, or `None` with the reason printed. With `FMF_REQUIRE_GPU=1` a missing GPU is
+/// a test failure instead (CI sets it, with lavapipe installed).
+#[cfg(feature = "gpu")]
+pub fn gpu_or_skip(test: &str) -> Option<fmfray::gpu::GpuContext> {
+    match fmfray::gpu::GpuContext::new() {
+        Ok(c) => Some(c),
+        Err(e) => {
+            if std::env::var("FMF_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("{test}: FMF_REQUIRE_GPU=1 but no GPU is usable: {e}");
+            }
+            eprintln!("skipping {test}: no GPU adapter ({e}); set FMF_REQUIRE_GPU=1 to make this an error");
+            None
+        }
+    }
+}
+
+/// The 100-attitude grid of the parity tests: α = −45…45° step 10, β = −40…50° step 10.
+pub fn grid_100() -> fmfray::database::AngleGrid {
+    fmfray::database::AngleGrid {
+        alpha_deg: (0..10).map(|i| -45.0 + 10.0 * i as f64).collect(),
+        beta_deg: (0..10).map(|i| -40.0 + 10.0 * i as f64).collect(),
+    }
+}
+
+/// Every model with non-trivial parameters (so each coefficient of the law matters).
+pub fn all_laws(s: f64) -> Vec<PanelLaw> {
+    GsiModel::ALL
+        .iter()
+        .map(|&m| {
+            law(m, s, |p| {
+                p.accommodation = 0.85;
+                p.sigma_n = 0.9;
+                p.sigma_t = 0.8;
+                p.alpha_n = 0.9;
+            })
+        })
+        .collect()
+}
+
+/// Asserts GPU/twin totals against the f64 reference: |ΔC_D| ≤ tol·|C_D| and every other
+/// coefficient within tol·|C_D|.
+pub fn assert_rows_close(
+    what: &str,
+    got: &[fmfray::database::Row],
+    reference: &[fmfray::database::Row],
+    tol: f64,
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (g, r) in got.iter().zip(reference) {
+        let (a, b) = (&g.coefficients, &r.coefficients);
+        let scale = b.cd.abs();
+        let pairs = [
+            (a.cd, b.cd),
+            (a.cs, b.cs),
+            (a.cl, b.cl),
+            (a.cx, b.cx),
+            (a.cy, b.cy),
+            (a.cz, b.cz),
+            (a.cmx, b.cmx),
+            (a.cmy, b.cmy),
+            (a.cmz, b.cmz),
+        ];
+        for (k, (x, y)) in pairs.iter().enumerate() {
+            let e = (x - y).abs() / scale;
+            worst = worst.max(e);
+            assert!(
+                e <= tol,
+                "{what} α={} β={}: coefficient {k} {x} vs {y} (error {e:e} of C_D)",
+                r.alpha_deg,
+                r.beta_deg
+            );
+        }
+    }
+    assert_eq!(got.len(), reference.len());
+    worst
+}

@@ -1,0 +1,257 @@
+//! `#[repr(C)]` Pod wire structs shared by the WGSL kernels (`shaders/panel_forces.wgsl`), their
+//! CPU twins (`kernels/`) and the wgpu host code (`gpu/`).
+//!
+//! **Keep in sync with the struct definitions at the top of `shaders/panel_forces.wgsl`**; the
+//! test `tests/shaders_valid.rs` compares every size and field offset with naga's layout of the
+//! WGSL, so a mismatch fails without a GPU.
+//!
+//! All eight GSI laws are written as one of two linear forms with per-material coefficients,
+//! computed in f64 on the host from the same [`PanelLaw`] the reference path uses:
+//! * finite speed ratio (`KIND_THERMAL`): `c_p = A·P_i(γ) + B·h(γ)`, `c_τ = C·sin δ·h(γ)`
+//!   (Maxwell, Schaaf–Chambré, Sentman, DRIA, CLL fit);
+//! * hyperthermal (`KIND_HYPERTHERMAL`): `c_p = a γ² + b γ`, `c_τ = c γ sin δ` for `γ > 0`,
+//!   zero otherwise (Newton, Storch, Cook).
+
+use crate::gsi::{flux::SQRT_PI, GsiModel, PanelLaw};
+use crate::mesh::Panel;
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+
+/// Invocations per workgroup of every kernel.
+pub const WORKGROUP_SIZE: u32 = 256;
+/// Most workgroups one attitude uses along x; threads loop over the rest of the panels.
+pub const MAX_WORKGROUPS_PER_ATTITUDE: u32 = 1024;
+/// Panels each invocation aims to sum sequentially (sets the workgroup count; bounds the f32
+/// accumulation error to ~this many ulps).
+pub const PANELS_PER_INVOCATION: u32 = 32;
+/// Attitudes each invocation evaluates per panel load (`ATT_TILE` in the shader).
+pub const ATT_TILE: u32 = 8;
+/// `ParamsUniform::flags` bit: per-(attitude, panel) lit data is bound.
+pub const FLAG_LIT: u32 = 1;
+/// `ParamsUniform::flags` bit: write per-(attitude, panel) output fields.
+pub const FLAG_PANEL_OUT: u32 = 2;
+/// [`GpuMaterial::kind`] of the finite-speed-ratio laws.
+pub const KIND_THERMAL: u32 = 0;
+/// [`GpuMaterial::kind`] of the hyperthermal laws.
+pub const KIND_HYPERTHERMAL: u32 = 1;
+
+/// Dispatch parameters (uniform).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
+pub struct ParamsUniform {
+    /// Panels in this chunk.
+    pub n_panels: u32,
+    /// Attitudes in this batch.
+    pub n_attitudes: u32,
+    /// Workgroups along x per attitude (grid-stride over panels).
+    pub n_workgroups: u32,
+    /// `FLAG_LIT | FLAG_PANEL_OUT`.
+    pub flags: u32,
+}
+
+/// One panel: outward unit normal (body frame) and area [m²]; centroid relative to the moment
+/// reference point [m] (body frame) and material id.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
+pub struct GpuPanel {
+    /// Outward unit normal, body frame.
+    pub normal: [f32; 3],
+    /// Area [m²].
+    pub area: f32,
+    /// Centroid minus reference point [m], body frame.
+    pub centroid: [f32; 3],
+    /// Material id (index into the material array).
+    pub material: u32,
+}
+
+/// Panel-law coefficients of one material (see the module docs).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
+pub struct GpuMaterial {
+    /// `KIND_THERMAL` or `KIND_HYPERTHERMAL`.
+    pub kind: u32,
+    /// Speed ratio `s`.
+    pub s: f32,
+    /// `1/(√π s)`.
+    pub inv_sqrt_pi_s: f32,
+    /// `1/(2s²)`.
+    pub half_inv_s2: f32,
+    /// `A` (thermal) or `a` (hyperthermal).
+    pub a: f32,
+    /// `B` or `b`.
+    pub b: f32,
+    /// `C` or `c`.
+    pub c: f32,
+    /// Padding.
+    pub _pad: f32,
+}
+
+/// One attitude: the gas direction `u` (unit, body frame).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
+pub struct GpuAttitude {
+    /// Gas velocity direction, body frame.
+    pub flow_dir: [f32; 3],
+    /// Padding.
+    pub _pad: f32,
+}
+
+/// Lit part of one panel at one attitude: lit centroid minus reference point [m] and fraction.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
+pub struct GpuLit {
+    /// Lit centroid minus reference point [m], body frame.
+    pub centroid: [f32; 3],
+    /// Lit fraction 0..=1.
+    pub fraction: f32,
+}
+
+/// Force, moment and projected-area sums (over `q`): a workgroup's partial or an attitude's total.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct GpuSums {
+    /// `Σ f A (−c_p n + c_τ t)` [m²], body frame.
+    pub force: [f32; 3],
+    /// `Σ f A max(γ, 0)` [m²].
+    pub projected_area: f32,
+    /// `Σ f A (r − r_ref) × (−c_p n + c_τ t)` [m³], body frame.
+    pub moment: [f32; 3],
+    /// Padding.
+    pub _pad: f32,
+}
+
+/// Per-panel output at one attitude (written only when asked).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct GpuPanelOut {
+    /// Traction over `q`: `−c_p n + c_τ t`, body frame.
+    pub traction: [f32; 3],
+    /// Pressure coefficient `c_p`.
+    pub cp: f32,
+    /// Shear coefficient `c_τ`.
+    pub ctau: f32,
+    /// Incidence `γ = cos δ`.
+    pub gamma: f32,
+    /// Padding.
+    pub _pad: [f32; 2],
+}
+
+/// WGSL byte sizes, checked here at compile time and against naga in `tests/shaders_valid.rs`.
+pub const SIZES: [(&str, usize); 7] = [
+    ("ParamsUniform", 16),
+    ("GpuPanel", 32),
+    ("GpuMaterial", 32),
+    ("GpuAttitude", 16),
+    ("GpuLit", 16),
+    ("GpuSums", 32),
+    ("GpuPanelOut", 32),
+];
+const _: () = assert!(size_of::<ParamsUniform>() == 16);
+const _: () = assert!(
+    size_of::<GpuPanel>() == 32,
+    "GpuPanel must match shaders/panel_forces.wgsl"
+);
+const _: () = assert!(size_of::<GpuMaterial>() == 32);
+const _: () = assert!(size_of::<GpuAttitude>() == 16);
+const _: () = assert!(size_of::<GpuLit>() == 16);
+const _: () = assert!(size_of::<GpuSums>() == 32);
+const _: () = assert!(size_of::<GpuPanelOut>() == 32);
+
+fn f3(v: DVec3) -> [f32; 3] {
+    v.as_vec3().to_array()
+}
+
+impl GpuPanel {
+    /// From an f64 panel; the centroid is taken relative to `ref_point_body` in f64 first, so the
+    /// f32 moment arms keep their precision far from the origin.
+    pub fn from_panel(p: &Panel, ref_point_body: DVec3) -> Self {
+        Self {
+            normal: f3(p.normal),
+            area: p.area as f32,
+            centroid: f3(p.centroid - ref_point_body),
+            material: p.material,
+        }
+    }
+}
+
+impl GpuAttitude {
+    /// From a gas direction (unit, body frame).
+    pub fn new(flow_dir_body: DVec3) -> Self {
+        Self {
+            flow_dir: f3(flow_dir_body),
+            _pad: 0.0,
+        }
+    }
+}
+
+impl GpuMaterial {
+    /// The coefficients of a reference [`PanelLaw`], computed in f64.
+    pub fn from_law(law: &PanelLaw) -> Self {
+        let (s, tau_w, p) = (law.s, law.tau_w, &law.params);
+        let diffuse = SQRT_PI / (2.0 * s);
+        let (kind, a, b, c) = match law.model {
+            GsiModel::Newton => (KIND_HYPERTHERMAL, 2.0, 0.0, 0.0),
+            GsiModel::Storch => (
+                KIND_HYPERTHERMAL,
+                2.0 * (2.0 - p.sigma_n),
+                2.0 * p.sigma_n * diffuse * tau_w.sqrt(),
+                2.0 * p.sigma_t,
+            ),
+            GsiModel::Cook => {
+                let k = (1.0 + p.accommodation * (1.5 * tau_w / (s * s) - 1.0))
+                    .max(0.0)
+                    .sqrt();
+                (KIND_HYPERTHERMAL, 2.0, 4.0 / 3.0 * k, 2.0)
+            }
+            GsiModel::Maxwell => {
+                let al = p.accommodation;
+                (KIND_THERMAL, 2.0 - al, al * diffuse * tau_w.sqrt(), al)
+            }
+            GsiModel::SchaafChambre => (
+                KIND_THERMAL,
+                2.0 - p.sigma_n,
+                p.sigma_n * diffuse * tau_w.sqrt(),
+                p.sigma_t,
+            ),
+            // DRIA is Sentman with the Koppenwallner T_r (checked to 1e-12 in gsi::tests).
+            GsiModel::Sentman | GsiModel::Dria => {
+                (KIND_THERMAL, 1.0, diffuse * law.tr_over_tinf.sqrt(), 1.0)
+            }
+            GsiModel::Cll => {
+                if p.alpha_n >= 1.0 {
+                    (KIND_THERMAL, 1.0, diffuse * tau_w.sqrt(), p.sigma_t)
+                } else {
+                    (
+                        KIND_THERMAL,
+                        1.0 + (1.0 - p.alpha_n).sqrt(),
+                        law.cll_factor * diffuse * tau_w.sqrt(),
+                        p.sigma_t,
+                    )
+                }
+            }
+        };
+        Self {
+            kind,
+            s: s as f32,
+            inv_sqrt_pi_s: (1.0 / (SQRT_PI * s)) as f32,
+            half_inv_s2: (0.5 / (s * s)) as f32,
+            a: a as f32,
+            b: b as f32,
+            c: c as f32,
+            _pad: 0.0,
+        }
+    }
+}
+
+impl GpuSums {
+    /// Adds another sum component-wise (f32).
+    pub fn add(&self, o: &Self) -> Self {
+        let a = |x: [f32; 3], y: [f32; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
+        Self {
+            force: a(self.force, o.force),
+            projected_area: self.projected_area + o.projected_area,
+            moment: a(self.moment, o.moment),
+            _pad: 0.0,
+        }
+    }
+}
