@@ -255,3 +255,59 @@ impl GpuSums {
         }
     }
 }
+
+/// Shadow-map dispatch parameters (uniform); see `shaders/shadow_map.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
+pub struct MapParamsUniform {
+    /// Triangles.
+    pub n_tris: u32,
+    /// Map width [px].
+    pub res_x: u32,
+    /// Map height [px].
+    pub res_y: u32,
+    /// Pass: 0 depth, 1 id, 2 count (`pass_index` in the shader).
+    pub pass: u32,
+}
+
+/// One triangle in shadow-map pixel space: corners (counter-clockwise, in pixels), depths in
+/// [0, 1] (0 = furthest upstream), and whether it faces the flow.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct MapTri {
+    /// Corner 0 `(x, y)` [px].
+    pub p0: [f32; 2],
+    /// Corner 1.
+    pub p1: [f32; 2],
+    /// Corner 2.
+    pub p2: [f32; 2],
+    /// Depth at each corner, 0..=1.
+    pub depth: [f32; 3],
+    /// 1 when the triangle faces the flow (γ > 0), else 0.
+    pub front: u32,
+    /// Padding.
+    pub _pad: [u32; 2],
+}
+
+/// Per-triangle pixel statistics of the shadow map.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq, Eq)]
+pub struct MapCounts {
+    /// Pixels whose centre the triangle covers.
+    pub total: u32,
+    /// Of those, pixels where it is the nearest surface.
+    pub visible: u32,
+    /// Σ x of visible pixels, low and high 32 bits.
+    pub sum_x: [u32; 2],
+    /// Σ y of visible pixels, low and high 32 bits.
+    pub sum_y: [u32; 2],
+    /// Padding.
+    pub _pad: [u32; 2],
+}
+
+const _: () = assert!(size_of::<MapParamsUniform>() == 16);
+const _: () = assert!(
+    size_of::<MapTri>() == 48,
+    "MapTri must match shaders/shadow_map.wgsl"
+);
+const _: () = assert!(size_of::<MapCounts>() == 32);

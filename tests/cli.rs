@@ -483,3 +483,71 @@ fn gpu_backend_matches_cpu_through_the_cli() {
         assert!(t.contains(stage), "timing lacks {stage}: {t}");
     }
 }
+
+/// Every shadow method runs through the CLI; on the box-wing at α = 20°, β = −30° each one
+/// lowers C_D below the back-face rule, and bad shadow options fail cleanly.
+#[test]
+fn shadow_methods_through_the_cli() {
+    let base = [
+        "sweep",
+        "meshes/box_wing.obj",
+        "--alpha",
+        "20",
+        "--beta",
+        "-30",
+        "--model",
+        "newton",
+        "-q",
+    ];
+    let none = rows(&stdout(&fmfray(&base)))[0][2];
+    for method in ["panel", "raycast", "map"] {
+        let o = fmfray(&[&base[..], &["--shadow", method]].concat());
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let cd = rows(&stdout(&o))[0][2];
+        assert!(
+            cd < none - 0.02,
+            "{method}: C_D {cd} vs back-face rule {none}"
+        );
+    }
+    let o = fmfray(
+        &[
+            &base[..],
+            &["--shadow", "raycast", "--shadow-samples", "64"],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success());
+    fails(
+        &[
+            &base[..],
+            &["--shadow", "raycast", "--shadow-samples", "10"],
+        ]
+        .concat(),
+        &["--shadow-samples", "perfect square"],
+    );
+    fails(
+        &[&base[..], &["--shadow", "map", "--map-res", "100000"]].concat(),
+        &["--map-res"],
+    );
+}
+
+#[test]
+fn bench_shadow_prints_a_table() {
+    let o = fmfray(&[
+        "bench-shadow",
+        "meshes/box_wing.obj",
+        "--attitudes",
+        "2",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(
+        s.starts_with("| mesh | triangles | method | ms/attitude"),
+        "{s}"
+    );
+    for m in ["| none |", "| panel |", "| raycast |", "| map-cpu |"] {
+        assert!(s.contains(m), "{m} missing: {s}");
+    }
+}

@@ -21,6 +21,35 @@ pub enum Command {
     Sweep(Box<SweepArgs>),
     /// Generate reference meshes (`fmfray mesh all --dir meshes` regenerates the shipped ones).
     Mesh(MeshGenArgs),
+    /// Time every shadow method on meshes and compare them with a high-resolution reference
+    /// (a markdown table on stdout).
+    BenchShadow(Box<BenchShadowArgs>),
+}
+
+/// `fmfray bench-shadow`.
+#[derive(Args, Debug)]
+pub struct BenchShadowArgs {
+    /// Meshes [default: generated box-wings of ~1k, 10k, 100k and 1M triangles, then the shipped
+    /// box_wing.obj and cubesat_3u_panels.obj].
+    pub meshes: Vec<PathBuf>,
+    /// Factor from file units to metres for the given meshes.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// Flow and model.
+    #[command(flatten)]
+    pub flow: FlowOpts,
+    /// Attitudes per mesh (the time is their median).
+    #[arg(long, default_value_t = 5)]
+    pub attitudes: usize,
+    /// Time cap per attitude [s]: slower methods are marked instead of run.
+    #[arg(long, default_value_t = 10.0)]
+    pub time_cap: f64,
+    /// Only the generated meshes up to 100k triangles.
+    #[arg(long)]
+    pub quick: bool,
+    /// Compute backend for the shadow map: cpu (twin), gpu, auto.
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
 }
 
 /// How to read the mesh (shared by every command that loads one).
@@ -130,9 +159,18 @@ pub struct SweepArgs {
     /// Sideslip angles [deg]: start:end:step or a,b,c.
     #[arg(long, default_value = "0", allow_hyphen_values = true)]
     pub beta: String,
-    /// Shadow method: none (back-face rule of each model only).
+    /// Shadow method: none (back-face rule only), panel (thesis binary test), raycast (BVH,
+    /// lit fraction and lit centroid), map (shadow map on the GPU, or its CPU twin).
     #[arg(long, default_value = "none")]
     pub shadow: String,
+    /// Rays per forward-facing panel for --shadow raycast (a perfect square: 1, 4, 9, 16, …)
+    /// [default: about 10⁶/N, a square between 4 and 64].
+    #[arg(long)]
+    pub shadow_samples: Option<usize>,
+    /// Shadow-map resolution in pixels per side for --shadow map [default: adaptive, so that the
+    /// median forward-facing panel covers ~16 pixels].
+    #[arg(long)]
+    pub map_res: Option<u32>,
     /// Output format: csv or json.
     #[arg(long, default_value = "csv")]
     pub format: String,

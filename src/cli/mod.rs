@@ -20,6 +20,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Info(a) => info(a),
         Command::Sweep(a) => sweep(*a),
         Command::Mesh(a) => mesh_gen(a),
+        Command::BenchShadow(a) => bench_shadow(*a),
     }
 }
 
@@ -140,7 +141,20 @@ fn sweep(a: SweepArgs) -> Result<()> {
     let t_load = t0.elapsed();
     let flow = a.flow.setup(&loaded.mesh)?;
     let choice = a.reference.resolve(&loaded)?;
-    let shadow = shadow_kind.build(&loaded.panels)?;
+    let backend = choose_backend(&a.backend, a.quiet)?;
+    let shadow_opts = crate::shadow::ShadowOptions {
+        samples: a.shadow_samples,
+        map_res: a.map_res,
+    };
+    let raster: Option<Box<dyn crate::shadow::shadow_map::Rasteriser>> =
+        match (&backend, shadow_kind) {
+            #[cfg(feature = "gpu")]
+            (Backend::Gpu(ctx), ShadowKind::Map) => {
+                Some(Box::new(crate::gpu::ShadowMapGpu::new(ctx.clone())?))
+            }
+            _ => None,
+        };
+    let shadow = shadow_kind.build(&loaded.panels, &shadow_opts, raster)?;
     let reference = choice.reference;
     for w in &loaded.report.warnings {
         eprintln!("fmfray: warning: {}: {w}", a.mesh.mesh.display());
@@ -190,7 +204,6 @@ fn sweep(a: SweepArgs) -> Result<()> {
     };
     let n = grid.alpha_deg.len() * grid.beta_deg.len();
     let progress = Progress::new(n, a.quiet);
-    let backend = choose_backend(&a.backend, a.quiet)?;
     let t_setup = t0.elapsed();
     let (rows, stages, backend_name) = match backend {
         #[cfg(feature = "gpu")]
@@ -270,7 +283,7 @@ pub enum Backend {
     Cpu,
     /// The WGSL kernels on a wgpu device.
     #[cfg(feature = "gpu")]
-    Gpu(Box<crate::gpu::GpuContext>),
+    Gpu(std::sync::Arc<crate::gpu::GpuContext>),
 }
 
 /// Resolves `--backend`: `gpu` fails without a usable adapter, `auto` falls back to the CPU with
@@ -287,7 +300,7 @@ pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
                         if !quiet {
                             eprintln!("fmfray: backend gpu: {}", ctx.describe());
                         }
-                        Ok(Backend::Gpu(Box::new(ctx)))
+                        Ok(Backend::Gpu(std::sync::Arc::new(ctx)))
                     }
                     Err(e)
                         if name == "auto"
@@ -317,6 +330,101 @@ pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
         }
         other => Err(Error::parameter("--backend", other, "cpu, gpu or auto")),
     }
+}
+
+fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
+    use crate::shadow::{
+        bench, panel::PanelTest, raycast::RayCastShadow, shadow_map::ShadowMap, ShadowMethod,
+    };
+    if a.time_cap.is_nan() || a.time_cap <= 0.0 || a.attitudes == 0 {
+        return Err(Error::parameter(
+            "--time-cap/--attitudes",
+            format!("{} / {}", a.time_cap, a.attitudes),
+            "a positive time cap and at least one attitude",
+        ));
+    }
+    let backend = choose_backend(&a.backend, false)?;
+    let mut meshes: Vec<(String, crate::mesh::Mesh)> = Vec::new();
+    if a.meshes.is_empty() {
+        let sizes: &[usize] = if a.quick {
+            &[1_000, 10_000, 100_000]
+        } else {
+            &[1_000, 10_000, 100_000, 1_000_000]
+        };
+        for &n in sizes {
+            let cells = generate::box_wing_cells_for(n);
+            let (m, _) = generate::box_wing_refined(cells)?;
+            meshes.push((format!("box-wing {cells}/m"), m));
+        }
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes");
+        for f in ["box_wing.obj", "cubesat_3u_panels.obj"] {
+            let p = root.join(f);
+            if p.exists() {
+                meshes.push((f.to_string(), crate::mesh::load(&p, &Default::default())?.0));
+            }
+        }
+    } else {
+        let opts = crate::mesh::LoadOptions {
+            scale: a.scale,
+            ..Default::default()
+        };
+        for p in &a.meshes {
+            meshes.push((p.display().to_string(), crate::mesh::load(p, &opts)?.0));
+        }
+    }
+    let mut rows = Vec::new();
+    let mut prev = std::collections::HashMap::new();
+    for (label, mesh) in &meshes {
+        let panels = mesh.panels();
+        let flow = a.flow.setup(mesh)?;
+        let choice = crate::database::default_reference(mesh, &panels, None, None, None)?;
+        eprintln!("bench-shadow: {label}: {} triangles", panels.panels.len());
+        let k = crate::shadow::raycast::default_samples(panels.panels.len());
+        let ray = RayCastShadow::new(&panels, k)?;
+        let map_cpu = ShadowMap::new(Box::new(crate::shadow::shadow_map::CpuRaster), None)?;
+        #[cfg(feature = "gpu")]
+        let map_gpu = match &backend {
+            Backend::Gpu(ctx) => Some(ShadowMap::new(
+                Box::new(crate::gpu::ShadowMapGpu::new(ctx.clone())?),
+                None,
+            )?),
+            Backend::Cpu => None,
+        };
+        #[cfg_attr(
+            not(feature = "gpu"),
+            expect(unused_mut, reason = "the GPU map is added only with the gpu feature")
+        )]
+        let mut methods: Vec<(String, &dyn ShadowMethod, Option<usize>)> = vec![
+            ("none".into(), &crate::shadow::BackFaceOnly, None),
+            ("panel".into(), &PanelTest, None),
+            ("raycast".into(), &ray, Some(k)),
+            ("map-cpu".into(), &map_cpu, None),
+        ];
+        #[cfg(feature = "gpu")]
+        if let Some(m) = &map_gpu {
+            methods.push(("map-gpu".into(), m, None));
+        }
+        let reference = RayCastShadow::new(&panels, bench::reference_samples(panels.panels.len()))?;
+        rows.extend(bench::bench_mesh(
+            label,
+            &panels,
+            &flow.laws,
+            &choice.reference,
+            &methods,
+            &reference,
+            a.attitudes,
+            a.time_cap,
+            &mut prev,
+        )?);
+    }
+    let _ = &backend;
+    let note = format!(
+        "Model {}; reference: ray casting with 256 (N < 20k), 64 (N < 200k) or 16 rays per panel; errors are the worst over {} attitudes; time = median per attitude, shadow + panel sums, {} CPU threads.",
+        a.flow.model,
+        a.attitudes,
+        rayon::current_num_threads()
+    );
+    emit(None, &bench::markdown(&rows, &note))
 }
 
 fn mesh_gen(a: MeshGenArgs) -> Result<()> {

@@ -624,3 +624,137 @@ pub fn sweep(
     let (sums, timing) = engine.sums(&dirs, &|k| case.shadow.lit(case.panels, dirs[k]))?;
     Ok((rows_from_sums(grid, &sums, &case.reference), timing))
 }
+
+/// The WGSL source of the shadow-map kernel.
+pub const SHADOW_MAP_WGSL: &str = include_str!("../../shaders/shadow_map.wgsl");
+
+/// The shadow-map rasteriser on the GPU (`shaders/shadow_map.wgsl`).
+pub struct ShadowMapGpu {
+    ctx: Arc<GpuContext>,
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl ShadowMapGpu {
+    /// Compiles the kernel on `ctx`.
+    pub fn new(ctx: Arc<GpuContext>) -> Result<Self> {
+        let d = &ctx.device;
+        let module = ctx.scoped("compiling shaders/shadow_map.wgsl", || {
+            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("fmf.shadow_map"),
+                source: wgpu::ShaderSource::Wgsl(SHADOW_MAP_WGSL.into()),
+            })
+        })?;
+        let pipeline = ctx.scoped("creating pipeline shadow_map", || {
+            d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("fmf.shadow_map"),
+                layout: None,
+                module: &module,
+                entry_point: Some("shadow_map"),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        })?;
+        Ok(Self { ctx, pipeline })
+    }
+}
+
+impl crate::shadow::shadow_map::Rasteriser for ShadowMapGpu {
+    fn rasterise(&self, tris: &[MapTri], res: [u32; 2]) -> Result<Vec<MapCounts>> {
+        let ctx = &self.ctx;
+        let d = &ctx.device;
+        let pixels = u64::from(res[0]) * u64::from(res[1]) * 4;
+        let tri_bytes = size_of_val(tris) as u64;
+        if pixels > ctx.max_binding() || tri_bytes > ctx.max_binding() {
+            return Err(Error::Gpu(format!(
+                "shadow map of {}×{} pixels and {} triangles exceeds the GPU's {} MB storage binding; lower --map-res or use --backend cpu",
+                res[0],
+                res[1],
+                tris.len(),
+                ctx.max_binding() >> 20
+            )));
+        }
+        let staging = ctx.scoped("running shadow_map", || {
+            let tri_buf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("fmf.map_tris"),
+                contents: bytemuck::cast_slice(tris),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+            let px = |label| {
+                d.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: pixels,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            };
+            let (depth, ids) = (px("fmf.map_depth"), px("fmf.map_ids"));
+            let count_bytes = (tris.len().max(1) * size_of::<MapCounts>()) as u64;
+            let counts = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("fmf.map_counts"),
+                size: count_bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let staging = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("fmf.map_readback"),
+                size: count_bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let groups = (tris.len() as u32).div_ceil(64).max(1);
+            let (gx, gy) = (groups.min(65_535), groups.div_ceil(65_535));
+            let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("fmf.shadow_map"),
+            });
+            enc.clear_buffer(&depth, 0, None);
+            enc.clear_buffer(&ids, 0, None);
+            for pass_index in 0..3u32 {
+                let params = MapParamsUniform {
+                    n_tris: tris.len() as u32,
+                    res_x: res[0],
+                    res_y: res[1],
+                    pass: pass_index,
+                };
+                let pbuf = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("fmf.map_params"),
+                    contents: bytemuck::bytes_of(&params),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                let entries = [
+                    (0, &pbuf),
+                    (1, &tri_buf),
+                    (2, &depth),
+                    (3, &ids),
+                    (4, &counts),
+                ]
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: i,
+                    resource: b.as_entire_binding(),
+                });
+                let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("fmf.shadow_map"),
+                    layout: &self.pipeline.get_bind_group_layout(0),
+                    entries: &entries,
+                });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("fmf.shadow_map"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups(gx, gy, 1);
+            }
+            enc.copy_buffer_to_buffer(&counts, 0, &staging, 0, count_bytes);
+            ctx.queue.submit([enc.finish()]);
+            staging
+        })?;
+        ctx.wait()?;
+        let mut out: Vec<MapCounts> = read_buffer(ctx, &staging)?;
+        out.truncate(tris.len());
+        Ok(out)
+    }
+
+    fn name(&self) -> String {
+        format!("gpu: {}", self.ctx.info.name)
+    }
+}

@@ -387,6 +387,36 @@ pub fn box_wing() -> Result<(Mesh, MeshReport)> {
     b.build("box_wing")
 }
 
+/// The box-wing satellite of [`box_wing`] meshed at `n` cells per metre (bus faces and arrays
+/// alike): `28 n²` triangles (n = 6: 1,008; 19: 10,108; 60: 100,800; 189: 1,000,188).
+pub fn box_wing_refined(n: usize) -> Result<(Mesh, MeshReport)> {
+    let n = n.max(1);
+    let mut b = MeshBuilder::default();
+    b.material("bus");
+    b.closed_box(
+        DVec3::new(-0.5, -0.5, -0.5),
+        DVec3::new(0.5, 0.5, 0.5),
+        [n, n, n],
+    );
+    b.material("array");
+    for side in [1.0, -1.0] {
+        let y_start = if side > 0.0 { 0.7 } else { -2.7 };
+        b.two_sided_grid(
+            DVec3::new(-0.5, y_start, 0.0),
+            DVec3::X,
+            DVec3::Y * 2.0,
+            n,
+            2 * n,
+        );
+    }
+    b.build(&format!("box_wing_{}k", 28 * n * n / 1000))
+}
+
+/// The refinement of [`box_wing_refined`] closest to `triangles` triangles.
+pub fn box_wing_cells_for(triangles: usize) -> usize {
+    ((triangles as f64 / 28.0).sqrt().round() as usize).max(1)
+}
+
 /// Writes a mesh as Wavefront OBJ text, one `usemtl` group per material (no .mtl file is needed:
 /// fmfray takes the GSI parameters of each material from the command line).
 pub fn to_obj(mesh: &Mesh, comment: &str) -> String {

@@ -2,10 +2,23 @@
 //!
 //! A [`ShadowMethod`] returns, for one flow direction, each panel's lit fraction `f_i ∈ [0, 1]`
 //! and the centroid of its lit part (the moment arm), REFERENCE.md §3–3.1. The panel laws still
-//! apply their own back-face rule (hyperthermal models load nothing at `γ ≤ 0`), so the method
-//! only has to say what upstream geometry hides.
+//! apply their own back-face rule (hyperthermal models load nothing at `γ ≤ 0`), so a method
+//! only says what upstream geometry hides from forward-facing panels.
+//!
+//! | `--shadow` | method | lit fraction | cost per attitude |
+//! |---|---|---|---|
+//! | `none` | back-face rule only | 1 | — |
+//! | `panel` | thesis centroid-in-projected-triangle test ([`panel`]) | 0 or 1 | O(N) with a 2-D grid (O(N²) brute force) |
+//! | `raycast` | `K` stratified rays per panel on a parry3d BVH ([`raycast`]) | k/K | O(K N log N) |
+//! | `map` | orthographic shadow map, GPU or CPU twin ([`shadow_map`]) | visible/covered pixels | O(N + pixels) |
 
-use crate::error::Result;
+pub mod bench;
+pub mod panel;
+pub mod raycast;
+pub mod shadow_map;
+pub mod view;
+
+use crate::error::{Error, Result};
 use crate::mesh::Panels;
 use glam::DVec3;
 use std::str::FromStr;
@@ -51,26 +64,61 @@ impl ShadowMethod for BackFaceOnly {
 pub enum ShadowKind {
     /// Back-face rule only.
     None,
+    /// The thesis's binary panel test.
+    Panel,
+    /// BVH ray casting.
+    Raycast,
+    /// Orthographic shadow map.
+    Map,
+}
+
+/// Options of the shadow methods.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct ShadowOptions {
+    /// Rays per forward-facing panel (`raycast`), a perfect square; `None`:
+    /// [`raycast::default_samples`].
+    pub samples: Option<usize>,
+    /// Shadow-map resolution (`map`); `None` is adaptive.
+    pub map_res: Option<u32>,
 }
 
 impl ShadowKind {
-    /// Builds the method for a mesh's panels.
-    pub fn build(self, _panels: &Panels) -> Result<Box<dyn ShadowMethod>> {
-        match self {
-            ShadowKind::None => Ok(Box::new(BackFaceOnly)),
-        }
+    /// Builds the method for a mesh's panels. The map uses `raster` (the GPU when given, else
+    /// the CPU twin).
+    pub fn build(
+        self,
+        panels: &Panels,
+        opts: &ShadowOptions,
+        raster: Option<Box<dyn shadow_map::Rasteriser>>,
+    ) -> Result<Box<dyn ShadowMethod>> {
+        Ok(match self {
+            ShadowKind::None => Box::new(BackFaceOnly),
+            ShadowKind::Panel => Box::new(panel::PanelTest),
+            ShadowKind::Raycast => Box::new(raycast::RayCastShadow::new(
+                panels,
+                opts.samples
+                    .unwrap_or_else(|| raycast::default_samples(panels.panels.len())),
+            )?),
+            ShadowKind::Map => Box::new(shadow_map::ShadowMap::new(
+                raster.unwrap_or_else(|| Box::new(shadow_map::CpuRaster)),
+                opts.map_res,
+            )?),
+        })
     }
 }
 
 impl FromStr for ShadowKind {
-    type Err = crate::error::Error;
+    type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         match s {
             "none" => Ok(ShadowKind::None),
-            _ => Err(crate::error::Error::parameter(
+            "panel" => Ok(ShadowKind::Panel),
+            "raycast" => Ok(ShadowKind::Raycast),
+            "map" => Ok(ShadowKind::Map),
+            _ => Err(Error::parameter(
                 "--shadow",
                 s,
-                "none (the only method so far)",
+                "none, panel, raycast or map",
             )),
         }
     }

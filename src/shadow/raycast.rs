@@ -1,0 +1,152 @@
+//! `--shadow raycast`: for each forward-facing panel, `K` stratified sample points (the
+//! centroids of the `m × m` regular subdivision of the triangle, `K = m²`, so every sample stands
+//! for the same area) cast a ray upstream (`−u`) against a parry3d BVH of the whole mesh, built
+//! once. Lit fraction = unoccluded fraction; lit centroid = mean of the unoccluded samples.
+//! Exact for hyperthermal flow as `K → ∞` (REFERENCE.md §3.1); at finite `s` it ignores the
+//! thermal flux that reaches occluded panels from off-axis directions (TPMC is the reference).
+//!
+//! Rays start `1e-5` of the mesh size off the surface along the panel's outward normal (and
+//! `1e-6` upstream), so a panel never hits itself, a convex neighbour at grazing incidence, or
+//! the coincident back face of a two-sided plate; the BVH is f32, whose rounding is ~1e-7 of
+//! the mesh size. Back-facing panels (γ ≤ 0) keep fraction 1:
+//! their thermal loads are not shadowed by this method.
+
+use super::{LitPanel, ShadowMethod};
+use crate::error::{Error, Result};
+use crate::mesh::Panels;
+use glam::DVec3;
+use parry3d::query::{Ray, RayCast};
+use parry3d::shape::TriMesh;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Default samples per panel: about 10⁶ rays per attitude in all, as a square between 4 and 64
+/// (a 1k-triangle mesh gets 64 per panel, 100k gets 9, 1M gets 4), so that coarse meshes resolve
+/// partial shadows within each panel and fine meshes, whose panels are small, stay fast.
+pub fn default_samples(n_panels: usize) -> usize {
+    let k = (1e6 / n_panels.max(1) as f64).sqrt().floor() as usize;
+    let m = k.clamp(2, 8);
+    m * m
+}
+
+/// BVH ray casting.
+pub struct RayCastShadow {
+    bvh: TriMesh,
+    /// Barycentric `(b1, b2)` of the samples.
+    samples: Vec<[f64; 2]>,
+    offset: f64,
+    offset_normal: f64,
+    max_toi: f32,
+    /// Rays cast so far (for throughput reports).
+    pub rays: AtomicU64,
+}
+
+impl RayCastShadow {
+    /// Builds the BVH (body frame) and the sample pattern; `samples` must be a perfect square.
+    pub fn new(panels: &Panels, samples: usize) -> Result<Self> {
+        let m = (samples as f64).sqrt().round() as usize;
+        if m == 0 || m * m != samples || m > 64 {
+            return Err(Error::parameter(
+                "--shadow-samples",
+                samples,
+                "a perfect square from 1 to 4096 (1, 4, 9, 16, 25, …)",
+            ));
+        }
+        let mut pattern = Vec::with_capacity(samples);
+        let mf = m as f64;
+        for i in 0..m {
+            for j in 0..m - i {
+                pattern.push([(i as f64 + 1.0 / 3.0) / mf, (j as f64 + 1.0 / 3.0) / mf]);
+                if i + j + 2 <= m {
+                    pattern.push([(i as f64 + 2.0 / 3.0) / mf, (j as f64 + 2.0 / 3.0) / mf]);
+                }
+            }
+        }
+        debug_assert_eq!(pattern.len(), samples);
+        let mut vertices = Vec::with_capacity(panels.corners.len() * 3);
+        let mut indices = Vec::with_capacity(panels.corners.len());
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for (k, c) in panels.corners.iter().enumerate() {
+            for v in c {
+                vertices.push(v.as_vec3());
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
+            let b = 3 * k as u32;
+            indices.push([b, b + 1, b + 2]);
+        }
+        let diag = (hi - lo).length();
+        let bvh = TriMesh::new(vertices, indices)
+            .map_err(|e| Error::Output(format!("building the ray-cast BVH: {e:?}")))?;
+        Ok(Self {
+            bvh,
+            samples: pattern,
+            offset: 1e-6 * diag.max(1e-9),
+            offset_normal: 1e-5 * diag.max(1e-9),
+            max_toi: (4.0 * diag) as f32,
+            rays: AtomicU64::new(0),
+        })
+    }
+
+    /// Samples per panel.
+    pub fn samples(&self) -> usize {
+        self.samples.len()
+    }
+}
+
+impl ShadowMethod for RayCastShadow {
+    fn name(&self) -> &'static str {
+        "raycast"
+    }
+
+    fn lit(&self, panels: &Panels, u: DVec3) -> Result<Option<Vec<LitPanel>>> {
+        let dir = (-u).as_vec3();
+        let k = self.samples.len() as f64;
+        let out: Vec<LitPanel> = panels
+            .panels
+            .par_iter()
+            .zip(panels.corners.par_iter())
+            .map(|(p, c)| {
+                if -u.dot(p.normal) <= 0.0 {
+                    return LitPanel {
+                        fraction: 1.0,
+                        centroid: p.centroid,
+                    };
+                }
+                let (e1, e2) = (c[1] - c[0], c[2] - c[0]);
+                let mut lit = 0usize;
+                let mut sum = DVec3::ZERO;
+                for b in &self.samples {
+                    let q = c[0] + b[0] * e1 + b[1] * e2;
+                    let ray = Ray::new(
+                        (q + p.normal * self.offset_normal - u * self.offset).as_vec3(),
+                        dir,
+                    );
+                    if self.bvh.cast_local_ray(&ray, self.max_toi, false).is_none() {
+                        lit += 1;
+                        sum += q;
+                    }
+                }
+                self.rays
+                    .fetch_add(self.samples.len() as u64, Ordering::Relaxed);
+                if lit == self.samples.len() {
+                    LitPanel {
+                        fraction: 1.0,
+                        centroid: p.centroid,
+                    }
+                } else if lit == 0 {
+                    LitPanel {
+                        fraction: 0.0,
+                        centroid: p.centroid,
+                    }
+                } else {
+                    LitPanel {
+                        fraction: lit as f64 / k,
+                        centroid: sum / lit as f64,
+                    }
+                }
+            })
+            .collect();
+        Ok(Some(out))
+    }
+}

@@ -1,0 +1,404 @@
+//! Shadow methods side by side (issue: shadow methods): convex bodies equal the back-face rule
+//! exactly; the grid-accelerated thesis test equals its brute-force version; ray casting and the
+//! shadow map reproduce exact partial shadows (hyperthermal Newton) within 0.5 % of lit area,
+//! C_D and C_m; the GPU map agrees with its CPU twin.
+
+mod common;
+use common::*;
+use fmfray::aero::{integrate, PanelSums, Reference};
+use fmfray::database::Case;
+use fmfray::frames::{mesh_to_body, FlowAngles};
+use fmfray::gsi::GsiModel;
+use fmfray::mesh::generate::{self, MeshBuilder};
+use fmfray::mesh::{Mesh, Panels};
+use fmfray::shadow::shadow_map::{CpuRaster, ShadowMap};
+use fmfray::shadow::{panel, raycast::RayCastShadow, BackFaceOnly, LitPanel, ShadowMethod};
+use glam::{DVec2, DVec3};
+
+fn methods(p: &Panels) -> Vec<Box<dyn ShadowMethod>> {
+    #[cfg_attr(
+        not(feature = "gpu"),
+        expect(unused_mut, reason = "the GPU map is added only with the gpu feature")
+    )]
+    let mut v: Vec<Box<dyn ShadowMethod>> = vec![
+        Box::new(panel::PanelTest),
+        Box::new(RayCastShadow::new(p, 16).unwrap()),
+        Box::new(ShadowMap::new(Box::new(CpuRaster), None).unwrap()),
+    ];
+    #[cfg(feature = "gpu")]
+    if let Some(ctx) = gpu_or_skip("shadow methods (GPU map)") {
+        v.push(Box::new(
+            ShadowMap::new(
+                Box::new(fmfray::gpu::ShadowMapGpu::new(std::sync::Arc::new(ctx)).unwrap()),
+                None,
+            )
+            .unwrap(),
+        ));
+    }
+    v
+}
+
+/// Lit area Σ f A over forward-facing panels.
+fn lit_area(p: &Panels, lit: &Option<Vec<LitPanel>>, u: DVec3) -> f64 {
+    p.panels
+        .iter()
+        .enumerate()
+        .filter(|(_, q)| -u.dot(q.normal) > 0.0)
+        .map(|(i, q)| q.area * lit.as_ref().map_or(1.0, |l| l[i].fraction))
+        .sum()
+}
+
+#[test]
+fn convex_bodies_equal_the_back_face_rule() {
+    let bodies: Vec<Mesh> = vec![
+        generate::icosphere(3, 1.0).unwrap().0,
+        generate::cuboid(DVec3::new(1.0, 0.6, 0.4), [3, 2, 2], "default", "box")
+            .unwrap()
+            .0,
+        generate::cylinder(0.5, 2.0, 48, 3).unwrap().0,
+    ];
+    for m in &bodies {
+        let p = m.panels();
+        for method in methods(&p) {
+            for (a, b) in [(0.0, 0.0), (17.0, -23.0), (-50.0, 70.0), (90.0, 0.0)] {
+                let u = FlowAngles::from_degrees(a, b).flow_dir_body();
+                let lit = method.lit(&p, u).unwrap();
+                if let Some(l) = &lit {
+                    for (i, q) in p.panels.iter().enumerate() {
+                        if -u.dot(q.normal) > 0.0 {
+                            assert_eq!(
+                                l[i].fraction,
+                                1.0,
+                                "{} {:?} α={a} β={b} panel {i}",
+                                method.name(),
+                                m.source
+                            );
+                            assert_eq!(l[i].centroid, q.centroid);
+                        }
+                    }
+                }
+                let l = law(GsiModel::Newton, 8.0, |_| {});
+                let with = integrate(&p.panels, &[l], lit.as_deref(), u, DVec3::ZERO);
+                let without = integrate(&p.panels, &[l], None, u, DVec3::ZERO);
+                assert_eq!(
+                    with,
+                    without,
+                    "{}: coefficients must equal the back-face rule",
+                    method.name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn thesis_test_grid_equals_brute_force() {
+    for m in [
+        generate::box_wing().unwrap().0,
+        generate::cubesat_3u_panels().unwrap().0,
+    ] {
+        let p = m.panels();
+        let mut shadowed = 0;
+        for a in (-60..=60).step_by(15) {
+            for b in (-60..=60).step_by(20) {
+                let u = FlowAngles::from_degrees(a as f64, b as f64).flow_dir_body();
+                let fast = panel::PanelTest.lit(&p, u).unwrap().unwrap();
+                let slow = panel::brute_force(&p, u);
+                assert_eq!(fast, slow, "α={a} β={b}");
+                shadowed += fast.iter().filter(|l| l.fraction == 0.0).count();
+            }
+        }
+        assert!(
+            shadowed > 0,
+            "these non-convex bodies must shadow something"
+        );
+    }
+}
+
+/// Exact Newton panel sums from flat regions: (outward normal, lit area, lit centroid), body frame.
+fn exact_newton(regions: &[(DVec3, f64, DVec3)], u: DVec3, ref_point: DVec3) -> PanelSums {
+    let mut s = PanelSums::default();
+    for &(n, area, c) in regions {
+        let g = -u.dot(n);
+        if g <= 0.0 || area <= 0.0 {
+            continue;
+        }
+        let f = -2.0 * g * g * area * n;
+        s.force += f;
+        s.moment += (c - ref_point).cross(f);
+        s.projected_area += area * g;
+    }
+    s
+}
+
+/// Checks methods against an exact answer: lit area and C_D, C_m within `tol` (relative).
+fn check_exact(
+    name: &str,
+    m: &Mesh,
+    angles: FlowAngles,
+    exact_lit: f64,
+    exact: PanelSums,
+    reference: Reference,
+    tol: f64,
+) {
+    let p = m.panels();
+    let u = angles.flow_dir_body();
+    let exact_c = exact.coefficients(&angles, &reference);
+    let l = law(GsiModel::Newton, 8.0, |_| {});
+    for method in methods(&p) {
+        let lit = method.lit(&p, u).unwrap();
+        let area = lit_area(&p, &lit, u);
+        let case = Case {
+            panels: &p,
+            laws: vec![l; m.material_names.len()],
+            shadow: method.as_ref(),
+            reference,
+        };
+        let c = case.evaluate(angles).unwrap();
+        let (ea, ed, em) = (
+            (area - exact_lit) / exact_lit,
+            (c.cd - exact_c.cd) / exact_c.cd,
+            (c.cmy - exact_c.cmy) / exact_c.cmy,
+        );
+        eprintln!("{name}: {:8} lit area {area:.5} (exact {exact_lit:.5}, {ea:+.2e})  C_D {:.5} ({ed:+.2e})  C_m {:.5} ({em:+.2e})", method.name(), c.cd, c.cmy);
+        if method.name() != "panel" {
+            assert!(
+                ea.abs() < tol && ed.abs() < tol && em.abs() < tol,
+                "{name} {}: errors {ea:e} {ed:e} {em:e}",
+                method.name()
+            );
+        }
+    }
+    let none = Case {
+        panels: &p,
+        laws: vec![l; m.material_names.len()],
+        shadow: &BackFaceOnly,
+        reference,
+    }
+    .evaluate(angles)
+    .unwrap();
+    assert!(
+        (none.cd - exact_c.cd).abs() > 4.0 * tol * exact_c.cd,
+        "{name}: the shadow must matter"
+    );
+}
+
+/// A 1 m² plate 1 m upstream of a 2 × 2 m plate, offset so that 0.4 m² of the large plate is in
+/// its shadow (edges not on the mesh grid). Flow along −x (α = β = 0).
+#[test]
+fn plate_over_plate_exact() {
+    let mut b = MeshBuilder::default();
+    b.material("large");
+    b.two_sided_grid(
+        DVec3::new(0.0, -1.0, -1.0),
+        DVec3::Y * 2.0,
+        DVec3::Z * 2.0,
+        20,
+        20,
+    );
+    b.material("small");
+    b.two_sided_grid(DVec3::new(1.0, 0.6, -0.45), DVec3::Y, DVec3::Z, 8, 8);
+    let (m, _) = b.build("plate_over_plate").unwrap();
+    let angles = FlowAngles::from_degrees(0.0, 0.0);
+    let u = angles.flow_dir_body();
+    let shadow_c = DVec3::new(0.0, 0.8, 0.05);
+    let large_lit_c = -(0.4 * shadow_c) / 3.6;
+    let nx = mesh_to_body(DVec3::X);
+    let refp = mesh_to_body(DVec3::new(-0.5, -0.3, 0.2));
+    let exact = exact_newton(
+        &[
+            (nx, 3.6, mesh_to_body(large_lit_c)),
+            (nx, 1.0, mesh_to_body(DVec3::new(1.0, 1.1, 0.05))),
+        ],
+        u,
+        refp,
+    );
+    let reference = Reference {
+        area: 4.0,
+        length: 2.0,
+        point_body: refp.to_array(),
+    };
+    check_exact("plate over plate", &m, angles, 4.6, exact, reference, 5e-3);
+}
+
+fn hull(mut pts: Vec<DVec2>) -> Vec<DVec2> {
+    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    let cross = |o: DVec2, a: DVec2, b: DVec2| (a - o).perp_dot(b - o);
+    let mut h: Vec<DVec2> = Vec::new();
+    for pass in 0..2 {
+        let start = h.len();
+        let iter: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &p in iter {
+            while h.len() >= start + 2 && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
+                h.pop();
+            }
+            h.push(p);
+        }
+        h.pop();
+    }
+    h
+}
+
+/// Clips a convex polygon by the half-plane `x·axis ≥ value` (axis ±X or ±Y).
+fn clip(poly: &[DVec2], axis: DVec2, value: f64) -> Vec<DVec2> {
+    let mut out = Vec::new();
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        let (da, db) = (a.dot(axis) - value, b.dot(axis) - value);
+        if da >= 0.0 {
+            out.push(a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            out.push(a + (b - a) * (da / (da - db)));
+        }
+    }
+    out
+}
+
+fn area_centroid(poly: &[DVec2]) -> (f64, DVec2) {
+    let (mut a, mut c) = (0.0, DVec2::ZERO);
+    for i in 0..poly.len() {
+        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+        let w = p.perp_dot(q);
+        a += w;
+        c += (p + q) * w;
+    }
+    (0.5 * a, c / (3.0 * a))
+}
+
+/// A box bus upstream of a solar array at α = 45°, β = 30°: the bus's shadow on the array plane
+/// is the convex hull of its projected corners, clipped to the array (exact).
+#[test]
+fn bus_shadowing_array_exact() {
+    let mut b = MeshBuilder::default();
+    b.material("bus");
+    b.closed_box(
+        DVec3::new(-0.6, -0.5, -0.5),
+        DVec3::new(0.6, 0.5, 0.5),
+        [6, 5, 5],
+    );
+    b.material("array");
+    b.two_sided_grid(DVec3::new(-0.5, 0.7, 0.0), DVec3::X, DVec3::Y * 2.0, 20, 40);
+    let (m, _) = b.build("bus_array").unwrap();
+    let angles = FlowAngles::from_degrees(45.0, 30.0);
+    let u = angles.flow_dir_body();
+    // Body frame: array in z_b = 0, x ∈ [−0.5, 0.5], y_b ∈ [−2.7, −0.7].
+    let mut corners = Vec::new();
+    for x in [-0.6, 0.6] {
+        for y in [-0.5, 0.5] {
+            for z in [-0.5, 0.5] {
+                let p = mesh_to_body(DVec3::new(x, y, z));
+                let q = p - (p.z / u.z) * u;
+                corners.push(DVec2::new(q.x, q.y));
+            }
+        }
+    }
+    let mut poly = hull(corners);
+    for (axis, v) in [
+        (DVec2::X, -0.5),
+        (-DVec2::X, -0.5),
+        (DVec2::Y, -2.7),
+        (-DVec2::Y, 0.7),
+    ] {
+        poly = clip(&poly, axis, v);
+    }
+    let (shadow_a, shadow_c) = area_centroid(&poly);
+    assert!(shadow_a > 0.1 && shadow_a < 1.5, "shadow area {shadow_a}");
+    let full_c = DVec2::new(0.0, -1.7);
+    let lit_c = (2.0 * full_c - shadow_a * shadow_c) / (2.0 - shadow_a);
+    // Front-facing array face: normal +z_b (γ = −u_z > 0 here).
+    let mut regions = vec![(DVec3::Z, 2.0 - shadow_a, DVec3::new(lit_c.x, lit_c.y, 0.0))];
+    // Bus faces, fully lit (nothing upstream of them).
+    let half = DVec3::new(0.6, 0.5, 0.5);
+    for k in 0..3 {
+        for sgn in [-1.0, 1.0] {
+            let mut n = DVec3::ZERO;
+            n[k] = sgn;
+            let area = 4.0 * half[(k + 1) % 3] * half[(k + 2) % 3];
+            regions.push((n, area, n * half[k]));
+        }
+    }
+    let lit_total: f64 = regions
+        .iter()
+        .filter(|r| -u.dot(r.0) > 0.0)
+        .map(|r| r.1)
+        .sum();
+    let refp = mesh_to_body(DVec3::new(-0.9, 0.0, 0.0));
+    let exact = exact_newton(&regions, u, refp);
+    let reference = Reference {
+        area: 1.0,
+        length: 1.2,
+        point_body: refp.to_array(),
+    };
+    check_exact(
+        "bus over array",
+        &m,
+        angles,
+        lit_total,
+        exact,
+        reference,
+        5e-3,
+    );
+}
+
+/// Lit fractions stay in [0, 1] and lit centroids lie on their panel's plane.
+#[test]
+fn lit_data_is_consistent() {
+    let m = generate::cubesat_3u_panels().unwrap().0;
+    let p = m.panels();
+    for method in methods(&p) {
+        for (a, b) in [(10.0, 5.0), (-35.0, 40.0)] {
+            let u = FlowAngles::from_degrees(a, b).flow_dir_body();
+            if let Some(l) = method.lit(&p, u).unwrap() {
+                for (q, x) in p.panels.iter().zip(&l) {
+                    assert!((0.0..=1.0).contains(&x.fraction), "{}", method.name());
+                    assert!(
+                        q.normal.dot(x.centroid - q.centroid).abs() < 1e-6,
+                        "{}: lit centroid off the plane",
+                        method.name()
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// GPU map vs CPU twin: pixel counts identical up to pixel centres within rounding of an edge.
+#[cfg(feature = "gpu")]
+#[test]
+fn gpu_map_matches_twin() {
+    use fmfray::shadow::shadow_map::Rasteriser;
+    let Some(ctx) = gpu_or_skip("gpu_map_matches_twin") else {
+        return;
+    };
+    let gpu = fmfray::gpu::ShadowMapGpu::new(std::sync::Arc::new(ctx)).unwrap();
+    for m in [
+        generate::box_wing().unwrap().0,
+        generate::cubesat_3u_panels().unwrap().0,
+        generate::icosphere(5, 1.0).unwrap().0,
+    ] {
+        let p = m.panels();
+        let map = ShadowMap::new(Box::new(CpuRaster), None).unwrap();
+        for (a, b) in [(0.0, 0.0), (20.0, -30.0), (-45.0, 60.0)] {
+            let s = map.setup(&p, FlowAngles::from_degrees(a, b).flow_dir_body());
+            let twin = CpuRaster.rasterise(&s.tris, s.res).unwrap();
+            let g = gpu.rasterise(&s.tris, s.res).unwrap();
+            let total: u64 = twin.iter().map(|c| u64::from(c.total)).sum();
+            let diff: u64 = twin
+                .iter()
+                .zip(&g)
+                .map(|(x, y)| u64::from(x.total.abs_diff(y.total) + x.visible.abs_diff(y.visible)))
+                .sum();
+            let same = twin.iter().zip(&g).filter(|(x, y)| x == y).count();
+            eprintln!("{:?} α={a} β={b}: res {:?}, {} of {} triangles identical, |Δpixels| = {diff} of {total}", m.source, s.res, same, twin.len());
+            assert!(
+                diff as f64 <= 1e-3 * total as f64,
+                "pixel counts differ by {diff} of {total}"
+            );
+        }
+    }
+}
