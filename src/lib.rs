@@ -42,6 +42,7 @@
 pub mod aero;
 pub mod cli;
 pub mod database;
+pub mod environment;
 pub mod error;
 pub mod frames;
 #[cfg(feature = "gpu")]

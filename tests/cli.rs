@@ -551,3 +551,201 @@ fn bench_shadow_prints_a_table() {
         assert!(s.contains(m), "{m} missing: {s}");
     }
 }
+
+#[test]
+fn env_command_formats() {
+    let o = fmfray(&[
+        "env",
+        "--altitude-km",
+        "400",
+        "--f107",
+        "150",
+        "--f107a",
+        "150",
+        "--ap",
+        "4",
+        "--lat",
+        "60",
+        "--lon",
+        "-70",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    for n in [
+        "density ρ = 2.40019e-12 kg/m³",
+        "T∞ = 1098.25 K",
+        "M̄ = 17.67",
+        "speed ratio s = 7.54",
+        "Knudsen number",
+    ] {
+        assert!(s.contains(n), "'{n}' not in {s}");
+    }
+    let o = fmfray(&["env", "--profile", "150:600:50", "--format", "csv"]);
+    let csv = stdout(&o);
+    assert_eq!(csv.lines().count(), 11, "{csv}");
+    assert!(csv.starts_with("altitude_km,rho_kg_m3,t_k"));
+    let o = fmfray(&[
+        "env",
+        "--altitude-km",
+        "300",
+        "--date",
+        "2024-05-10T12:00:00Z",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(v[0]["indices_source"].as_str().unwrap().contains("record"));
+    let o = fmfray(&["env", "--altitude-km", "120"]);
+    assert!(stdout(&o).contains("not free-molecular"));
+    fails(&["env", "--altitude-km", "20"], &["--altitude-km"]);
+    fails(
+        &["env", "--altitude-km", "300", "--date", "yesterday"],
+        &["--date"],
+    );
+    fails(
+        &["env", "--altitude-km", "300", "--date", "1900-01-01"],
+        &["record", "--f107"],
+    );
+    fails(
+        &["env", "--altitude-km", "300", "--f107", "100"],
+        &["--f107"],
+    );
+}
+
+/// `sweep` from the atmosphere: dimensional columns equal q A_ref C (and q A_ref L_ref C_m).
+#[test]
+fn sweep_with_atmosphere_gives_newtons() {
+    let o = fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--altitude-km",
+        "300",
+        "--f107",
+        "150",
+        "--f107a",
+        "150",
+        "--ap",
+        "15",
+        "--alpha",
+        "-10:10:5",
+        "--format",
+        "json",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let q = v["inputs"]["environment"]["dynamic_pressure"]
+        .as_f64()
+        .unwrap();
+    let (aref, lref) = (
+        v["inputs"]["reference"]["area"].as_f64().unwrap(),
+        v["inputs"]["reference"]["length"].as_f64().unwrap(),
+    );
+    for (row, d) in v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(v["dimensional"].as_array().unwrap())
+    {
+        let cd = row["cd"].as_f64().unwrap();
+        assert!((d[0].as_f64().unwrap() - q * aref * cd).abs() <= 1e-12 * q * aref * cd);
+        assert!(
+            (d[4].as_f64().unwrap() - q * aref * lref * row["cmy"].as_f64().unwrap()).abs()
+                <= 1e-15
+        );
+    }
+    let o = fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--altitude-km",
+        "300",
+        "--alpha",
+        "0",
+        "-q",
+    ]);
+    assert!(stdout(&o)
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with("aproj_m2,fd_n,fs_n,fl_n,mx_nm,my_nm,mz_nm"));
+    let o = fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--altitude-km",
+        "110",
+        "--alpha",
+        "0",
+        "-q",
+    ]);
+    assert!(stderr(&o).contains("Kn =") && stderr(&o).contains("not free-molecular"));
+    fails(
+        &["sweep", "meshes/box_wing.obj", "--species", "each"],
+        &["--altitude-km"],
+    );
+    fails(
+        &[
+            "sweep",
+            "meshes/box_wing.obj",
+            "--altitude-km",
+            "300",
+            "--species",
+            "some",
+        ],
+        &["--species"],
+    );
+    fails(
+        &[
+            "sweep",
+            "meshes/box_wing.obj",
+            "--altitude-km",
+            "300",
+            "--speed-ratio",
+            "5",
+        ],
+        &["cannot be used"],
+    );
+}
+
+/// Per-species vs mean gas (REFERENCE.md §4.9) for the shipped satellite at 200, 400 and
+/// 600 km: a small but real difference, growing with altitude as He and H gain weight.
+#[test]
+fn per_species_versus_mean_gas() {
+    let mut diffs = Vec::new();
+    for h in ["200", "400", "600"] {
+        let cd = |species: &str| {
+            let o = fmfray(&[
+                "sweep",
+                "meshes/cubesat_3u_panels.obj",
+                "--altitude-km",
+                h,
+                "--alpha",
+                "0",
+                "--species",
+                species,
+                "--model",
+                "dria",
+                "--accommodation-model",
+                "goodman",
+                "-q",
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            rows(
+                &stdout(&o)
+                    .replace(",fd_n,fs_n,fl_n,mx_nm,my_nm,mz_nm", "")
+                    .lines()
+                    .map(|l| l.split(',').take(14).collect::<Vec<_>>().join(","))
+                    .collect::<Vec<_>>()
+                    .join("\n"),
+            )[0][2]
+        };
+        let (mean, each) = (cd("mean"), cd("each"));
+        let d = (each - mean) / mean;
+        eprintln!("cubesat_3u_panels, DRIA + Goodman, {h} km: C_D mean gas {mean:.5}, per species {each:.5} ({d:+.3e})");
+        assert!(d.abs() > 1e-5 && d.abs() < 0.1, "{h} km: {d}");
+        diffs.push(d.abs());
+    }
+    assert!(
+        diffs[2] > diffs[0],
+        "the difference grows with altitude: {diffs:?}"
+    );
+}

@@ -21,6 +21,8 @@ pub enum Command {
     Sweep(Box<SweepArgs>),
     /// Generate reference meshes (`fmfray mesh all --dir meshes` regenerates the shipped ones).
     Mesh(MeshGenArgs),
+    /// The free stream from NRLMSISE-00 at an altitude, date and solar activity.
+    Env(EnvArgs),
     /// Time every shadow method on meshes and compare them with a high-resolution reference
     /// (a markdown table on stdout).
     BenchShadow(Box<BenchShadowArgs>),
@@ -116,6 +118,70 @@ pub struct FlowOpts {
     pub materials: Vec<String>,
 }
 
+/// The atmosphere (NRLMSISE-00, in process) and orbit. Giving `--altitude-km` replaces
+/// `--speed-ratio`, `--velocity` and `--t-inf`.
+#[derive(Args, Debug, Clone)]
+pub struct EnvOpts {
+    /// Geodetic altitude [km] (80–1000): derive V, T∞ and the composition from NRLMSISE-00.
+    #[arg(long, conflicts_with_all = ["speed_ratio", "velocity"], allow_hyphen_values = true)]
+    pub altitude_km: Option<f64>,
+    /// Date and time, ISO 8601 UTC (e.g. 2024-05-10T12:00:00Z) [default: day 172, 29000 s UT].
+    #[arg(long, requires = "altitude_km")]
+    pub date: Option<String>,
+    /// Latitude [deg north].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub lat: f64,
+    /// Longitude [deg east].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub lon: f64,
+    /// Previous day's F10.7 [sfu] (with --f107a and --ap; else the embedded record for --date,
+    /// or 150/150/4 without a date).
+    #[arg(long, allow_hyphen_values = true)]
+    pub f107: Option<f64>,
+    /// 81-day centred average F10.7 [sfu].
+    #[arg(long, allow_hyphen_values = true)]
+    pub f107a: Option<f64>,
+    /// Daily Ap.
+    #[arg(long, allow_hyphen_values = true)]
+    pub ap: Option<f64>,
+    /// Orbit inclination [deg]: the atmosphere co-rotates with the Earth (REFERENCE.md §8).
+    #[arg(long, allow_hyphen_values = true)]
+    pub inclination: Option<f64>,
+    /// Argument of latitude [deg] along the orbit (sets the cross-track wind).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub arg_latitude: f64,
+    /// mean: one mean gas at s(m̄); each: every species at its own s_j, summed by mass fraction.
+    #[arg(long, default_value = "mean")]
+    pub species: String,
+    /// Energy accommodation: constant (--accommodation), goodman (mass ratio), sesam (Goodman +
+    /// atomic-oxygen Langmuir adsorption), REFERENCE.md §5.
+    #[arg(long, default_value = "constant")]
+    pub accommodation_model: String,
+    /// Surface molar mass for goodman/sesam [g/mol] (ADBSat: 65).
+    #[arg(long, default_value_t = 65.0)]
+    pub surface_mass: f64,
+    /// Goodman's K_s (2.4 Goodman & Wachman; 3.6 Cook).
+    #[arg(long, default_value_t = 2.4)]
+    pub ks: f64,
+}
+
+/// `fmfray env`.
+#[derive(Args, Debug)]
+pub struct EnvArgs {
+    /// Atmosphere and orbit.
+    #[command(flatten)]
+    pub env: EnvOpts,
+    /// Reference length for the Knudsen number [m].
+    #[arg(long, default_value_t = 1.0)]
+    pub lref: f64,
+    /// A table over altitude instead: start:end:step [km].
+    #[arg(long)]
+    pub profile: Option<String>,
+    /// Output format: text, csv or json.
+    #[arg(long, default_value = "text")]
+    pub format: String,
+}
+
 /// Reference quantities.
 #[derive(Args, Debug, Clone)]
 pub struct RefOpts {
@@ -153,6 +219,9 @@ pub struct SweepArgs {
     /// Reference quantities.
     #[command(flatten)]
     pub reference: RefOpts,
+    /// Atmosphere and orbit (instead of --speed-ratio/--velocity).
+    #[command(flatten)]
+    pub env: EnvOpts,
     /// Angles of attack [deg]: start:end:step or a,b,c.
     #[arg(long, default_value = "-30:30:5", allow_hyphen_values = true)]
     pub alpha: String,

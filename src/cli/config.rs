@@ -59,6 +59,17 @@ pub struct FlowSetup {
 impl FlowOpts {
     /// Checks the flow options and binds a panel law to each material of `mesh`.
     pub fn setup(&self, mesh: &Mesh) -> Result<FlowSetup> {
+        self.setup_with(mesh, None, None)
+    }
+
+    /// As [`FlowOpts::setup`], with the free stream (and how it was obtained) and the energy
+    /// accommodation optionally given instead of taken from the flags.
+    pub fn setup_with(
+        &self,
+        mesh: &Mesh,
+        stream: Option<(FreeStream, String)>,
+        accommodation: Option<f64>,
+    ) -> Result<FlowSetup> {
         let model: GsiModel = self.model.parse()?;
         let species: Species = self.gas.parse()?;
         let tr_convention = match self.tr_convention.as_str() {
@@ -72,26 +83,29 @@ impl FlowOpts {
                 ))
             }
         };
-        let (stream, speed_ratio_source) = match (self.speed_ratio, self.velocity) {
-            (Some(s), _) => (
-                FreeStream::from_speed_ratio(s, self.t_inf, species)?,
-                "given (--speed-ratio)".to_string(),
-            ),
-            (None, Some(v)) => {
-                let m = self.molar_mass.unwrap_or(species.molar_mass_g_per_mol());
-                (
-                    FreeStream::from_velocity(v, m, self.t_inf, species)?,
-                    format!("from V = {v} m/s, M = {m} g/mol, T∞ = {} K", self.t_inf),
-                )
-            }
-            (None, None) => (
-                FreeStream::from_speed_ratio(8.0, self.t_inf, species)?,
-                "default".to_string(),
-            ),
+        let (stream, speed_ratio_source) = match (stream, self.speed_ratio, self.velocity) {
+            (Some(given), _, _) => given,
+            (None, s, v) => match (s, v) {
+                (Some(s), _) => (
+                    FreeStream::from_speed_ratio(s, self.t_inf, species)?,
+                    "given (--speed-ratio)".to_string(),
+                ),
+                (None, Some(v)) => {
+                    let m = self.molar_mass.unwrap_or(species.molar_mass_g_per_mol());
+                    (
+                        FreeStream::from_velocity(v, m, self.t_inf, species)?,
+                        format!("from V = {v} m/s, M = {m} g/mol, T∞ = {} K", self.t_inf),
+                    )
+                }
+                (None, None) => (
+                    FreeStream::from_speed_ratio(8.0, self.t_inf, species)?,
+                    "default".to_string(),
+                ),
+            },
         };
         let base = SurfaceParams {
             wall_temperature: self.t_wall,
-            accommodation: self.accommodation,
+            accommodation: accommodation.unwrap_or(self.accommodation),
             sigma_n: self.sigma_n,
             sigma_t: self.sigma_t,
             alpha_n: self.alpha_n,

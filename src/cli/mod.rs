@@ -3,6 +3,7 @@
 
 pub mod args;
 pub mod config;
+pub mod env;
 
 use crate::database::{parse_angles, AngleGrid};
 use crate::error::{Error, Result};
@@ -21,6 +22,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sweep(a) => sweep(*a),
         Command::Mesh(a) => mesh_gen(a),
         Command::BenchShadow(a) => bench_shadow(*a),
+        Command::Env(a) => env::env_command(a),
     }
 }
 
@@ -139,7 +141,8 @@ fn sweep(a: SweepArgs) -> Result<()> {
     let shadow_kind: ShadowKind = a.shadow.parse()?;
     let loaded = a.mesh.load()?;
     let t_load = t0.elapsed();
-    let flow = a.flow.setup(&loaded.mesh)?;
+    let (flows, environment, accommodation_note) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
+    let flow = &flows[0].1;
     let choice = a.reference.resolve(&loaded)?;
     let backend = choose_backend(&a.backend, a.quiet)?;
     let shadow_opts = crate::shadow::ShadowOptions {
@@ -178,8 +181,27 @@ fn sweep(a: SweepArgs) -> Result<()> {
             s.species.name(),
             s.molar_mass
         );
-        for line in describe_materials(&flow) {
+        for line in describe_materials(flow) {
             eprintln!("  {line}");
+        }
+        if let Some(e) = &environment {
+            eprintln!(
+                "  atmosphere: {} km, ρ = {:.4e} kg/m³, T∞ = {:.1} K, V_rel = {:.1} m/s, q = {:.4e} Pa, F10.7 = {} / F10.7A = {} / Ap = {} ({})",
+                e.inputs.altitude_km, e.density, e.temperature, e.relative_speed, e.dynamic_pressure, e.f107, e.f107a, e.ap, e.indices_source
+            );
+            if flows.len() > 1 {
+                eprintln!(
+                    "  species evaluated separately (mass-fraction weights): {}",
+                    flows
+                        .iter()
+                        .map(|(w, f)| format!("{} {w:.3e}", f.stream.species.name()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+            if let Some(n) = &accommodation_note {
+                eprintln!("  accommodation: {n}");
+            }
         }
         let p = crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body));
         eprintln!("  A_ref = {} m² ({})", reference.area, choice.area_note);
@@ -196,42 +218,53 @@ fn sweep(a: SweepArgs) -> Result<()> {
             shadow.name()
         );
     }
-    let case = crate::database::Case {
-        panels: &loaded.panels,
-        laws: flow.laws.clone(),
-        shadow: shadow.as_ref(),
-        reference,
-    };
+    if let Some(e) = &environment {
+        let kn = e.knudsen(reference.length);
+        if kn < 10.0 {
+            eprintln!("fmfray: warning: Kn = {kn:.3} < 10 at {} km for L_ref = {} m: the flow is not free-molecular, and panel-method results are not valid there", e.inputs.altitude_km, reference.length);
+        }
+    }
     let n = grid.alpha_deg.len() * grid.beta_deg.len();
-    let progress = Progress::new(n, a.quiet);
+    let progress = Progress::new(n * flows.len(), a.quiet);
     let t_setup = t0.elapsed();
-    let (rows, stages, backend_name) = match backend {
-        #[cfg(feature = "gpu")]
-        Backend::Gpu(ctx) => {
-            let (rows, t) = crate::gpu::sweep(&ctx, &case, &grid, None)?;
-            (
-                rows,
-                [t.upload, t.dispatch, t.readback],
-                format!("gpu: {}", ctx.info.name),
-            )
-        }
-        Backend::Cpu => {
-            let t = Instant::now();
-            let rows = case.sweep(&grid, &|d| progress.tick(d))?;
-            (
-                rows,
-                [
-                    std::time::Duration::ZERO,
-                    t.elapsed(),
-                    std::time::Duration::ZERO,
-                ],
-                "cpu-f64".to_string(),
-            )
-        }
-    };
+    let mut stages = [std::time::Duration::ZERO; 3];
+    #[cfg_attr(
+        not(feature = "gpu"),
+        expect(unused_mut, reason = "only the GPU backend renames it")
+    )]
+    let mut backend_name = "cpu-f64".to_string();
+    let mut weighted: Vec<(f64, Vec<crate::database::Row>)> = Vec::new();
+    for (k, (w, f)) in flows.iter().enumerate() {
+        let case = crate::database::Case {
+            panels: &loaded.panels,
+            laws: f.laws.clone(),
+            shadow: shadow.as_ref(),
+            reference,
+        };
+        let rows = match &backend {
+            #[cfg(feature = "gpu")]
+            Backend::Gpu(ctx) => {
+                let (rows, t) = crate::gpu::sweep(ctx, &case, &grid, None)?;
+                stages[0] += t.upload;
+                stages[1] += t.dispatch;
+                stages[2] += t.readback;
+                backend_name = format!("gpu: {}", ctx.info.name);
+                rows
+            }
+            Backend::Cpu => {
+                let t = Instant::now();
+                let rows = case.sweep(&grid, &|d| progress.tick(k * n + d))?;
+                stages[1] += t.elapsed();
+                rows
+            }
+        };
+        weighted.push((*w, rows));
+    }
+    let rows = crate::database::combine(&weighted);
     let t_sweep = t0.elapsed();
+    let q = environment.as_ref().map(|e| e.dynamic_pressure);
     let text = if a.format == "csv" {
-        to_csv(&rows, reference.area, reference.length)
+        to_csv(&rows, reference.area, reference.length, q)
     } else {
         let doc = serde_json::json!({
             "fmfray_version": env!("CARGO_PKG_VERSION"),
@@ -250,9 +283,13 @@ fn sweep(a: SweepArgs) -> Result<()> {
                 "grid": grid,
                 "shadow": shadow.name(),
                 "backend": backend_name,
+                "environment": environment,
+                "species_weights": flows.iter().map(|(w, f)| (f.stream.species.name(), *w, f.stream.speed_ratio)).collect::<Vec<_>>(),
+                "accommodation_model": accommodation_note,
             },
             "mesh": loaded.report,
             "rows": rows,
+            "dimensional": q.map(|q| crate::output::dimensional(&rows, reference.area, reference.length, q)),
         });
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
     };

@@ -11,8 +11,17 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Parses an angle list in degrees: `a:b:step` (inclusive of `b` when it falls on the grid) or
-/// `a,b,c`. Negative values are fine (`-30:30:5`). `name` labels errors (`--alpha`).
+/// `a,b,c`, within ±180°. Negative values are fine (`-30:30:5`). `name` labels errors (`--alpha`).
 pub fn parse_angles(name: &str, text: &str) -> Result<Vec<f64>> {
+    let out = parse_range(name, text)?;
+    if let Some(v) = out.iter().find(|v| v.abs() > 180.0) {
+        return Err(Error::parameter(name, v, "angles within ±180°"));
+    }
+    Ok(out)
+}
+
+/// Parses `a:b:step` (inclusive of `b` on the grid) or `a,b,c` into numbers.
+pub fn parse_range(name: &str, text: &str) -> Result<Vec<f64>> {
     let bad = |why: &str| Error::parameter(name, text, why);
     let num = |s: &str| -> Result<f64> {
         let v: f64 = s
@@ -22,7 +31,7 @@ pub fn parse_angles(name: &str, text: &str) -> Result<Vec<f64>> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(bad("finite angles in degrees"))
+            Err(bad("finite numbers"))
         }
     };
     let out = if text.contains(':') {
@@ -46,10 +55,7 @@ pub fn parse_angles(name: &str, text: &str) -> Result<Vec<f64>> {
         text.split(',').map(num).collect::<Result<Vec<_>>>()?
     };
     if out.is_empty() {
-        return Err(bad("at least one angle"));
-    }
-    if let Some(v) = out.iter().find(|v| v.abs() > 180.0) {
-        return Err(Error::parameter(name, v, "angles within ±180°"));
+        return Err(bad("at least one value"));
     }
     Ok(out)
 }
@@ -230,4 +236,41 @@ pub fn default_reference(
         area_note,
         length_note,
     })
+}
+
+/// Mass-fraction-weighted sum of coefficient databases over the same grid (REFERENCE.md §4.9:
+/// `C = Σ_j (ρ_j/ρ) C_j(s_j)`); the projected area is geometric and taken from the first.
+pub fn combine(parts: &[(f64, Vec<Row>)]) -> Vec<Row> {
+    let Some((_, first)) = parts.first() else {
+        return Vec::new();
+    };
+    if parts.len() == 1 {
+        return first.clone();
+    }
+    let total: f64 = parts.iter().map(|(w, _)| w).sum();
+    (0..first.len())
+        .map(|i| {
+            let mut c = first[i].coefficients;
+            let f = |g: &dyn Fn(&Coefficients) -> f64| {
+                parts
+                    .iter()
+                    .map(|(w, r)| w * g(&r[i].coefficients))
+                    .sum::<f64>()
+                    / total
+            };
+            c.cd = f(&|x| x.cd);
+            c.cs = f(&|x| x.cs);
+            c.cl = f(&|x| x.cl);
+            c.cx = f(&|x| x.cx);
+            c.cy = f(&|x| x.cy);
+            c.cz = f(&|x| x.cz);
+            c.cmx = f(&|x| x.cmx);
+            c.cmy = f(&|x| x.cmy);
+            c.cmz = f(&|x| x.cmz);
+            Row {
+                coefficients: c,
+                ..first[i]
+            }
+        })
+        .collect()
 }

@@ -23,15 +23,16 @@ pub enum Species {
 }
 
 impl Species {
-    /// Molar mass [g/mol] (IUPAC standard atomic weights).
+    /// Molar mass [g/mol] (standard atomic weights, IUPAC 2007; the values of REFERENCE.md's
+    /// `analytic.py`).
     pub fn molar_mass_g_per_mol(self) -> f64 {
         match self {
-            Species::O => 15.999,
-            Species::N2 => 28.014,
-            Species::O2 => 31.998,
-            Species::N => 14.007,
+            Species::O => 15.9994,
+            Species::N2 => 28.0134,
+            Species::O2 => 31.9988,
+            Species::N => 14.0067,
             Species::He => 4.002_602,
-            Species::H => 1.008,
+            Species::H => 1.007_94,
             Species::Ar => 39.948,
         }
     }
