@@ -125,6 +125,16 @@ fn tree_reduce(lid: u32) {
     }
 }
 
+// The workgroup's reduced sums (after tree_reduce), as a GpuSums.
+fn reduced_sums() -> GpuSums {
+    var s: GpuSums;
+    s.force = shared_f[0].xyz;
+    s.projected_area = shared_f[0].w;
+    s.moment = shared_m[0].xyz;
+    s._pad = 0.0;
+    return s;
+}
+
 // Dispatch (n_workgroups, ceil(n_attitudes / ATT_TILE), 1). Each invocation loads a panel and
 // its material once and evaluates ATT_TILE attitudes (loads dominate on software rasterisers,
 // and the reuse saves bandwidth on real GPUs).
@@ -169,12 +179,7 @@ fn panel_forces(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation
         shared_m[lid] = acc_m[k];
         tree_reduce(lid);
         if lid == 0u {
-            var s: GpuSums;
-            s.force = shared_f[0].xyz;
-            s.projected_area = shared_f[0].w;
-            s.moment = shared_m[0].xyz;
-            s._pad = 0.0;
-            partials[(att0 + k) * params.n_workgroups + wid.x] = s;
+            partials[(att0 + k) * params.n_workgroups + wid.x] = reduced_sums();
         }
         workgroupBarrier();
     }
@@ -195,11 +200,6 @@ fn reduce_sums(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_
     shared_m[lid] = acc_m;
     tree_reduce(lid);
     if lid == 0u {
-        var s: GpuSums;
-        s.force = shared_f[0].xyz;
-        s.projected_area = shared_f[0].w;
-        s.moment = shared_m[0].xyz;
-        s._pad = 0.0;
-        totals[att] = s;
+        totals[att] = reduced_sums();
     }
 }

@@ -70,14 +70,7 @@ fn twin_rows(
     let mut totals = vec![GpuSums::default(); atts.len()];
     panel_forces(&params, &gp, &mats, &atts, &[], &mut partials, &mut []);
     reduce_sums(&params, &partials, &mut totals);
-    let sums: Vec<_> = totals
-        .iter()
-        .map(|t| fmfray::aero::PanelSums {
-            force: DVec3::from_array(t.force.map(f64::from)),
-            moment: DVec3::from_array(t.moment.map(f64::from)),
-            projected_area: f64::from(t.projected_area),
-        })
-        .collect();
+    let sums: Vec<_> = totals.iter().map(GpuSums::to_panel_sums).collect();
     fmfray::database::rows_from_sums(grid, &sums, reference)
 }
 

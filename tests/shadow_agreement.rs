@@ -11,8 +11,9 @@ use fmfray::frames::{mesh_to_body, FlowAngles};
 use fmfray::gsi::GsiModel;
 use fmfray::mesh::generate::{self, MeshBuilder};
 use fmfray::mesh::{Mesh, Panels};
+use fmfray::shadow::bench::lit_area;
 use fmfray::shadow::shadow_map::{CpuRaster, ShadowMap};
-use fmfray::shadow::{panel, raycast::RayCastShadow, BackFaceOnly, LitPanel, ShadowMethod};
+use fmfray::shadow::{panel, raycast::RayCastShadow, BackFaceOnly, ShadowMethod};
 use glam::{DVec2, DVec3};
 
 fn methods(p: &Panels) -> Vec<Box<dyn ShadowMethod>> {
@@ -36,16 +37,6 @@ fn methods(p: &Panels) -> Vec<Box<dyn ShadowMethod>> {
         ));
     }
     v
-}
-
-/// Lit area Σ f A over forward-facing panels.
-fn lit_area(p: &Panels, lit: &Option<Vec<LitPanel>>, u: DVec3) -> f64 {
-    p.panels
-        .iter()
-        .enumerate()
-        .filter(|(_, q)| -u.dot(q.normal) > 0.0)
-        .map(|(i, q)| q.area * lit.as_ref().map_or(1.0, |l| l[i].fraction))
-        .sum()
 }
 
 #[test]

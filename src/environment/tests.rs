@@ -417,15 +417,9 @@ fn reference_table_8() {
 fn corotation_identity() {
     for u in [0.0, 30.0, 90.0, 200.0] {
         let e = compute(&EnvInputs {
-            altitude_km: 350.0,
-            date: None,
-            latitude_deg: 0.0,
-            longitude_deg: 0.0,
-            f107: Some(150.0),
-            f107a: Some(150.0),
-            ap: Some(4.0),
             inclination_deg: Some(97.4),
             arg_latitude_deg: u,
+            ..moderate(350.0)
         })
         .unwrap();
         let (v, r, i, uu) = (
@@ -438,6 +432,21 @@ fn corotation_identity() {
         let expect = v * v - 2.0 * v * w * r * i.cos()
             + w * w * r * r * (1.0 - i.sin().powi(2) * uu.sin().powi(2));
         assert!((e.relative_speed.powi(2) - expect).abs() < 1e-6 * expect);
+    }
+}
+
+/// Inputs at `h` km, equator, noon-ish UT of day 172, F10.7 = F10.7A = 150, Ap = 4.
+fn moderate(h: f64) -> EnvInputs {
+    EnvInputs {
+        altitude_km: h,
+        date: None,
+        latitude_deg: 0.0,
+        longitude_deg: 0.0,
+        f107: Some(150.0),
+        f107a: Some(150.0),
+        ap: Some(4.0),
+        inclination_deg: None,
+        arg_latitude_deg: 0.0,
     }
 }
 
@@ -459,18 +468,7 @@ fn goodman_check_values() {
 fn sesam_behaves() {
     let mut last = 2.0;
     for h in [150.0, 200.0, 300.0, 400.0, 600.0, 900.0] {
-        let e = compute(&EnvInputs {
-            altitude_km: h,
-            date: None,
-            latitude_deg: 0.0,
-            longitude_deg: 0.0,
-            f107: Some(150.0),
-            f107a: Some(150.0),
-            ap: Some(4.0),
-            inclination_deg: None,
-            arg_latitude_deg: 0.0,
-        })
-        .unwrap();
+        let e = compute(&moderate(h)).unwrap();
         let g = goodman(e.mean_molar_mass, 65.0, 2.4);
         let (a, theta, p) = sesam(e.oxygen_density(), e.relative_speed, e.speed_ratio, g);
         assert!((0.0..=1.0).contains(&theta) && p > 0.0);

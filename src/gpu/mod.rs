@@ -557,17 +557,9 @@ impl<'c> PanelForcesGpu<'c> {
         // Chunks are added in f64.
         let sums = (0..n_att)
             .map(|a| {
-                self.chunks
-                    .iter()
-                    .enumerate()
-                    .fold(PanelSums::default(), |acc, (ci, _)| {
-                        let t = &totals[ci * n_att + a];
-                        acc + PanelSums {
-                            force: DVec3::from_array(t.force.map(f64::from)),
-                            moment: DVec3::from_array(t.moment.map(f64::from)),
-                            projected_area: f64::from(t.projected_area),
-                        }
-                    })
+                (0..self.chunks.len()).fold(PanelSums::default(), |acc, ci| {
+                    acc + totals[ci * n_att + a].to_panel_sums()
+                })
             })
             .collect();
         Ok((
