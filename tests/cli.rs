@@ -749,3 +749,36 @@ fn per_species_versus_mean_gas() {
         "the difference grows with altitude: {diffs:?}"
     );
 }
+
+/// `auto` takes a hardware adapter, or falls back to the f64 CPU path (identical output) with
+/// one line saying why: no adapter, or only a software one such as lavapipe.
+#[test]
+fn auto_backend_prefers_hardware_or_exact_cpu() {
+    let args = [
+        "sweep",
+        "meshes/cubesat_3u_panels.obj",
+        "--alpha",
+        "0,15",
+        "-q",
+    ];
+    let auto = fmfray_env(&[&args[..], &["--backend", "auto"]].concat(), &[]);
+    assert!(auto.status.success(), "{}", stderr(&auto));
+    let e = stderr(&auto);
+    if e.contains("only a software GPU adapter")
+        || e.contains("no usable GPU")
+        || e.contains("built without")
+    {
+        let cpu = fmfray_env(&[&args[..], &["--backend", "cpu"]].concat(), &[]);
+        assert_eq!(stdout(&auto), stdout(&cpu));
+        assert_eq!(
+            e.lines().filter(|l| l.contains("using the CPU")).count(),
+            1,
+            "{e}"
+        );
+    } else {
+        assert!(
+            e.contains("backend gpu"),
+            "auto must say which backend it chose: {e}"
+        );
+    }
+}

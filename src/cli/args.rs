@@ -49,7 +49,7 @@ pub struct BenchShadowArgs {
     /// Only the generated meshes up to 100k triangles.
     #[arg(long)]
     pub quick: bool,
-    /// Compute backend for the shadow map: cpu (twin), gpu, auto.
+    /// Compute backend for the shadow map: cpu (twin), gpu (any adapter), auto (hardware only).
     #[arg(long, default_value = "auto")]
     pub backend: String,
 }
@@ -246,8 +246,9 @@ pub struct SweepArgs {
     /// Output file (written whole or not at all) [default: stdout].
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
-    /// Compute backend: cpu (f64 reference), gpu (WGSL kernels via wgpu; fails without an
-    /// adapter), auto (a GPU adapter when one exists, else the CPU, saying which on stderr).
+    /// Compute backend: cpu (f64 reference), gpu (WGSL kernels via wgpu, any adapter including
+    /// software ones; fails without one), auto (a hardware GPU adapter when one exists, else the
+    /// CPU, saying which on stderr).
     #[arg(long, default_value = "auto")]
     pub backend: String,
     /// Print stage times to stderr (load, setup, upload, dispatch, readback, output, total).

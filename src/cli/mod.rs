@@ -324,7 +324,8 @@ pub enum Backend {
 }
 
 /// Resolves `--backend`: `gpu` fails without a usable adapter, `auto` falls back to the CPU with
-/// a one-line notice. Either way the choice is said on stderr (unless `quiet`, for `auto`/`gpu`
+/// a one-line notice when there is none or only a software one (lavapipe/llvmpipe, which shares
+/// the CPU cores and computes in f32). Either way the choice is said on stderr (unless `quiet`, for `auto`/`gpu`
 /// successes).
 pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
     match name {
@@ -333,6 +334,16 @@ pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
             #[cfg(feature = "gpu")]
             {
                 match crate::gpu::GpuContext::new() {
+                    Ok(ctx)
+                        if name == "auto"
+                            && ctx.info.device_type == crate::gpu::wgpu::DeviceType::Cpu =>
+                    {
+                        eprintln!(
+                            "fmfray: only a software GPU adapter ({}) is available; using the CPU (f64 reference), which is faster and exact here (--backend gpu uses it anyway)",
+                            ctx.info.name
+                        );
+                        Ok(Backend::Cpu)
+                    }
                     Ok(ctx) => {
                         if !quiet {
                             eprintln!("fmfray: backend gpu: {}", ctx.describe());
