@@ -31,9 +31,9 @@ pub fn body_to_mesh(v: DVec3) -> DVec3 {
 /// Angle of attack and sideslip of one attitude, in radians.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowAngles {
-    /// Angle of attack α [rad].
+    /// Angle of attack α \[rad\].
     pub alpha: f64,
-    /// Sideslip angle β [rad].
+    /// Sideslip angle β \[rad\].
     pub beta: f64,
 }
 

@@ -1,4 +1,4 @@
-//! `#[repr(C)]` Pod wire structs shared by the WGSL kernels (`shaders/panel_forces.wgsl`), their
+//! `#\[repr(C)\]` Pod wire structs shared by the WGSL kernels (`shaders/panel_forces.wgsl`), their
 //! CPU twins (`kernels/`) and the wgpu host code (`gpu/`).
 //!
 //! **Keep in sync with the struct definitions at the top of `shaders/panel_forces.wgsl`**; the
@@ -49,16 +49,16 @@ pub struct ParamsUniform {
     pub flags: u32,
 }
 
-/// One panel: outward unit normal (body frame) and area [m²]; centroid relative to the moment
-/// reference point [m] (body frame) and material id.
+/// One panel: outward unit normal (body frame) and area \[m²\]; centroid relative to the moment
+/// reference point \[m\] (body frame) and material id.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
 pub struct GpuPanel {
     /// Outward unit normal, body frame.
     pub normal: [f32; 3],
-    /// Area [m²].
+    /// Area \[m²\].
     pub area: f32,
-    /// Centroid minus reference point [m], body frame.
+    /// Centroid minus reference point \[m\], body frame.
     pub centroid: [f32; 3],
     /// Material id (index into the material array).
     pub material: u32,
@@ -96,11 +96,11 @@ pub struct GpuAttitude {
     pub _pad: f32,
 }
 
-/// Lit part of one panel at one attitude: lit centroid minus reference point [m] and fraction.
+/// Lit part of one panel at one attitude: lit centroid minus reference point \[m\] and fraction.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
 pub struct GpuLit {
-    /// Lit centroid minus reference point [m], body frame.
+    /// Lit centroid minus reference point \[m\], body frame.
     pub centroid: [f32; 3],
     /// Lit fraction 0..=1.
     pub fraction: f32,
@@ -110,11 +110,11 @@ pub struct GpuLit {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
 pub struct GpuSums {
-    /// `Σ f A (−c_p n + c_τ t)` [m²], body frame.
+    /// `Σ f A (−c_p n + c_τ t)` \[m²\], body frame.
     pub force: [f32; 3],
-    /// `Σ f A max(γ, 0)` [m²].
+    /// `Σ f A max(γ, 0)` \[m²\].
     pub projected_area: f32,
-    /// `Σ f A (r − r_ref) × (−c_p n + c_τ t)` [m³], body frame.
+    /// `Σ f A (r − r_ref) × (−c_p n + c_τ t)` \[m³\], body frame.
     pub moment: [f32; 3],
     /// Padding.
     pub _pad: f32,
@@ -271,20 +271,20 @@ impl GpuSums {
 pub struct MapParamsUniform {
     /// Triangles.
     pub n_tris: u32,
-    /// Map width [px].
+    /// Map width \[px\].
     pub res_x: u32,
-    /// Map height [px].
+    /// Map height \[px\].
     pub res_y: u32,
     /// Pass: 0 depth, 1 id, 2 count (`pass_index` in the shader).
     pub pass: u32,
 }
 
 /// One triangle in shadow-map pixel space: corners (counter-clockwise, in pixels), depths in
-/// [0, 1] (0 = furthest upstream), and whether it faces the flow.
+/// \[0, 1\] (0 = furthest upstream), and whether it faces the flow.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
 pub struct MapTri {
-    /// Corner 0 `(x, y)` [px].
+    /// Corner 0 `(x, y)` \[px\].
     pub p0: [f32; 2],
     /// Corner 1.
     pub p1: [f32; 2],

@@ -14,22 +14,22 @@ use rayon::prelude::*;
 /// Reference quantities of a coefficient set.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct Reference {
-    /// Reference area `A_ref` [m²].
+    /// Reference area `A_ref` \[m²\].
     pub area: f64,
-    /// Reference length `L_ref` [m].
+    /// Reference length `L_ref` \[m\].
     pub length: f64,
-    /// Moment reference point [m], body frame.
+    /// Moment reference point \[m\], body frame.
     pub point_body: [f64; 3],
 }
 
 /// Dimensional panel sums of one attitude, divided by the dynamic pressure.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PanelSums {
-    /// `Σ f A (−c_p n + c_τ t)` [m²], body frame: the force over `q`.
+    /// `Σ f A (−c_p n + c_τ t)` \[m²\], body frame: the force over `q`.
     pub force: DVec3,
-    /// `Σ f A (r − r_ref) × (−c_p n + c_τ t)` [m³], body frame: the moment over `q`.
+    /// `Σ f A (r − r_ref) × (−c_p n + c_τ t)` \[m³\], body frame: the moment over `q`.
     pub moment: DVec3,
-    /// `Σ f A max(γ, 0)` [m²]: the lit area projected on the plane normal to the flow (the
+    /// `Σ f A max(γ, 0)` \[m²\]: the lit area projected on the plane normal to the flow (the
     /// silhouette area for a convex body).
     pub projected_area: f64,
 }
@@ -66,7 +66,7 @@ pub struct Coefficients {
     pub cmy: f64,
     /// Yaw moment coefficient `C_n` (body z).
     pub cmz: f64,
-    /// Projected lit area [m²].
+    /// Projected lit area \[m²\].
     pub aproj_m2: f64,
 }
 

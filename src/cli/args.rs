@@ -1,4 +1,10 @@
 //! Raw command-line flags (clap). Checked and turned into a run by [`super::config`].
+//!
+//! Doc comments here are the `--help` text, so unit brackets such as `[m]` stay unescaped.
+#![allow(
+    rustdoc::broken_intra_doc_links,
+    reason = "doc comments are clap help text with unit brackets"
+)]
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;

@@ -194,7 +194,7 @@ impl RefOpts {
     }
 }
 
-/// Parses `x,y,z` [m].
+/// Parses `x,y,z` \[m\].
 pub fn parse_point(name: &str, s: &str) -> Result<DVec3> {
     let v: Vec<f64> = s
         .split(',')

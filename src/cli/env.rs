@@ -9,7 +9,7 @@ use crate::gsi::FreeStream;
 use crate::mesh::Mesh;
 
 impl EnvOpts {
-    /// The inputs at altitude `h` [km].
+    /// The inputs at altitude `h` \[km\].
     pub fn inputs(&self, h: f64) -> EnvInputs {
         EnvInputs {
             altitude_km: h,

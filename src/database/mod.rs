@@ -60,17 +60,17 @@ pub fn parse_range(name: &str, text: &str) -> Result<Vec<f64>> {
     Ok(out)
 }
 
-/// The α/β grid of a sweep [deg]; rows run over α for each β in turn.
+/// The α/β grid of a sweep \[deg\]; rows run over α for each β in turn.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AngleGrid {
-    /// Angles of attack [deg].
+    /// Angles of attack \[deg\].
     pub alpha_deg: Vec<f64>,
-    /// Sideslip angles [deg].
+    /// Sideslip angles \[deg\].
     pub beta_deg: Vec<f64>,
 }
 
 impl AngleGrid {
-    /// Every `(α, β)` pair [deg], β-major.
+    /// Every `(α, β)` pair \[deg\], β-major.
     pub fn attitudes(&self) -> Vec<(f64, f64)> {
         self.beta_deg
             .iter()
@@ -82,9 +82,9 @@ impl AngleGrid {
 /// One row of the database.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct Row {
-    /// Angle of attack [deg].
+    /// Angle of attack \[deg\].
     pub alpha_deg: f64,
-    /// Sideslip [deg].
+    /// Sideslip \[deg\].
     pub beta_deg: f64,
     /// The coefficients.
     #[serde(flatten)]

@@ -7,17 +7,17 @@ use crate::error::{Error, Result};
 use crate::gsi::Species;
 use nrlmsise00::{Input, MagneticActivity, Model};
 
-/// Boltzmann constant [J/K].
+/// Boltzmann constant \[J/K\].
 pub const K_B: f64 = 1.380_649e-23;
-/// Avogadro constant [1/mol].
+/// Avogadro constant \[1/mol\].
 pub const N_A: f64 = 6.022_140_76e23;
-/// Earth's gravitational parameter [m³/s²].
+/// Earth's gravitational parameter \[m³/s²\].
 pub const MU_EARTH: f64 = 3.986_004_418e14;
-/// Earth's equatorial radius [m] (WGS-84).
+/// Earth's equatorial radius \[m\] (WGS-84).
 pub const R_EARTH: f64 = 6_378_137.0;
-/// Earth's rotation rate [rad/s] (Vallado 2013).
+/// Earth's rotation rate \[rad/s\] (Vallado 2013).
 pub const OMEGA_EARTH: f64 = 7.292_115_9e-5;
-/// Hard-sphere molecular diameter for the mean free path [m] (air-like gas, REFERENCE.md §2).
+/// Hard-sphere molecular diameter for the mean free path \[m\] (air-like gas, REFERENCE.md §2).
 pub const HARD_SPHERE_DIAMETER: f64 = 3.7e-10;
 
 /// A constituent of the NRLMSISE-00 output.
@@ -27,9 +27,9 @@ pub struct Constituent {
     pub name: &'static str,
     /// The species whose gas–surface parameters it uses (anomalous O uses O's).
     pub species: Species,
-    /// Number density [1/m³].
+    /// Number density \[1/m³\].
     pub number_density: f64,
-    /// Molar mass [g/mol].
+    /// Molar mass \[g/mol\].
     pub molar_mass: f64,
     /// Mass fraction `ρ_j / ρ` (of the sum over constituents).
     pub mass_fraction: f64,
@@ -40,23 +40,23 @@ pub struct Constituent {
 /// Where and when, and what solar activity.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct EnvInputs {
-    /// Geodetic altitude [km].
+    /// Geodetic altitude \[km\].
     pub altitude_km: f64,
     /// Date and time (UTC), ISO 8601; `None`: day 172 at 29000 s UT (the model's standard case).
     pub date: Option<String>,
-    /// Latitude [deg north].
+    /// Latitude \[deg north\].
     pub latitude_deg: f64,
-    /// Longitude [deg east].
+    /// Longitude \[deg east\].
     pub longitude_deg: f64,
-    /// Previous day's F10.7 [sfu]; with `f107a` and `ap`, overrides the embedded record.
+    /// Previous day's F10.7 \[sfu\]; with `f107a` and `ap`, overrides the embedded record.
     pub f107: Option<f64>,
-    /// 81-day centred average F10.7 [sfu].
+    /// 81-day centred average F10.7 \[sfu\].
     pub f107a: Option<f64>,
     /// Daily Ap.
     pub ap: Option<f64>,
-    /// Orbit inclination [deg]; with it the atmosphere co-rotates with the Earth.
+    /// Orbit inclination \[deg\]; with it the atmosphere co-rotates with the Earth.
     pub inclination_deg: Option<f64>,
-    /// Argument of latitude [deg] (position along the orbit from the ascending node).
+    /// Argument of latitude \[deg\] (position along the orbit from the ascending node).
     pub arg_latitude_deg: f64,
 }
 
@@ -79,41 +79,41 @@ pub struct Environment {
     pub indices_source: String,
     /// Constituents.
     pub constituents: Vec<Constituent>,
-    /// Total mass density `gtd7d` (anomalous O included) [kg/m³].
+    /// Total mass density `gtd7d` (anomalous O included) \[kg/m³\].
     pub density: f64,
-    /// Temperature at altitude `T∞` [K].
+    /// Temperature at altitude `T∞` \[K\].
     pub temperature: f64,
-    /// Exospheric temperature [K].
+    /// Exospheric temperature \[K\].
     pub exospheric_temperature: f64,
-    /// Number-weighted mean molar mass [g/mol].
+    /// Number-weighted mean molar mass \[g/mol\].
     pub mean_molar_mass: f64,
-    /// Circular orbit speed `sqrt(μ/r)` [m/s].
+    /// Circular orbit speed `sqrt(μ/r)` \[m/s\].
     pub orbit_speed: f64,
-    /// Speed relative to the (co-rotating, when an inclination is given) atmosphere [m/s].
+    /// Speed relative to the (co-rotating, when an inclination is given) atmosphere \[m/s\].
     pub relative_speed: f64,
-    /// Along-track component of the relative velocity [m/s].
+    /// Along-track component of the relative velocity \[m/s\].
     pub along_track_speed: f64,
-    /// Cross-track component (along the orbit normal) [m/s].
+    /// Cross-track component (along the orbit normal) \[m/s\].
     pub cross_track_speed: f64,
-    /// Apparent sideslip from the cross-track wind, `atan(cross/along)` [deg].
+    /// Apparent sideslip from the cross-track wind, `atan(cross/along)` \[deg\].
     pub apparent_sideslip_deg: f64,
     /// Mean-gas speed ratio at the relative speed.
     pub speed_ratio: f64,
-    /// Dynamic pressure `½ ρ V_rel²` [Pa].
+    /// Dynamic pressure `½ ρ V_rel²` \[Pa\].
     pub dynamic_pressure: f64,
-    /// Total number density [1/m³].
+    /// Total number density \[1/m³\].
     pub total_number_density: f64,
-    /// Hard-sphere mean free path [m].
+    /// Hard-sphere mean free path \[m\].
     pub mean_free_path: f64,
 }
 
 impl Environment {
-    /// Knudsen number `λ / L` for reference length `L` [m].
+    /// Knudsen number `λ / L` for reference length `L` \[m\].
     pub fn knudsen(&self, length: f64) -> f64 {
         self.mean_free_path / length
     }
 
-    /// Number density of atomic oxygen (incl. anomalous) [1/m³].
+    /// Number density of atomic oxygen (incl. anomalous) \[1/m³\].
     pub fn oxygen_density(&self) -> f64 {
         self.constituents
             .iter()
@@ -123,7 +123,7 @@ impl Environment {
     }
 }
 
-/// Parses `YYYY-MM-DD[THH:MM[:SS[.fff]]][Z]` (UTC) into (year, month, day, hour, minute, second).
+/// Parses `YYYY-MM-DD[THH:MM[:SS[.fff]]]\[Z\]` (UTC) into (year, month, day, hour, minute, second).
 pub fn parse_date(s: &str) -> Result<(i64, u32, u32, u32, u32, f64)> {
     let bad = || {
         Error::parameter(
@@ -355,8 +355,8 @@ pub fn goodman(mean_gas_molar_mass: f64, surface_molar_mass: f64, ks: f64) -> f6
 
 /// SESAM (Pilinski et al. 2013, as ADBSat `accom_SESAM.m`, REFERENCE.md §5): atomic-oxygen
 /// Langmuir coverage `θ = K_L P_O/(1 + K_L P_O)` blended with Goodman: `α_E = (1 − θ) α_G + θ`.
-/// `n_o` is the atomic-oxygen number density [1/m³], `v` the relative speed [m/s], `s` the
-/// speed ratio, `alpha_goodman` Goodman's value. Returns `(α_E, θ, P_O [Torr])`.
+/// `n_o` is the atomic-oxygen number density \[1/m³\], `v` the relative speed \[m/s\], `s` the
+/// speed ratio, `alpha_goodman` Goodman's value. Returns `(α_E, θ, P_O \[Torr\])`.
 pub fn sesam(n_o: f64, v: f64, s: f64, alpha_goodman: f64) -> (f64, f64, f64) {
     let ev: f64 = 1.602_176_634e-19;
     let (e_b, t_ab, k_l0, k_lf): (f64, f64, f64, f64) = (5.7 * ev, 93.31, 5e6, 3e4);

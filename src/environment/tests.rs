@@ -6,8 +6,8 @@ use super::*;
 
 /// The first ten standard test cases of the NRLMSISE-00 distribution, at the precision its test
 /// program prints (`%e`, 7 significant digits): inputs (day, UT s, km, lat, lon, LST h, F10.7A,
-/// F10.7, Ap) and He, O, N2, O2, Ar [cm⁻³], total mass `gtd7` [g/cm³], H, N, anomalous O [cm⁻³],
-/// T_exo, T [K].
+/// F10.7, Ap) and He, O, N2, O2, Ar \[cm⁻³\], total mass `gtd7` \[g/cm³\], H, N, anomalous O \[cm⁻³\],
+/// T_exo, T \[K\].
 #[allow(clippy::type_complexity, reason = "a literal table")]
 const STANDARD: [(i32, f64, f64, f64, f64, f64, f64, f64, f64, [f64; 11]); 10] = [
     (
@@ -462,7 +462,7 @@ fn goodman_check_values() {
     }
 }
 
-/// SESAM: coverage θ in [0, 1], falling with altitude (less oxygen), so α_E tends to Goodman's
+/// SESAM: coverage θ in \[0, 1\], falling with altitude (less oxygen), so α_E tends to Goodman's
 /// value high up and towards 1 low down; the bracket is the specular-sphere C_D of §6.1.
 #[test]
 fn sesam_behaves() {

@@ -120,7 +120,7 @@ impl GpuContext {
         )
     }
 
-    /// Largest storage binding [bytes].
+    /// Largest storage binding \[bytes\].
     pub fn max_binding(&self) -> u64 {
         self.limits
             .max_storage_buffer_binding_size

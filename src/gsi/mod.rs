@@ -22,7 +22,7 @@ pub use species::Species;
 use crate::error::{Error, Result};
 use std::str::FromStr;
 
-/// Universal gas constant [J/(mol·K)].
+/// Universal gas constant \[J/(mol·K)\].
 pub const R_UNIVERSAL: f64 = 8.314_462_618;
 
 /// The gas–surface interaction model of a run.
@@ -110,13 +110,13 @@ impl FromStr for GsiModel {
 /// The free stream seen by the body, as the panel laws need it.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct FreeStream {
-    /// Speed ratio `s = V / sqrt(2 k T∞ / m)` [–].
+    /// Speed ratio `s = V / sqrt(2 k T∞ / m)` \[–\].
     pub speed_ratio: f64,
-    /// Free-stream (kinetic) temperature `T∞` [K].
+    /// Free-stream (kinetic) temperature `T∞` \[K\].
     pub temperature: f64,
     /// The single gas of the run (sets CLL's fit and, with a velocity, the molar mass).
     pub species: Species,
-    /// Molar mass of the gas [g/mol].
+    /// Molar mass of the gas \[g/mol\].
     pub molar_mass: f64,
 }
 
@@ -133,7 +133,7 @@ impl FreeStream {
         Ok(fs)
     }
 
-    /// From the relative speed `V` [m/s] and molar mass `M` [g/mol]:
+    /// From the relative speed `V` \[m/s\] and molar mass `M` \[g/mol\]:
     /// `s = V / sqrt(2 R_u T∞ / M)` (REFERENCE.md §2).
     pub fn from_velocity(
         velocity: f64,
@@ -175,13 +175,13 @@ impl FreeStream {
 /// Surface (material) parameters of the panel laws.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct SurfaceParams {
-    /// Wall temperature `T_w` [K].
+    /// Wall temperature `T_w` \[K\].
     pub wall_temperature: f64,
-    /// Energy accommodation coefficient `α_E` ∈ [0, 1] (Maxwell: diffuse fraction).
+    /// Energy accommodation coefficient `α_E` ∈ \[0, 1\] (Maxwell: diffuse fraction).
     pub accommodation: f64,
-    /// Normal momentum accommodation `σ_n` ∈ [0, 2] (values above 1 mean back-scattering).
+    /// Normal momentum accommodation `σ_n` ∈ \[0, 2\] (values above 1 mean back-scattering).
     pub sigma_n: f64,
-    /// Tangential momentum accommodation `σ_t` ∈ [0, 2].
+    /// Tangential momentum accommodation `σ_t` ∈ \[0, 2\].
     pub sigma_t: f64,
     /// CLL normal energy accommodation `α_n` ∈ (0, 1].
     pub alpha_n: f64,
@@ -302,7 +302,7 @@ impl PanelLaw {
         })
     }
 
-    /// `(c_p, c_τ)` of one panel side at incidence `γ = cos δ` ∈ [−1, 1].
+    /// `(c_p, c_τ)` of one panel side at incidence `γ = cos δ` ∈ \[−1, 1\].
     #[inline]
     pub fn coefficients(&self, gamma: f64) -> (f64, f64) {
         let p = &self.params;

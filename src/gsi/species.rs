@@ -23,7 +23,7 @@ pub enum Species {
 }
 
 impl Species {
-    /// Molar mass [g/mol] (standard atomic weights, IUPAC 2007; the values of REFERENCE.md's
+    /// Molar mass \[g/mol\] (standard atomic weights, IUPAC 2007; the values of REFERENCE.md's
     /// `analytic.py`).
     pub fn molar_mass_g_per_mol(self) -> f64 {
         match self {

@@ -5,7 +5,7 @@
 //!   left edge (triangles are counter-clockwise in pixel space), so a shared edge is counted once.
 //!   Edge functions are evaluated with the endpoints in canonical order ([`edge_canonical`]) so
 //!   both triangles of a shared edge see exactly opposite values.
-//! * **Depth**: per-pixel depth `d ∈ [0, 1]` (0 = furthest upstream) interpolated in f32 and
+//! * **Depth**: per-pixel depth `d ∈ \[0, 1\]` (0 = furthest upstream) interpolated in f32 and
 //!   quantised to 31 bits; the key is `(q(d) << 1) | back`, so at equal depth a front-facing
 //!   triangle wins (the coincident faces of a two-sided plate). Pass 0 keeps the minimum key,
 //!   pass 1 the lowest triangle index among those with that key, pass 2 counts pixels.
@@ -117,7 +117,7 @@ pub fn raster(t: &MapTri, res: [u32; 2], mut f: impl FnMut(usize, u32, u32, u32)
 /// diagonal of depth change.
 pub const SUBPIXEL_DEPTH_TOL: f32 = 1e-5;
 
-/// Depth gradient `(∂d/∂x, ∂d/∂y)` [1/px] of a triangle's plane, or `None` when it is edge-on.
+/// Depth gradient `(∂d/∂x, ∂d/∂y)` \[1/px\] of a triangle's plane, or `None` when it is edge-on.
 #[inline]
 pub fn depth_gradient(t: &MapTri) -> Option<[f32; 2]> {
     let (e1, e2) = (

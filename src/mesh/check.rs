@@ -15,11 +15,11 @@ pub struct MeshReport {
     pub triangles: usize,
     /// Number of distinct vertices.
     pub vertices: usize,
-    /// Total surface area [m²].
+    /// Total surface area \[m²\].
     pub total_area_m2: f64,
-    /// Bounding box minimum [m], mesh frame.
+    /// Bounding box minimum \[m\], mesh frame.
     pub bbox_min_m: [f64; 3],
-    /// Bounding box maximum [m], mesh frame.
+    /// Bounding box maximum \[m\], mesh frame.
     pub bbox_max_m: [f64; 3],
     /// Edge-connected components.
     pub components: usize,
@@ -27,9 +27,9 @@ pub struct MeshReport {
     pub closed: bool,
     /// Edges used by a single triangle.
     pub open_edges: usize,
-    /// Signed volume enclosed by the closed components [m³] (divergence theorem).
+    /// Signed volume enclosed by the closed components \[m³\] (divergence theorem).
     pub enclosed_volume_m3: f64,
-    /// `(name, triangles, area [m²])` per material.
+    /// `(name, triangles, area \[m²\])` per material.
     pub materials: Vec<(String, usize, f64)>,
     /// Warnings, each naming the triangles concerned.
     pub warnings: Vec<String>,

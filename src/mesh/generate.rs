@@ -34,7 +34,7 @@ impl MeshBuilder {
         self
     }
 
-    /// Adds a vertex [m] and returns its index.
+    /// Adds a vertex \[m\] and returns its index.
     pub fn vertex(&mut self, p: DVec3) -> u32 {
         if self.names.is_empty() {
             self.material("default");
@@ -143,7 +143,7 @@ impl MeshBuilder {
     }
 }
 
-/// Two-sided square flat plate, side `side` [m], in the mesh x–y plane (a "wing" at α = 0),
+/// Two-sided square flat plate, side `side` \[m\], in the mesh x–y plane (a "wing" at α = 0),
 /// centred at the origin; 2 triangles per face.
 pub fn flat_plate(side: f64) -> Result<(Mesh, MeshReport)> {
     let mut b = MeshBuilder::default();
@@ -159,7 +159,7 @@ pub fn flat_plate(side: f64) -> Result<(Mesh, MeshReport)> {
     b.build("flat_plate")
 }
 
-/// Closed box of size `size` [m] centred at the origin, faces as `n` grids.
+/// Closed box of size `size` \[m\] centred at the origin, faces as `n` grids.
 pub fn cuboid(
     size: DVec3,
     n: [usize; 3],
@@ -172,7 +172,7 @@ pub fn cuboid(
     b.build(name)
 }
 
-/// Icosphere of radius `radius` [m]: the icosahedron subdivided `level` times, vertices pushed
+/// Icosphere of radius `radius` \[m\]: the icosahedron subdivided `level` times, vertices pushed
 /// to the sphere; `20·4^level` triangles.
 pub fn icosphere(level: u32, radius: f64) -> Result<(Mesh, MeshReport)> {
     if level > 9 {
@@ -248,7 +248,7 @@ pub fn icosphere(level: u32, radius: f64) -> Result<(Mesh, MeshReport)> {
     finish(mesh, None, &LoadOptions::default())
 }
 
-/// Closed right circular cylinder along x, radius `radius`, length `length` [m], centred at the
+/// Closed right circular cylinder along x, radius `radius`, length `length` \[m\], centred at the
 /// origin (so the mesh origin is the mid-length point); `segments` around, `rings` along.
 pub fn cylinder(
     radius: f64,
@@ -286,8 +286,8 @@ pub fn cylinder(
     b.build(&format!("cylinder_r{radius}_l{length}"))
 }
 
-/// Closed cone with its apex at the origin pointing +x, half-angle `half_angle` [rad], base
-/// radius `radius` [m] at `x = −radius / tan(half_angle)`.
+/// Closed cone with its apex at the origin pointing +x, half-angle `half_angle` \[rad\], base
+/// radius `radius` \[m\] at `x = −radius / tan(half_angle)`.
 pub fn cone(
     half_angle: f64,
     radius: f64,

@@ -2,7 +2,7 @@
 //!
 //! A [`Mesh`] holds vertices in the **mesh frame** (x fwd, y left, z up) in metres, after
 //! `--scale`. [`Panels`] holds what the panel method needs, in the **body frame** (x fwd,
-//! y right, z down): area [m²], outward unit normal, centroid [m] and material id. Panels are
+//! y right, z down): area \[m²\], outward unit normal, centroid \[m\] and material id. Panels are
 //! computed once per mesh and reused for every attitude.
 
 pub mod check;
@@ -19,7 +19,7 @@ use std::path::PathBuf;
 /// A checked triangle mesh in the mesh frame, metres.
 #[derive(Clone, Debug)]
 pub struct Mesh {
-    /// Vertex positions [m], mesh frame.
+    /// Vertex positions \[m\], mesh frame.
     pub vertices: Vec<DVec3>,
     /// Triangles as vertex indices, counter-clockwise seen from outside (right-hand normal out).
     pub triangles: Vec<[u32; 3]>,
@@ -34,11 +34,11 @@ pub struct Mesh {
 /// One flat panel (triangle) in the body frame.
 #[derive(Clone, Copy, Debug)]
 pub struct Panel {
-    /// Centroid [m], body frame.
+    /// Centroid \[m\], body frame.
     pub centroid: DVec3,
     /// Outward unit normal, body frame.
     pub normal: DVec3,
-    /// Area [m²].
+    /// Area \[m²\].
     pub area: f64,
     /// Material id.
     pub material: u32,
@@ -49,12 +49,12 @@ pub struct Panel {
 pub struct Panels {
     /// The panels, in triangle order.
     pub panels: Vec<Panel>,
-    /// Triangle corners [m], body frame.
+    /// Triangle corners \[m\], body frame.
     pub corners: Vec<[DVec3; 3]>,
 }
 
 impl Mesh {
-    /// The corners of triangle `i` [m], mesh frame.
+    /// The corners of triangle `i` \[m\], mesh frame.
     pub fn triangle(&self, i: usize) -> [DVec3; 3] {
         let [a, b, c] = self.triangles[i];
         [
@@ -90,7 +90,7 @@ impl Mesh {
         Panels { panels, corners }
     }
 
-    /// Axis-aligned bounding box `(min, max)` [m], mesh frame.
+    /// Axis-aligned bounding box `(min, max)` \[m\], mesh frame.
     pub fn bounding_box(&self) -> (DVec3, DVec3) {
         self.vertices.iter().fold(
             (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
@@ -98,7 +98,7 @@ impl Mesh {
         )
     }
 
-    /// Total surface area [m²].
+    /// Total surface area \[m²\].
     pub fn total_area(&self) -> f64 {
         (0..self.triangles.len())
             .map(|i| self.area_vector(i).length())

@@ -10,11 +10,11 @@ pub const CSV_HEADER: &str =
     "alpha_deg,beta_deg,cd,cs,cl,cx,cy,cz,cmx,cmy,cmz,aref_m2,lref_m,aproj_m2";
 
 /// Extra CSV columns when the dynamic pressure is known (an atmosphere was given): forces in the
-/// wind frame [N] and body-axis moments about the reference point [N·m].
+/// wind frame \[N\] and body-axis moments about the reference point \[N·m\].
 pub const CSV_DIMENSIONAL: &str = "fd_n,fs_n,fl_n,mx_nm,my_nm,mz_nm";
 
-/// Dimensional loads of each row: `[F_D, F_S, F_L, M_x, M_y, M_z] = q A_ref [C_D, C_S, C_L] ∪
-/// q A_ref L_ref [C_l, C_m, C_n]` [N, N·m].
+/// Dimensional loads of each row: `[F_D, F_S, F_L, M_x, M_y, M_z] = q A_ref \[C_D, C_S, C_L\] ∪
+/// q A_ref L_ref \[C_l, C_m, C_n\]` \[N, N·m\].
 pub fn dimensional(rows: &[Row], aref: f64, lref: f64, q: f64) -> Vec<[f64; 6]> {
     rows.iter()
         .map(|r| {
@@ -32,7 +32,7 @@ pub fn dimensional(rows: &[Row], aref: f64, lref: f64, q: f64) -> Vec<[f64; 6]> 
         .collect()
 }
 
-/// Formats the database as CSV; with `q` [Pa] the dimensional columns follow. Numbers use Rust's
+/// Formats the database as CSV; with `q` \[Pa\] the dimensional columns follow. Numbers use Rust's
 /// shortest round-trip form, so no digit is lost.
 pub fn to_csv(rows: &[Row], aref: f64, lref: f64, q: Option<f64>) -> String {
     let mut s = String::with_capacity(64 + rows.len() * 200);

@@ -1,7 +1,7 @@
 //! `fmfray bench-shadow`: every shadow method on each mesh, timed and compared with a
 //! high-resolution reference.
 //!
-//! * Time: median over the attitudes of one full evaluation (shadow method + panel sums) [ms].
+//! * Time: median over the attitudes of one full evaluation (shadow method + panel sums) \[ms\].
 //! * Reference: ray casting with many samples per panel (256 below 20k triangles, 64 below
 //!   200k, 16 above), the "highest-resolution answer" (REFERENCE.md §3.1: ray casting is exact
 //!   for hyperthermal flow as the sample count grows).
@@ -27,7 +27,7 @@ pub struct BenchRow {
     pub triangles: usize,
     /// Method label.
     pub method: String,
-    /// Median time per attitude [ms], `None` when skipped.
+    /// Median time per attitude \[ms\], `None` when skipped.
     pub ms_per_attitude: Option<f64>,
     /// Worst relative lit-area error.
     pub lit_area_error: Option<f64>,
@@ -41,7 +41,7 @@ pub struct BenchRow {
     pub note: String,
 }
 
-/// The attitudes of the benchmark [deg].
+/// The attitudes of the benchmark \[deg\].
 pub fn attitudes(n: usize) -> Vec<(f64, f64)> {
     let base = [
         (10.0, 20.0),
@@ -55,7 +55,7 @@ pub fn attitudes(n: usize) -> Vec<(f64, f64)> {
     (0..n).map(|i| base[i % base.len()]).collect()
 }
 
-/// Lit area Σ f A over forward-facing panels [m²].
+/// Lit area Σ f A over forward-facing panels \[m²\].
 pub fn lit_area(p: &Panels, lit: &Option<Vec<LitPanel>>, u: DVec3) -> f64 {
     p.panels
         .iter()
@@ -65,7 +65,7 @@ pub fn lit_area(p: &Panels, lit: &Option<Vec<LitPanel>>, u: DVec3) -> f64 {
         .sum()
 }
 
-/// Evaluates one method at one attitude: (time [s], lit area, coefficients).
+/// Evaluates one method at one attitude: (time \[s\], lit area, coefficients).
 pub fn evaluate(
     m: &dyn ShadowMethod,
     p: &Panels,

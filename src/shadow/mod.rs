@@ -1,6 +1,6 @@
 //! Shadowing: which part of each panel the free stream reaches, per attitude.
 //!
-//! A [`ShadowMethod`] returns, for one flow direction, each panel's lit fraction `f_i ∈ [0, 1]`
+//! A [`ShadowMethod`] returns, for one flow direction, each panel's lit fraction `f_i ∈ \[0, 1\]`
 //! and the centroid of its lit part (the moment arm), REFERENCE.md §3–3.1. The panel laws still
 //! apply their own back-face rule (hyperthermal models load nothing at `γ ≤ 0`), so a method
 //! only says what upstream geometry hides from forward-facing panels.
@@ -28,7 +28,7 @@ use std::str::FromStr;
 pub struct LitPanel {
     /// Lit fraction of the panel's area, 0..=1.
     pub fraction: f64,
-    /// Centroid of the lit part [m], body frame (the panel centroid when fully lit).
+    /// Centroid of the lit part \[m\], body frame (the panel centroid when fully lit).
     pub centroid: DVec3,
 }
 

@@ -23,7 +23,7 @@ use glam::DVec3;
 /// errors ≲ 1e-4 there (`fmfray bench-shadow`); raise `--map-res` for coarse meshes.
 pub const PIXELS_PER_MEDIAN_PANEL: f64 = 4.0;
 
-/// Largest map side [px] (two 4-byte buffers of res² pixels must fit one storage binding).
+/// Largest map side \[px\] (two 4-byte buffers of res² pixels must fit one storage binding).
 pub const MAX_RES: u32 = 4096;
 
 /// A rasteriser for the map: the CPU twin, or the GPU kernel.
@@ -60,7 +60,7 @@ pub struct ShadowMap {
 pub struct MapSetup {
     /// Triangles in pixel space.
     pub tris: Vec<MapTri>,
-    /// Resolution `[width, height]` [px].
+    /// Resolution `[width, height]` \[px\].
     pub res: [u32; 2],
     view: View,
     origin: [f64; 2],

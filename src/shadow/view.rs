@@ -25,13 +25,13 @@ impl View {
         }
     }
 
-    /// In-plane coordinates [m].
+    /// In-plane coordinates \[m\].
     #[inline]
     pub fn project(&self, p: DVec3) -> [f64; 2] {
         [p.dot(self.e1), p.dot(self.e2)]
     }
 
-    /// Upstream distance `−u·p` [m].
+    /// Upstream distance `−u·p` \[m\].
     #[inline]
     pub fn upstream(&self, p: DVec3) -> f64 {
         -p.dot(self.u)
