@@ -16,6 +16,7 @@ use crate::layout::*;
 use crate::mesh::Panels;
 use crate::shadow::LitPanel;
 use glam::DVec3;
+use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use wgpu::util::DeviceExt;
@@ -336,24 +337,32 @@ impl<'c> PanelForcesGpu<'c> {
             .clamp(1, self.max_batch);
         let mut start = 0;
         while start < flow_dirs.len() {
-            // Shadow data for a trial batch decides whether lit buffers are needed.
-            let mut end = (start + self.max_batch).min(flow_dirs.len());
-            let mut lits: Vec<Option<Vec<LitPanel>>> = Vec::new();
-            for k in start..end {
-                let l = lit(k)?;
-                if let Some(v) = &l {
-                    if v.len() != n_total {
-                        return Err(Error::Gpu(format!(
-                            "shadow method returned {} lit panels for {n_total} panels",
-                            v.len()
-                        )));
-                    }
-                }
-                lits.push(l);
-                if lits.iter().any(Option::is_some) && lits.len() >= lit_batch {
-                    end = k + 1;
-                    break;
-                }
+            // The first attitude's shadow data decides the batch size (lit buffers are per
+            // attitude × panel); the rest of the batch's shadow data is computed in parallel.
+            let first = lit(start)?;
+            let window = if first.is_some() {
+                lit_batch
+            } else {
+                self.max_batch
+            };
+            let mut end = (start + window).min(flow_dirs.len());
+            let rest: Vec<Option<Vec<LitPanel>>> = (start + 1..end)
+                .into_par_iter()
+                .map(lit)
+                .collect::<Result<_>>()?;
+            let mut lits = Vec::with_capacity(end - start);
+            lits.push(first);
+            lits.extend(rest);
+            if let Some(v) = lits.iter().flatten().find(|v| v.len() != n_total) {
+                return Err(Error::Gpu(format!(
+                    "shadow method returned {} lit panels for {n_total} panels",
+                    v.len()
+                )));
+            }
+            // A method that mixes all-lit and shadowed attitudes: keep the lit buffer in bounds.
+            if lits.len() > lit_batch && lits.iter().any(Option::is_some) {
+                lits.truncate(lit_batch);
+                end = start + lit_batch;
             }
             let use_lit = lits.iter().any(Option::is_some);
             let (sums, t) =
