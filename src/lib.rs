@@ -53,5 +53,6 @@ pub mod layout;
 pub mod mesh;
 pub mod output;
 pub mod shadow;
+pub mod stability;
 
 pub use error::{Error, Result};

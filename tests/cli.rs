@@ -782,3 +782,65 @@ fn auto_backend_prefers_hardware_or_exact_cpu() {
         );
     }
 }
+
+/// `fmfray stability` on the shipped L/D = 5 cylinder with the centre of mass at x_cg/L = 0.3:
+/// C_mα within 1 % of REFERENCE.md §7.3's −6.9724 /rad, trim at 0, and the §9 conditions.
+#[test]
+fn stability_command() {
+    let o = fmfray(&[
+        "stability",
+        "meshes/cylinder_ld5.obj",
+        "--cog",
+        "1.0,0,0",
+        "--inertia",
+        "20,21,21",
+        "--aref",
+        "0.7853981633974483",
+        "--lref",
+        "1",
+        "--accommodation",
+        "0.8",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let cma = v["cm_alpha"].as_f64().unwrap();
+    assert!((cma + 6.9724).abs() < 0.01 * 6.9724, "C_mα = {cma}");
+    assert_eq!(v["trim_alpha_deg"].as_f64(), Some(0.0));
+    assert_eq!(v["conditions"].as_array().unwrap().len(), 7);
+    let o = fmfray(&[
+        "stability",
+        "meshes/cylinder_ld5.obj",
+        "--cog",
+        "1.0,0,0",
+        "--inertia",
+        "20,21,21",
+        "--altitude-km",
+        "300",
+    ]);
+    let t = stdout(&o);
+    assert!(t.contains("a_p =") && t.contains("verdict:"), "{t}");
+    fails(
+        &[
+            "stability",
+            "meshes/cube.obj",
+            "--cog",
+            "0,0,0",
+            "--inertia",
+            "1,1,5",
+        ],
+        &["--inertia", "triangle"],
+    );
+    fails(
+        &[
+            "stability",
+            "meshes/cube.obj",
+            "--cog",
+            "0,0",
+            "--inertia",
+            "1,1,1",
+        ],
+        &["--cog"],
+    );
+}

@@ -29,9 +29,44 @@ pub enum Command {
     Mesh(MeshGenArgs),
     /// The free stream from NRLMSISE-00 at an altitude, date and solar activity.
     Env(EnvArgs),
+    /// Trim, stability derivatives, aerodynamic stiffness and the pitch / roll–yaw stability
+    /// conditions with gravity gradient (REFERENCE.md §9).
+    Stability(Box<StabilityArgs>),
     /// Time every shadow method on meshes and compare them with a high-resolution reference
     /// (a markdown table on stdout).
     BenchShadow(Box<BenchShadowArgs>),
+}
+
+/// `fmfray stability`.
+#[derive(Args, Debug)]
+pub struct StabilityArgs {
+    /// Mesh options.
+    #[command(flatten)]
+    pub mesh: MeshOpts,
+    /// Flow and model.
+    #[command(flatten)]
+    pub flow: FlowOpts,
+    /// Atmosphere and orbit (gives q and the orbit rate; without it only gravity gradient).
+    #[command(flatten)]
+    pub env: EnvOpts,
+    /// Centre of mass x,y,z [m], mesh frame (the moment reference point).
+    #[arg(long, allow_hyphen_values = true)]
+    pub cog: String,
+    /// Principal moments of inertia Ix,Iy,Iz [kg·m²] (body axes).
+    #[arg(long)]
+    pub inertia: String,
+    /// Reference area A_ref [m²] [default: frontal area at α = β = 0].
+    #[arg(long)]
+    pub aref: Option<f64>,
+    /// Reference length L_ref [m] [default: body length along x].
+    #[arg(long)]
+    pub lref: Option<f64>,
+    /// Shadow method: none, panel, raycast, map.
+    #[arg(long, default_value = "none")]
+    pub shadow: String,
+    /// Output format: text or json.
+    #[arg(long, default_value = "text")]
+    pub format: String,
 }
 
 /// `fmfray bench-shadow`.

@@ -23,6 +23,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Mesh(a) => mesh_gen(a),
         Command::BenchShadow(a) => bench_shadow(*a),
         Command::Env(a) => env::env_command(a),
+        Command::Stability(a) => stability(*a),
     }
 }
 
@@ -473,6 +474,144 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
         rayon::current_num_threads()
     );
     emit(None, &bench::markdown(&rows, &note))
+}
+
+fn stability(a: args::StabilityArgs) -> Result<()> {
+    use crate::stability::{conditions, derivatives, orbit_rate, stiffness, trim, Inertia};
+    let loaded = a.mesh.load()?;
+    let (flows, environment, _) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
+    if flows.len() != 1 {
+        return Err(Error::parameter(
+            "--species",
+            &a.env.species,
+            "mean for stability (each is not supported here yet)",
+        ));
+    }
+    let cog = config::parse_point("--cog", &a.cog)?;
+    let inertia = {
+        let v: Vec<f64> = a
+            .inertia
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|_| {
+                Error::parameter("--inertia", &a.inertia, "three numbers Ix,Iy,Iz in kg·m²")
+            })?;
+        if v.len() != 3 {
+            return Err(Error::parameter(
+                "--inertia",
+                &a.inertia,
+                "three numbers Ix,Iy,Iz in kg·m²",
+            ));
+        }
+        Inertia::new(v[0], v[1], v[2])?
+    };
+    let choice = crate::database::default_reference(
+        &loaded.mesh,
+        &loaded.panels,
+        a.aref,
+        a.lref,
+        Some(cog),
+    )?;
+    let shadow =
+        a.shadow
+            .parse::<ShadowKind>()?
+            .build(&loaded.panels, &Default::default(), None)?;
+    let case = crate::database::Case {
+        panels: &loaded.panels,
+        laws: flows[0].1.laws.clone(),
+        shadow: shadow.as_ref(),
+        reference: choice.reference,
+    };
+    let (ta, tb) = trim(&case, 10.0)?;
+    let (a0, b0) = (ta.unwrap_or(0.0), tb.unwrap_or(0.0));
+    let d = derivatives(&case, a0, b0)?;
+    let k = inertia.ratios();
+    let (q, n) = match &environment {
+        Some(e) => (e.dynamic_pressure, orbit_rate(e.inputs.altitude_km)),
+        None => (0.0, f64::NAN),
+    };
+    let (a_p, a_y) = if environment.is_some() {
+        stiffness(
+            q,
+            choice.reference.area,
+            choice.reference.length,
+            n,
+            &inertia,
+            &d,
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let conds = conditions(k, a_p, a_y);
+    let linear = conds[..4].iter().all(|c| c.holds);
+    let lyapunov = conds[4..].iter().all(|c| c.holds);
+    let verdict = match (linear, lyapunov) {
+        (_, true) => "stable (sufficient Lyapunov conditions hold)",
+        (true, false) => "marginally stable in the linear model (all roots imaginary); the sufficient conditions do not all hold",
+        (false, _) => "unstable",
+    };
+    let text = if a.format == "json" {
+        let doc = serde_json::json!({
+            "trim_alpha_deg": ta, "trim_beta_deg": tb, "step_deg": crate::stability::STEP_DEG,
+            "derivatives_per_rad": d, "cm_alpha": d.cm_alpha(), "cn_beta": d.cn_beta(),
+            "inertia_kg_m2": inertia.principal, "k1_k2_k3": k, "q_pa": q, "orbit_rate_rad_s": n,
+            "a_p": a_p, "a_y": a_y, "conditions": conds, "verdict": verdict,
+            "reference": choice.reference, "environment": environment,
+        });
+        serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
+    } else if a.format == "text" {
+        let mut s = String::new();
+        let f = |v: Option<f64>| v.map_or("none within ±10°".to_string(), |x| format!("{x:.4}°"));
+        s += &format!("trim: α* = {}, β* = {} (C_m = 0, C_n = 0)\n", f(ta), f(tb));
+        s += &format!(
+            "derivatives at trim (central differences ±{}°) [1/rad]:\n",
+            crate::stability::STEP_DEG
+        );
+        let names = ["C_D", "C_S", "C_L", "C_l", "C_m", "C_n"];
+        for (i, nm) in names.iter().enumerate() {
+            s += &format!(
+                "  ∂{nm}/∂α = {:+.6}   ∂{nm}/∂β = {:+.6}\n",
+                d.d_alpha[i], d.d_beta[i]
+            );
+        }
+        s += &format!(
+            "C_mα = {:+.6} /rad ({}), C_nβ = {:+.6} /rad ({})\n",
+            d.cm_alpha(),
+            if d.cm_alpha() < 0.0 {
+                "restoring"
+            } else {
+                "destabilising"
+            },
+            d.cn_beta(),
+            if d.cn_beta() > 0.0 {
+                "restoring"
+            } else {
+                "destabilising"
+            }
+        );
+        s += &format!(
+            "inertia Ix, Iy, Iz = {:?} kg·m²; k1 = σ_x = {:.5}, k2 = {:.5}, k3 = σ_z = {:.5}\n",
+            inertia.principal, k[0], k[1], k[2]
+        );
+        match &environment {
+            Some(e) => s += &format!("q = {:.4e} Pa at {} km, n = {:.5e} rad/s; aerodynamic stiffness a_p = {:.5}, a_y = {:.5}\n", q, e.inputs.altitude_km, n, a_p, a_y),
+            None => s += "no --altitude-km: gravity gradient only (a_p = a_y = 0)\n",
+        }
+        for c in &conds {
+            s += &format!(
+                "  {:<26} {:+.6}  {}\n",
+                c.name,
+                c.margin,
+                if c.holds { "holds" } else { "FAILS" }
+            );
+        }
+        s += &format!("verdict: {verdict}\n");
+        s
+    } else {
+        return Err(Error::parameter("--format", &a.format, "text or json"));
+    };
+    emit(None, &text)
 }
 
 fn mesh_gen(a: MeshGenArgs) -> Result<()> {
