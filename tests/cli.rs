@@ -844,3 +844,50 @@ fn stability_command() {
         &["--cog"],
     );
 }
+
+#[test]
+fn response_command() {
+    // k2 = (Ix − Iz)/Iy > 0: gravity gradient alone keeps pitch bounded; then k2 = 0 with
+    // a_p = 0.25 puts pitch at half the orbit rate, the Mathieu resonance of a day/night q.
+    let o = fmfray(&[
+        "response",
+        "--inertia",
+        "2,3,1.5",
+        "--orbits",
+        "2",
+        "--steps-per-orbit",
+        "100",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(s.starts_with("orbit,theta_deg,phi_deg,psi_deg"));
+    assert_eq!(s.lines().count(), 202);
+    assert!(
+        stderr(&o).contains("Floquet") && stderr(&o).contains("bounded"),
+        "{}",
+        stderr(&o)
+    );
+    let o = fmfray(&[
+        "response",
+        "--inertia",
+        "1,1.5,1",
+        "--a-p",
+        "0.25",
+        "--day-night-ratio",
+        "3",
+        "--orbits",
+        "1",
+    ]);
+    assert!(stderr(&o).contains("growing"), "{}", stderr(&o));
+    fails(&["response", "--inertia", "1,2"], &["--inertia"]);
+    fails(
+        &[
+            "response",
+            "--inertia",
+            "2,3,1.5",
+            "--day-night-ratio",
+            "0.5",
+        ],
+        &["--day-night-ratio"],
+    );
+}

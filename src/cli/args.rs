@@ -32,6 +32,9 @@ pub enum Command {
     /// Trim, stability derivatives, aerodynamic stiffness and the pitch / roll–yaw stability
     /// conditions with gravity gradient (REFERENCE.md §9).
     Stability(Box<StabilityArgs>),
+    /// Time response of the linearised pitch and roll–yaw equations (CSV on stdout, Floquet
+    /// multipliers of pitch on stderr).
+    Response(ResponseArgs),
     /// Time every shadow method on meshes and compare them with a high-resolution reference
     /// (a markdown table on stdout).
     BenchShadow(Box<BenchShadowArgs>),
@@ -67,6 +70,32 @@ pub struct StabilityArgs {
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,
+}
+
+/// `fmfray response`.
+#[derive(Args, Debug)]
+pub struct ResponseArgs {
+    /// Principal moments of inertia Ix,Iy,Iz [kg·m²].
+    #[arg(long)]
+    pub inertia: String,
+    /// Mean pitch aerodynamic stiffness a_p (from `fmfray stability`) [–].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub a_p: f64,
+    /// Mean yaw aerodynamic stiffness a_y [–].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub a_y: f64,
+    /// Day/night dynamic-pressure ratio (q ∝ 1 + ε cos τ, ε = (r−1)/(r+1)) [default: constant q].
+    #[arg(long)]
+    pub day_night_ratio: Option<f64>,
+    /// Initial pitch, roll, yaw [deg] as θ,φ,ψ.
+    #[arg(long, default_value = "1,1,1", allow_hyphen_values = true)]
+    pub initial_deg: String,
+    /// Orbits to integrate.
+    #[arg(long, default_value_t = 10.0)]
+    pub orbits: f64,
+    /// RK4 steps per orbit.
+    #[arg(long, default_value_t = 720)]
+    pub steps_per_orbit: usize,
 }
 
 /// `fmfray bench-shadow`.

@@ -24,6 +24,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::BenchShadow(a) => bench_shadow(*a),
         Command::Env(a) => env::env_command(a),
         Command::Stability(a) => stability(*a),
+        Command::Response(a) => response(a),
     }
 }
 
@@ -612,6 +613,77 @@ fn stability(a: args::StabilityArgs) -> Result<()> {
         return Err(Error::parameter("--format", &a.format, "text or json"));
     };
     emit(None, &text)
+}
+
+fn response(a: args::ResponseArgs) -> Result<()> {
+    use crate::stability::response::{Linear, Modulation};
+    let nums = |name: &str, s: &str| -> Result<Vec<f64>> {
+        let v: Vec<f64> = s
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|_| Error::parameter(name, s, "three comma-separated numbers"))?;
+        if v.len() == 3 && v.iter().all(|x| x.is_finite()) {
+            Ok(v)
+        } else {
+            Err(Error::parameter(
+                name,
+                s,
+                "three comma-separated finite numbers",
+            ))
+        }
+    };
+    let i = nums("--inertia", &a.inertia)?;
+    let inertia = crate::stability::Inertia::new(i[0], i[1], i[2])?;
+    let x0 = nums("--initial-deg", &a.initial_deg)?;
+    if !(a.orbits.is_finite()
+        && a.orbits > 0.0
+        && a.orbits <= 1e4
+        && (16..=1_000_000).contains(&a.steps_per_orbit))
+    {
+        return Err(Error::parameter(
+            "--orbits/--steps-per-orbit",
+            format!("{}/{}", a.orbits, a.steps_per_orbit),
+            "0 < orbits ≤ 1e4 and 16…1e6 steps per orbit",
+        ));
+    }
+    let modulation = match a.day_night_ratio {
+        None => Modulation::Constant,
+        Some(r) if r.is_finite() && r >= 1.0 => Modulation::DayNight { ratio: r },
+        Some(r) => return Err(Error::parameter("--day-night-ratio", r, "a ratio ≥ 1")),
+    };
+    let sys = Linear {
+        k: inertia.ratios(),
+        a_p: a.a_p,
+        a_y: a.a_y,
+        modulation,
+    };
+    let path = sys.integrate(
+        [
+            x0[0].to_radians(),
+            0.0,
+            x0[1].to_radians(),
+            0.0,
+            x0[2].to_radians(),
+            0.0,
+        ],
+        a.orbits,
+        a.steps_per_orbit,
+    );
+    let [l1, l2] = sys.pitch_floquet(a.steps_per_orbit.max(1000));
+    let mag = |l: (f64, f64)| (l.0 * l.0 + l.1 * l.1).sqrt();
+    eprintln!("pitch Floquet multipliers over one orbit: {:.6}{:+.6}i, {:.6}{:+.6}i (|λ| = {:.6}, {:.6}: {})", l1.0, l1.1, l2.0, l2.1, mag(l1), mag(l2), if mag(l1).max(mag(l2)) <= 1.0 + 1e-6 { "bounded" } else { "growing" });
+    let mut s = String::from("orbit,theta_deg,phi_deg,psi_deg\n");
+    for (t, x) in &path {
+        s += &format!(
+            "{},{},{},{}\n",
+            t / (2.0 * std::f64::consts::PI),
+            x[0].to_degrees(),
+            x[2].to_degrees(),
+            x[4].to_degrees()
+        );
+    }
+    emit(None, &s)
 }
 
 fn mesh_gen(a: MeshGenArgs) -> Result<()> {

@@ -5,12 +5,14 @@
 //! Conventions: body axes x forward, y right, z down; pitch up by θ gives α = θ, yaw right by ψ
 //! gives β = −ψ (REFERENCE.md §1); moments about the centre of mass (the case's reference point).
 
+pub mod response;
+
 use crate::aero::Coefficients;
 use crate::database::Case;
 use crate::error::{Error, Result};
 use crate::frames::FlowAngles;
 
-/// Central-difference step of the derivatives [deg] (REFERENCE.md §9: ≤ 0.5°).
+/// Central-difference step of the derivatives \[deg\] (REFERENCE.md §9: ≤ 0.5°).
 pub const STEP_DEG: f64 = 0.5;
 
 /// First-order derivatives of the coefficients with respect to α and β [1/rad].
@@ -37,7 +39,7 @@ fn vector(c: &Coefficients) -> [f64; 6] {
     [c.cd, c.cs, c.cl, c.cmx, c.cmy, c.cmz]
 }
 
-/// Derivatives at `(α, β)` [deg] by central differences of ±[`STEP_DEG`].
+/// Derivatives at `(α, β)` \[deg\] by central differences of ±[`STEP_DEG`].
 pub fn derivatives(case: &Case<'_>, alpha_deg: f64, beta_deg: f64) -> Result<Derivatives> {
     let h = STEP_DEG;
     let at = |a: f64, b: f64| {
