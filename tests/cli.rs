@@ -891,3 +891,61 @@ fn response_command() {
         &["--day-night-ratio"],
     );
 }
+
+/// `fmfray dumping`: torque capacity per axis is q A_ref L_ref × the extreme C_M over the offsets,
+/// and the momentum per orbit is that torque times the orbit period.
+#[test]
+fn dumping_command() {
+    let o = fmfray(&[
+        "dumping",
+        "meshes/cubesat_3u_panels.obj",
+        "--cog",
+        "0,0,0",
+        "--altitude-km",
+        "300",
+        "--offset-limit",
+        "5",
+        "--steps",
+        "5",
+        "--mass",
+        "4",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let (q, period) = (v["q_pa"].as_f64().unwrap(), v["period_s"].as_f64().unwrap());
+    let pitch = &v["axes"][1];
+    let t = pitch["max_torque_nm"]
+        .as_f64()
+        .unwrap()
+        .abs()
+        .max(pitch["min_torque_nm"].as_f64().unwrap().abs());
+    assert!(
+        (pitch["momentum_per_orbit_nms"].as_f64().unwrap() - t * period).abs()
+            < 1e-12 * t * period + 1e-18
+    );
+    assert!(t > 0.0 && q > 0.0 && (5000.0..6000.0).contains(&period));
+    // A ±5° pitch offset gives |C_m| ≈ 0.1 (C_mα ≈ −1.27 /rad): torque ≈ q A L · 0.11.
+    let r = &v["reference"];
+    let cm = t / (q * r["area"].as_f64().unwrap() * r["length"].as_f64().unwrap());
+    assert!((0.05..0.2).contains(&cm), "|C_m| = {cm}");
+    assert!(v["delta_v_per_year_m_s"][1].as_f64().is_some());
+    fails(
+        &["dumping", "meshes/cubesat_3u_panels.obj", "--cog", "0,0,0"],
+        &["--altitude-km"],
+    );
+    fails(
+        &[
+            "dumping",
+            "meshes/cubesat_3u_panels.obj",
+            "--cog",
+            "0,0,0",
+            "--altitude-km",
+            "300",
+            "--mass",
+            "-1",
+        ],
+        &["--mass"],
+    );
+}

@@ -35,6 +35,9 @@ pub enum Command {
     /// Time response of the linearised pitch and roll–yaw equations (CSV on stdout, Floquet
     /// multipliers of pitch on stderr).
     Response(ResponseArgs),
+    /// Momentum-dumping capacity: torque per axis from attitude offsets, momentum per orbit,
+    /// and the drag it costs (REFERENCE.md §9.1).
+    Dumping(Box<DumpingArgs>),
     /// Time every shadow method on meshes and compare them with a high-resolution reference
     /// (a markdown table on stdout).
     BenchShadow(Box<BenchShadowArgs>),
@@ -96,6 +99,44 @@ pub struct ResponseArgs {
     /// RK4 steps per orbit.
     #[arg(long, default_value_t = 720)]
     pub steps_per_orbit: usize,
+}
+
+/// `fmfray dumping`.
+#[derive(Args, Debug)]
+pub struct DumpingArgs {
+    /// Mesh options.
+    #[command(flatten)]
+    pub mesh: MeshOpts,
+    /// Flow and model.
+    #[command(flatten)]
+    pub flow: FlowOpts,
+    /// Atmosphere and orbit (`--altitude-km` is required: it sets q and the orbit period).
+    #[command(flatten)]
+    pub env: EnvOpts,
+    /// Centre of mass x,y,z [m], mesh frame.
+    #[arg(long, allow_hyphen_values = true)]
+    pub cog: String,
+    /// Largest attitude offset from trim in α and β [deg].
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
+    pub offset_limit: f64,
+    /// Offsets per angle across ±limit.
+    #[arg(long, default_value_t = 11)]
+    pub steps: usize,
+    /// Spacecraft mass [kg], for the ΔV per year of the drag increment.
+    #[arg(long, allow_hyphen_values = true)]
+    pub mass: Option<f64>,
+    /// Reference area A_ref [m²] [default: frontal area at α = β = 0].
+    #[arg(long)]
+    pub aref: Option<f64>,
+    /// Reference length L_ref [m] [default: body length along x].
+    #[arg(long)]
+    pub lref: Option<f64>,
+    /// Shadow method: none, panel, raycast, map.
+    #[arg(long, default_value = "none")]
+    pub shadow: String,
+    /// Output format: text or json.
+    #[arg(long, default_value = "text")]
+    pub format: String,
 }
 
 /// `fmfray bench-shadow`.

@@ -25,6 +25,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Env(a) => env::env_command(a),
         Command::Stability(a) => stability(*a),
         Command::Response(a) => response(a),
+        Command::Dumping(a) => dumping(*a),
     }
 }
 
@@ -684,6 +685,100 @@ fn response(a: args::ResponseArgs) -> Result<()> {
         );
     }
     emit(None, &s)
+}
+
+fn dumping(a: args::DumpingArgs) -> Result<()> {
+    use crate::stability::dumping::{capacity, delta_v_per_year};
+    let loaded = a.mesh.load()?;
+    if a.env.altitude_km.is_none() {
+        return Err(Error::parameter(
+            "--altitude-km",
+            "(none)",
+            "an altitude: the dynamic pressure and orbit period come from the atmosphere",
+        ));
+    }
+    if !(a.offset_limit.is_finite()
+        && a.offset_limit > 0.0
+        && a.offset_limit <= 45.0
+        && (2..=101).contains(&a.steps))
+    {
+        return Err(Error::parameter(
+            "--offset-limit/--steps",
+            format!("{}/{}", a.offset_limit, a.steps),
+            "a limit in (0, 45] degrees and 2…101 steps",
+        ));
+    }
+    if let Some(m) = a.mass {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(Error::parameter("--mass", m, "a mass > 0 kg"));
+        }
+    }
+    let (flows, environment, _) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
+    if flows.len() != 1 {
+        return Err(Error::parameter(
+            "--species",
+            &a.env.species,
+            "mean for dumping (each is not supported here yet)",
+        ));
+    }
+    let env = environment.expect("altitude given");
+    let cog = config::parse_point("--cog", &a.cog)?;
+    let choice = crate::database::default_reference(
+        &loaded.mesh,
+        &loaded.panels,
+        a.aref,
+        a.lref,
+        Some(cog),
+    )?;
+    let shadow =
+        a.shadow
+            .parse::<ShadowKind>()?
+            .build(&loaded.panels, &Default::default(), None)?;
+    let case = crate::database::Case {
+        panels: &loaded.panels,
+        laws: flows[0].1.laws.clone(),
+        shadow: shadow.as_ref(),
+        reference: choice.reference,
+    };
+    let (ta, tb) = crate::stability::trim(&case, 10.0)?;
+    let trim = (ta.unwrap_or(0.0), tb.unwrap_or(0.0));
+    let period = 2.0 * std::f64::consts::PI / crate::stability::orbit_rate(env.inputs.altitude_km);
+    let caps = capacity(
+        &case,
+        trim,
+        a.offset_limit,
+        a.steps,
+        env.dynamic_pressure,
+        period,
+    )?;
+    let names = ["roll (x)", "pitch (y)", "yaw (z)"];
+    let text = if a.format == "json" {
+        let dv: Vec<Option<f64>> = caps
+            .iter()
+            .map(|c| a.mass.map(|m| delta_v_per_year(c.drag_increment_n, m)))
+            .collect();
+        let doc = serde_json::json!({"trim_deg": trim, "q_pa": env.dynamic_pressure, "period_s": period, "offset_limit_deg": a.offset_limit, "axes": caps, "delta_v_per_year_m_s": dv, "reference": choice.reference});
+        serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
+    } else if a.format == "text" {
+        let mut s = format!("q = {:.4e} Pa at {} km, orbit period {:.1} s, trim (α, β) = ({:.3}, {:.3})°, offsets within ±{}°\n", env.dynamic_pressure, env.inputs.altitude_km, period, trim.0, trim.1, a.offset_limit);
+        for (c, n) in caps.iter().zip(names) {
+            s += &format!(
+                "{n:<10} torque {:+.4e} N·m at (α, β) = ({:.2}, {:.2})°, {:+.4e} N·m at ({:.2}, {:.2})°; momentum per orbit {:.4e} N·m·s; drag increment {:+.4e} N",
+                c.max_torque_nm, c.max_at_deg.0, c.max_at_deg.1, c.min_torque_nm, c.min_at_deg.0, c.min_at_deg.1, c.momentum_per_orbit_nms, c.drag_increment_n
+            );
+            if let Some(m) = a.mass {
+                s += &format!(
+                    " (ΔV {:.4e} m/s per year at {m} kg)",
+                    delta_v_per_year(c.drag_increment_n, m)
+                );
+            }
+            s += "\n";
+        }
+        s
+    } else {
+        return Err(Error::parameter("--format", &a.format, "text or json"));
+    };
+    emit(None, &text)
 }
 
 fn mesh_gen(a: MeshGenArgs) -> Result<()> {

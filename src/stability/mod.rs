@@ -5,6 +5,7 @@
 //! Conventions: body axes x forward, y right, z down; pitch up by θ gives α = θ, yaw right by ψ
 //! gives β = −ψ (REFERENCE.md §1); moments about the centre of mass (the case's reference point).
 
+pub mod dumping;
 pub mod response;
 
 use crate::aero::Coefficients;
