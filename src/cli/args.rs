@@ -43,24 +43,21 @@ pub enum Command {
     BenchShadow(Box<BenchShadowArgs>),
 }
 
-/// `fmfray stability`.
-#[derive(Args, Debug)]
-pub struct StabilityArgs {
+/// The body about its centre of mass, shared by the attitude commands (`stability`, `dumping`).
+#[derive(Args, Debug, Clone)]
+pub struct BodyOpts {
     /// Mesh options.
     #[command(flatten)]
     pub mesh: MeshOpts,
     /// Flow and model.
     #[command(flatten)]
     pub flow: FlowOpts,
-    /// Atmosphere and orbit (gives q and the orbit rate; without it only gravity gradient).
+    /// Atmosphere and orbit (gives q and the orbit rate).
     #[command(flatten)]
     pub env: EnvOpts,
     /// Centre of mass x,y,z [m], mesh frame (the moment reference point).
     #[arg(long, allow_hyphen_values = true)]
     pub cog: String,
-    /// Principal moments of inertia Ix,Iy,Iz [kg·m²] (body axes).
-    #[arg(long)]
-    pub inertia: String,
     /// Reference area A_ref [m²] [default: frontal area at α = β = 0].
     #[arg(long)]
     pub aref: Option<f64>,
@@ -70,6 +67,17 @@ pub struct StabilityArgs {
     /// Shadow method: none, panel, raycast, map.
     #[arg(long, default_value = "none")]
     pub shadow: String,
+}
+
+/// `fmfray stability`.
+#[derive(Args, Debug)]
+pub struct StabilityArgs {
+    /// The body (without --altitude-km: gravity gradient only).
+    #[command(flatten)]
+    pub body: BodyOpts,
+    /// Principal moments of inertia Ix,Iy,Iz [kg·m²] (body axes).
+    #[arg(long)]
+    pub inertia: String,
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,
@@ -104,18 +112,9 @@ pub struct ResponseArgs {
 /// `fmfray dumping`.
 #[derive(Args, Debug)]
 pub struct DumpingArgs {
-    /// Mesh options.
+    /// The body (`--altitude-km` is required: it sets q and the orbit period).
     #[command(flatten)]
-    pub mesh: MeshOpts,
-    /// Flow and model.
-    #[command(flatten)]
-    pub flow: FlowOpts,
-    /// Atmosphere and orbit (`--altitude-km` is required: it sets q and the orbit period).
-    #[command(flatten)]
-    pub env: EnvOpts,
-    /// Centre of mass x,y,z [m], mesh frame.
-    #[arg(long, allow_hyphen_values = true)]
-    pub cog: String,
+    pub body: BodyOpts,
     /// Largest attitude offset from trim in α and β [deg].
     #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
     pub offset_limit: f64,
@@ -125,15 +124,6 @@ pub struct DumpingArgs {
     /// Spacecraft mass [kg], for the ΔV per year of the drag increment.
     #[arg(long, allow_hyphen_values = true)]
     pub mass: Option<f64>,
-    /// Reference area A_ref [m²] [default: frontal area at α = β = 0].
-    #[arg(long)]
-    pub aref: Option<f64>,
-    /// Reference length L_ref [m] [default: body length along x].
-    #[arg(long)]
-    pub lref: Option<f64>,
-    /// Shadow method: none, panel, raycast, map.
-    #[arg(long, default_value = "none")]
-    pub shadow: String,
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,

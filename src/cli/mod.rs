@@ -478,18 +478,62 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
     emit(None, &bench::markdown(&rows, &note))
 }
 
+/// A body ready for attitude analysis: mesh, mean-gas panel laws, environment, reference about
+/// the centre of mass, and shadow method (shared by `stability` and `dumping`).
+struct Body {
+    loaded: config::LoadedMesh,
+    laws: Vec<crate::gsi::PanelLaw>,
+    environment: Option<crate::environment::Environment>,
+    choice: crate::database::ReferenceChoice,
+    shadow: Box<dyn crate::shadow::ShadowMethod>,
+}
+
+impl Body {
+    fn new(o: &args::BodyOpts, command: &str) -> Result<Self> {
+        let loaded = o.mesh.load()?;
+        let (mut flows, environment, _) = env::flows(&o.flow, &o.env, &loaded.mesh)?;
+        if flows.len() != 1 {
+            return Err(Error::parameter(
+                "--species",
+                &o.env.species,
+                &format!("mean for {command} (each is not supported here yet)"),
+            ));
+        }
+        let cog = config::parse_point("--cog", &o.cog)?;
+        let choice = crate::database::default_reference(
+            &loaded.mesh,
+            &loaded.panels,
+            o.aref,
+            o.lref,
+            Some(cog),
+        )?;
+        let shadow =
+            o.shadow
+                .parse::<ShadowKind>()?
+                .build(&loaded.panels, &Default::default(), None)?;
+        let laws = flows.remove(0).1.laws;
+        Ok(Self {
+            loaded,
+            laws,
+            environment,
+            choice,
+            shadow,
+        })
+    }
+
+    fn case(&self) -> crate::database::Case<'_> {
+        crate::database::Case {
+            panels: &self.loaded.panels,
+            laws: self.laws.clone(),
+            shadow: self.shadow.as_ref(),
+            reference: self.choice.reference,
+        }
+    }
+}
+
 fn stability(a: args::StabilityArgs) -> Result<()> {
     use crate::stability::{conditions, derivatives, orbit_rate, stiffness, trim, Inertia};
-    let loaded = a.mesh.load()?;
-    let (flows, environment, _) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
-    if flows.len() != 1 {
-        return Err(Error::parameter(
-            "--species",
-            &a.env.species,
-            "mean for stability (each is not supported here yet)",
-        ));
-    }
-    let cog = config::parse_point("--cog", &a.cog)?;
+    let body = Body::new(&a.body, "stability")?;
     let inertia = {
         let v: Vec<f64> = a
             .inertia
@@ -508,23 +552,8 @@ fn stability(a: args::StabilityArgs) -> Result<()> {
         }
         Inertia::new(v[0], v[1], v[2])?
     };
-    let choice = crate::database::default_reference(
-        &loaded.mesh,
-        &loaded.panels,
-        a.aref,
-        a.lref,
-        Some(cog),
-    )?;
-    let shadow =
-        a.shadow
-            .parse::<ShadowKind>()?
-            .build(&loaded.panels, &Default::default(), None)?;
-    let case = crate::database::Case {
-        panels: &loaded.panels,
-        laws: flows[0].1.laws.clone(),
-        shadow: shadow.as_ref(),
-        reference: choice.reference,
-    };
+    let (environment, choice) = (&body.environment, &body.choice);
+    let case = body.case();
     let (ta, tb) = trim(&case, 10.0)?;
     let (a0, b0) = (ta.unwrap_or(0.0), tb.unwrap_or(0.0));
     let d = derivatives(&case, a0, b0)?;
@@ -689,8 +718,7 @@ fn response(a: args::ResponseArgs) -> Result<()> {
 
 fn dumping(a: args::DumpingArgs) -> Result<()> {
     use crate::stability::dumping::{capacity, delta_v_per_year};
-    let loaded = a.mesh.load()?;
-    if a.env.altitude_km.is_none() {
+    if a.body.env.altitude_km.is_none() {
         return Err(Error::parameter(
             "--altitude-km",
             "(none)",
@@ -713,33 +741,10 @@ fn dumping(a: args::DumpingArgs) -> Result<()> {
             return Err(Error::parameter("--mass", m, "a mass > 0 kg"));
         }
     }
-    let (flows, environment, _) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
-    if flows.len() != 1 {
-        return Err(Error::parameter(
-            "--species",
-            &a.env.species,
-            "mean for dumping (each is not supported here yet)",
-        ));
-    }
-    let env = environment.expect("altitude given");
-    let cog = config::parse_point("--cog", &a.cog)?;
-    let choice = crate::database::default_reference(
-        &loaded.mesh,
-        &loaded.panels,
-        a.aref,
-        a.lref,
-        Some(cog),
-    )?;
-    let shadow =
-        a.shadow
-            .parse::<ShadowKind>()?
-            .build(&loaded.panels, &Default::default(), None)?;
-    let case = crate::database::Case {
-        panels: &loaded.panels,
-        laws: flows[0].1.laws.clone(),
-        shadow: shadow.as_ref(),
-        reference: choice.reference,
-    };
+    let body = Body::new(&a.body, "dumping")?;
+    let env = body.environment.as_ref().expect("altitude given");
+    let choice = &body.choice;
+    let case = body.case();
     let (ta, tb) = crate::stability::trim(&case, 10.0)?;
     let trim = (ta.unwrap_or(0.0), tb.unwrap_or(0.0));
     let period = 2.0 * std::f64::consts::PI / crate::stability::orbit_rate(env.inputs.altitude_km);
