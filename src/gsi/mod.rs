@@ -260,8 +260,6 @@ pub struct PanelLaw {
     pub params: SurfaceParams,
     /// Sentman's `T_r/T∞` (for the other models: unused).
     pub tr_over_tinf: f64,
-    /// CLL fit `(β, γ, δ, ζ)` (for the other models: unused).
-    pub cll_fit: [f64; 4],
     /// CLL fit factor `F` of [`cll::fit_factor`] (for the other models: unused).
     pub cll_factor: f64,
 }
@@ -297,7 +295,6 @@ impl PanelLaw {
                 tau_w,
                 params.tr_convention,
             ),
-            cll_fit,
             cll_factor: cll::fit_factor(s, params.alpha_n, tau_w, cll_fit),
         })
     }

@@ -3,7 +3,7 @@
 //! * **Coverage rule**: a pixel belongs to a triangle when its centre `(ix + ½, iy + ½)` is
 //!   inside; centres exactly on an edge belong to the triangle for which that edge is a top or
 //!   left edge (triangles are counter-clockwise in pixel space), so a shared edge is counted once.
-//!   Edge functions are evaluated with the endpoints in canonical order ([`edge_canonical`]) so
+//!   Edge functions are evaluated with the endpoints in canonical order (`Edge`, the shader's `edge_canonical`) so
 //!   both triangles of a shared edge see exactly opposite values.
 //! * **Depth**: per-pixel depth `d ∈ \[0, 1\]` (0 = furthest upstream) interpolated in f32 and
 //!   quantised to 31 bits; the key is `(q(d) << 1) | back`, so at equal depth a front-facing
@@ -24,18 +24,6 @@ pub fn edge(a: [f32; 2], b: [f32; 2], p: [f32; 2]) -> f32 {
     (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
 }
 
-/// The edge function with the edge's endpoints in canonical (lexicographic) order, negated when
-/// swapped: the two triangles sharing an edge then evaluate exactly opposite values, so the
-/// top-left rule decides every pixel centre on the edge once, despite f32 rounding.
-#[inline]
-pub fn edge_canonical(a: [f32; 2], b: [f32; 2], p: [f32; 2]) -> f32 {
-    if a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]) {
-        edge(a, b, p)
-    } else {
-        -edge(b, a, p)
-    }
-}
-
 /// Top-left rule for a counter-clockwise triangle (y up): a left edge goes down, a top edge
 /// is horizontal and goes left.
 #[inline]
@@ -50,7 +38,7 @@ fn covers(w: f32, tl: bool) -> bool {
 }
 
 /// One edge in canonical order: `w(p) = sign · ((b − a) × (p − a))` with `a < b`
-/// lexicographically; the same operations as [`edge_canonical`], with `b − a` hoisted.
+/// lexicographically; the same operations as the shader's `edge_canonical`, with `b − a` hoisted.
 #[derive(Clone, Copy)]
 struct Edge {
     a: [f32; 2],
