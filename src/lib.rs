@@ -54,5 +54,6 @@ pub mod mesh;
 pub mod output;
 pub mod shadow;
 pub mod stability;
+pub mod tpmc;
 
 pub use error::{Error, Result};

@@ -949,3 +949,125 @@ fn dumping_command() {
         &["--mass"],
     );
 }
+
+/// `fmfray tpmc`: the sweep's columns plus errors and counts; the closed-form cube through the
+/// CLI within 3σ; `--compare` prints the side-by-side table; per-panel loads; clear errors.
+#[test]
+fn tpmc_command() {
+    let o = fmfray(&[
+        "tpmc",
+        "meshes/cube.obj",
+        "--alpha",
+        "0",
+        "--beta",
+        "0,45",
+        "--particles",
+        "200000",
+        "--seed",
+        "5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert_eq!(
+        header,
+        format!("{HEADER},cd_err,cs_err,cl_err,cx_err,cy_err,cz_err,cmx_err,cmy_err,cmz_err,particles,rays,multi_hit_frac")
+    );
+    let r: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // REFERENCE.md §6.5 cube, Sentman α_E = 1, τ_w = 0.3, s = 8 (the CLI defaults).
+    for (row, exact) in r.iter().zip([2.419071, 3.112923]) {
+        assert!(
+            (row[2] - exact).abs() < 3.0 * row[14],
+            "{} ± {} vs {exact}",
+            row[2],
+            row[14]
+        );
+        assert_eq!(row[23], 200000.0);
+        assert_eq!(row[25], 0.0, "a convex body has no multiple hits");
+    }
+    let e = stderr(&o);
+    assert!(
+        e.contains("M casts/s") && e.contains("hits per particle"),
+        "{e}"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("db.csv");
+    let panels = dir.path().join("panels.csv");
+    let o = fmfray(&[
+        "tpmc",
+        "meshes/v_groove_90.obj",
+        "--model",
+        "maxwell",
+        "--accommodation",
+        "0",
+        "--speed-ratio",
+        "10000",
+        "--aref",
+        "2.8284271247461903",
+        "--particles",
+        "100000",
+        "--compare",
+        "--out",
+        db.to_str().unwrap(),
+        "--panel-out",
+        panels.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    assert!(table.contains("| C_D panel | C_D TPMC | Δ/σ |"), "{table}");
+    let row = table.lines().last().unwrap();
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let panel_cd: f64 = cells[3].parse().unwrap();
+    let tpmc_cd: f64 = cells[4].split(' ').next().unwrap().parse().unwrap();
+    assert!(
+        (panel_cd - 2.0).abs() < 1e-3 && (tpmc_cd - 4.0).abs() < 5e-3,
+        "{row}"
+    );
+    assert!(std::fs::read_to_string(&db).unwrap().starts_with(HEADER));
+    let p = std::fs::read_to_string(&panels).unwrap();
+    let mut lines = p.lines();
+    assert_eq!(
+        lines.next(),
+        Some("panel,material,area_m2,cfx_area,cfy_area,cfz_area,cp,ctau,hits")
+    );
+    // Specular hyperthermal: each inner panel carries c_p ≈ 4γ² = 2 from the first hit plus
+    // the same again from the second (both hits at 45°), so c_p ≈ 4; the back faces carry nothing.
+    let mut loaded = 0;
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        let hits: u64 = f[8].parse().unwrap();
+        if hits > 0 {
+            let cp: f64 = f[6].parse().unwrap();
+            assert!((cp - 4.0).abs() < 0.25, "{l}");
+            loaded += 1;
+        }
+    }
+    assert_eq!(
+        loaded, 64,
+        "the 64 inner triangles are hit, the 64 outer ones not"
+    );
+
+    fails(
+        &["tpmc", "meshes/cube.obj", "--model", "newton"],
+        &["--model", "scattering kernel"],
+    );
+    fails(
+        &["tpmc", "meshes/cube.obj", "--particles", "10"],
+        &["--particles", "at least 640"],
+    );
+    fails(
+        &[
+            "tpmc",
+            "meshes/cube.obj",
+            "--alpha",
+            "0,5",
+            "--panel-out",
+            "x.csv",
+        ],
+        &["--panel-out", "single attitude"],
+    );
+}

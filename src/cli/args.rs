@@ -38,6 +38,9 @@ pub enum Command {
     /// Momentum-dumping capacity: torque per axis from attitude offsets, momentum per orbit,
     /// and the drag it costs (REFERENCE.md §9.1).
     Dumping(Box<DumpingArgs>),
+    /// Test-particle Monte Carlo with multiple reflections: the sweep's CSV plus 1-σ errors,
+    /// optionally side by side with the panel method (`--compare`).
+    Tpmc(Box<TpmcArgs>),
     /// Time every shadow method on meshes and compare them with a high-resolution reference
     /// (a markdown table on stdout).
     BenchShadow(Box<BenchShadowArgs>),
@@ -360,11 +363,66 @@ pub struct SweepArgs {
     pub quiet: bool,
 }
 
+/// `fmfray tpmc`.
+#[derive(Args, Debug)]
+pub struct TpmcArgs {
+    /// Mesh options.
+    #[command(flatten)]
+    pub mesh: MeshOpts,
+    /// Flow and model (maxwell: specular/diffuse mix, --accommodation 0 = specular; sentman,
+    /// dria: diffuse at T_r; cll: Cercignani–Lampis–Lord kernel).
+    #[command(flatten)]
+    pub flow: FlowOpts,
+    /// Reference quantities.
+    #[command(flatten)]
+    pub reference: RefOpts,
+    /// Atmosphere and orbit (instead of --speed-ratio/--velocity; mean gas only).
+    #[command(flatten)]
+    pub env: EnvOpts,
+    /// Angles of attack [deg]: start:end:step or a,b,c.
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub alpha: String,
+    /// Sideslip angles [deg]: start:end:step or a,b,c.
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub beta: String,
+    /// Test particles per attitude.
+    #[arg(long, default_value_t = crate::tpmc::DEFAULT_PARTICLES)]
+    pub particles: usize,
+    /// Random seed (results are identical for a seed whatever the thread count).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Wall hits after which a molecule is dropped (and counted).
+    #[arg(long, default_value_t = 100)]
+    pub max_bounces: u32,
+    /// Batches for the batch-means 1-σ errors.
+    #[arg(long, default_value_t = 64)]
+    pub batches: usize,
+    /// Print the panel method and TPMC side by side (a markdown table on stdout; the database
+    /// then goes only to --out).
+    #[arg(long)]
+    pub compare: bool,
+    /// Shadow method of the panel method in --compare: none, panel, raycast, map.
+    #[arg(long, default_value = "raycast")]
+    pub shadow: String,
+    /// Per-panel TPMC loads (CSV) for a single attitude.
+    #[arg(long)]
+    pub panel_out: Option<PathBuf>,
+    /// Output format: csv or json.
+    #[arg(long, default_value = "csv")]
+    pub format: String,
+    /// Output file (written whole or not at all) [default: stdout].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No input echo, progress or summary on stderr (warnings and errors still print).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
 /// `fmfray mesh`.
 #[derive(Args, Debug)]
 pub struct MeshGenArgs {
     /// What to generate: all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone,
-    /// cubesat-3u-panels, box-wing.
+    /// cubesat-3u-panels, box-wing, v-groove.
     pub kind: String,
     /// Output file (.obj) for one mesh.
     #[arg(long)]

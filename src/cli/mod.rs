@@ -4,6 +4,7 @@
 pub mod args;
 pub mod config;
 pub mod env;
+mod tpmc;
 
 use crate::database::{parse_angles, AngleGrid};
 use crate::error::{Error, Result};
@@ -26,10 +27,11 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Stability(a) => stability(*a),
         Command::Response(a) => response(a),
         Command::Dumping(a) => dumping(*a),
+        Command::Tpmc(a) => tpmc::tpmc(*a),
     }
 }
 
-fn emit(out: Option<&std::path::Path>, text: &str) -> Result<()> {
+pub(crate) fn emit(out: Option<&std::path::Path>, text: &str) -> Result<()> {
     match out {
         Some(p) => write_atomic(p, text.as_bytes()),
         None => {
@@ -92,43 +94,54 @@ fn info(a: InfoArgs) -> Result<()> {
     emit(None, &text)
 }
 
-/// Prints progress on stderr at most once a second, only to a terminal.
-struct Progress {
+/// A progress bar on stderr (indicatif) for work that takes more than a second: hidden for the
+/// first second, when stderr is not a terminal, and with `--quiet`.
+pub(crate) struct Progress {
+    bar: indicatif::ProgressBar,
     start: Instant,
-    last: std::sync::Mutex<Instant>,
-    total: usize,
+    shown: std::sync::atomic::AtomicBool,
     enabled: bool,
 }
 
 impl Progress {
-    fn new(total: usize, quiet: bool) -> Self {
-        let now = Instant::now();
+    /// A bar over `total` units of `what` (e.g. "attitudes").
+    pub(crate) fn new(total: usize, what: &str, quiet: bool) -> Self {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(total as u64),
+            indicatif::ProgressDrawTarget::hidden(),
+        );
+        if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+            "{{bar:40}} {{pos}}/{{len}} {what}, {{elapsed}} elapsed, ETA {{eta}}"
+        )) {
+            bar.set_style(style);
+        }
         Self {
-            start: now,
-            last: std::sync::Mutex::new(now),
-            total,
+            bar,
+            start: Instant::now(),
+            shown: false.into(),
             enabled: !quiet && std::io::stderr().is_terminal(),
         }
     }
-    fn tick(&self, done: usize) {
+
+    /// Reports `done` units finished (from any thread).
+    pub(crate) fn tick(&self, done: usize) {
         if !self.enabled {
             return;
         }
-        if let Ok(mut last) = self.last.try_lock() {
-            if last.elapsed().as_secs_f64() >= 1.0
-                || (done == self.total && self.start.elapsed().as_secs_f64() > 1.0)
-            {
-                *last = Instant::now();
-                eprint!(
-                    "\rsweep: {done}/{} attitudes, {:.1} s",
-                    self.total,
-                    self.start.elapsed().as_secs_f64()
-                );
-                if done == self.total {
-                    eprintln!();
-                }
-            }
+        if !self.shown.load(std::sync::atomic::Ordering::Relaxed)
+            && self.start.elapsed().as_secs_f64() > 1.0
+            && !self.shown.swap(true, std::sync::atomic::Ordering::Relaxed)
+        {
+            self.bar
+                .set_draw_target(indicatif::ProgressDrawTarget::stderr());
         }
+        self.bar.set_position(done as u64);
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        self.bar.finish_and_clear();
     }
 }
 
@@ -162,73 +175,22 @@ fn sweep(a: SweepArgs) -> Result<()> {
         };
     let shadow = shadow_kind.build(&loaded.panels, &shadow_opts, raster)?;
     let reference = choice.reference;
-    for w in &loaded.report.warnings {
-        eprintln!("fmfray: warning: {}: {w}", a.mesh.mesh.display());
-    }
-    if !a.quiet {
-        let r = &loaded.report;
-        eprintln!(
-            "fmfray sweep: {} — {} triangles, materials {}, closed: {}",
-            a.mesh.mesh.display(),
-            r.triangles,
-            loaded.mesh.material_names.join(", "),
-            if r.closed { "yes" } else { "no" }
-        );
-        let s = &flow.stream;
-        eprintln!(
-            "  model {}, s = {} ({}), T∞ = {} K, gas {} ({} g/mol)",
-            flow.model.name(),
-            s.speed_ratio,
-            flow.speed_ratio_source,
-            s.temperature,
-            s.species.name(),
-            s.molar_mass
-        );
-        for line in describe_materials(flow) {
-            eprintln!("  {line}");
-        }
-        if let Some(e) = &environment {
-            eprintln!(
-                "  atmosphere: {} km, ρ = {:.4e} kg/m³, T∞ = {:.1} K, V_rel = {:.1} m/s, q = {:.4e} Pa, F10.7 = {} / F10.7A = {} / Ap = {} ({})",
-                e.inputs.altitude_km, e.density, e.temperature, e.relative_speed, e.dynamic_pressure, e.f107, e.f107a, e.ap, e.indices_source
-            );
-            if flows.len() > 1 {
-                eprintln!(
-                    "  species evaluated separately (mass-fraction weights): {}",
-                    flows
-                        .iter()
-                        .map(|(w, f)| format!("{} {w:.3e}", f.stream.species.name()))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                );
-            }
-            if let Some(n) = &accommodation_note {
-                eprintln!("  accommodation: {n}");
-            }
-        }
-        let p = crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body));
-        eprintln!("  A_ref = {} m² ({})", reference.area, choice.area_note);
-        eprintln!("  L_ref = {} m ({})", reference.length, choice.length_note);
-        eprintln!("  moments about ({}, {}, {}) m, mesh frame; coefficients cmx/cmy/cmz in body axes (x fwd, y right, z down)", p.x, p.y, p.z);
-        eprintln!(
-            "  α: {} values [{} … {}] deg, β: {} values [{} … {}] deg, shadow {}",
-            grid.alpha_deg.len(),
-            grid.alpha_deg[0],
-            grid.alpha_deg[grid.alpha_deg.len() - 1],
-            grid.beta_deg.len(),
-            grid.beta_deg[0],
-            grid.beta_deg[grid.beta_deg.len() - 1],
-            shadow.name()
-        );
-    }
-    if let Some(e) = &environment {
-        let kn = e.knudsen(reference.length);
-        if kn < 10.0 {
-            eprintln!("fmfray: warning: Kn = {kn:.3} < 10 at {} km for L_ref = {} m: the flow is not free-molecular, and panel-method results are not valid there", e.inputs.altitude_km, reference.length);
-        }
-    }
+    echo_inputs(
+        &Echo {
+            command: "sweep",
+            mesh: &a.mesh.mesh,
+            loaded: &loaded,
+            flows: &flows,
+            environment: environment.as_ref(),
+            accommodation_note: accommodation_note.as_deref(),
+            choice: &choice,
+            grid: &grid,
+            shadow: shadow.name(),
+        },
+        a.quiet,
+    );
     let n = grid.alpha_deg.len() * grid.beta_deg.len();
-    let progress = Progress::new(n * flows.len(), a.quiet);
+    let progress = Progress::new(n * flows.len(), "attitudes", a.quiet);
     let t_setup = t0.elapsed();
     let mut stages = [std::time::Duration::ZERO; 3];
     #[cfg_attr(
@@ -315,6 +277,95 @@ fn sweep(a: SweepArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// What [`echo_inputs`] prints.
+pub(crate) struct Echo<'a> {
+    command: &'a str,
+    mesh: &'a std::path::Path,
+    loaded: &'a config::LoadedMesh,
+    flows: &'a [(f64, config::FlowSetup)],
+    environment: Option<&'a crate::environment::Environment>,
+    accommodation_note: Option<&'a str>,
+    choice: &'a crate::database::ReferenceChoice,
+    grid: &'a AngleGrid,
+    shadow: &'a str,
+}
+
+/// Echoes a run's inputs to stderr (unless `quiet`), and always its mesh warnings and a
+/// warning when the Knudsen number says the flow is not free-molecular.
+pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
+    let reference = e.choice.reference;
+    let flow = &e.flows[0].1;
+    for w in &e.loaded.report.warnings {
+        eprintln!("fmfray: warning: {}: {w}", e.mesh.display());
+    }
+    if !quiet {
+        let r = &e.loaded.report;
+        eprintln!(
+            "fmfray {}: {} — {} triangles, materials {}, closed: {}",
+            e.command,
+            e.mesh.display(),
+            r.triangles,
+            e.loaded.mesh.material_names.join(", "),
+            if r.closed { "yes" } else { "no" }
+        );
+        let s = &flow.stream;
+        eprintln!(
+            "  model {}, s = {} ({}), T∞ = {} K, gas {} ({} g/mol)",
+            flow.model.name(),
+            s.speed_ratio,
+            flow.speed_ratio_source,
+            s.temperature,
+            s.species.name(),
+            s.molar_mass
+        );
+        for line in describe_materials(flow) {
+            eprintln!("  {line}");
+        }
+        if let Some(env) = e.environment {
+            eprintln!(
+                "  atmosphere: {} km, ρ = {:.4e} kg/m³, T∞ = {:.1} K, V_rel = {:.1} m/s, q = {:.4e} Pa, F10.7 = {} / F10.7A = {} / Ap = {} ({})",
+                env.inputs.altitude_km, env.density, env.temperature, env.relative_speed, env.dynamic_pressure, env.f107, env.f107a, env.ap, env.indices_source
+            );
+            if e.flows.len() > 1 {
+                eprintln!(
+                    "  species evaluated separately (mass-fraction weights): {}",
+                    e.flows
+                        .iter()
+                        .map(|(w, f)| format!("{} {w:.3e}", f.stream.species.name()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+            if let Some(n) = e.accommodation_note {
+                eprintln!("  accommodation: {n}");
+            }
+        }
+        let p = crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body));
+        eprintln!("  A_ref = {} m² ({})", reference.area, e.choice.area_note);
+        eprintln!(
+            "  L_ref = {} m ({})",
+            reference.length, e.choice.length_note
+        );
+        eprintln!("  moments about ({}, {}, {}) m, mesh frame; coefficients cmx/cmy/cmz in body axes (x fwd, y right, z down)", p.x, p.y, p.z);
+        eprintln!(
+            "  α: {} values [{} … {}] deg, β: {} values [{} … {}] deg, shadow {}",
+            e.grid.alpha_deg.len(),
+            e.grid.alpha_deg[0],
+            e.grid.alpha_deg[e.grid.alpha_deg.len() - 1],
+            e.grid.beta_deg.len(),
+            e.grid.beta_deg[0],
+            e.grid.beta_deg[e.grid.beta_deg.len() - 1],
+            e.shadow
+        );
+    }
+    if let Some(env) = e.environment {
+        let kn = env.knudsen(reference.length);
+        if kn < 10.0 {
+            eprintln!("fmfray: warning: Kn = {kn:.3} < 10 at {} km for L_ref = {} m: the flow is not free-molecular, and panel-method results are not valid there", env.inputs.altitude_km, reference.length);
+        }
+    }
 }
 
 /// The compute backend of a run.
@@ -825,11 +876,12 @@ fn mesh_gen(a: MeshGenArgs) -> Result<()> {
         }
         "cubesat-3u-panels" => generate::cubesat_3u_panels()?,
         "box-wing" => generate::box_wing()?,
+        "v-groove" => generate::v_groove(1.0, 2.0)?,
         other => {
             return Err(Error::parameter(
                 "KIND",
                 other,
-                "all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone, cubesat-3u-panels, box-wing",
+                "all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone, cubesat-3u-panels, box-wing, v-groove",
             ))
         }
     };

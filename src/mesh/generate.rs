@@ -387,6 +387,22 @@ pub fn box_wing() -> Result<(Mesh, MeshReport)> {
     b.build("box_wing")
 }
 
+/// A 90° V-groove of two-sided sheets opening towards +x (mesh frame): the apex line along y
+/// at the origin, arms of width `arm` \[m\] to `x = arm/√2, z = ±arm/√2`, length `length` \[m\]
+/// along y (centred). Its opening is `√2·arm × length`. Facing the flow (α = β = 0) it
+/// retro-reflects every molecule under specular hyperthermal reflection: `C_D = 4` on the opening
+/// area, twice the single-reflection panel-method value (tests/tpmc.rs).
+pub fn v_groove(arm: f64, length: f64) -> Result<(Mesh, MeshReport)> {
+    let mut b = MeshBuilder::default();
+    b.material("groove");
+    let h = arm / 2f64.sqrt();
+    let origin = DVec3::new(0.0, -0.5 * length, 0.0);
+    let dv = DVec3::Y * length;
+    b.two_sided_grid(origin, DVec3::new(h, 0.0, h), dv, 4, 4);
+    b.two_sided_grid(origin, DVec3::new(h, 0.0, -h), dv, 4, 4);
+    b.build("v_groove_90")
+}
+
 /// The box-wing satellite of [`box_wing`] meshed at `n` cells per metre (bus faces and arrays
 /// alike): `28 n²` triangles (n = 6: 1,008; 19: 10,108; 60: 100,800; 189: 1,000,188).
 pub fn box_wing_refined(n: usize) -> Result<(Mesh, MeshReport)> {
@@ -526,6 +542,11 @@ pub fn shipped() -> Result<Vec<Shipped>> {
         "box_wing.obj",
         "box-wing satellite: 1.2 x 1 x 1 m bus, two 2 x 1 m arrays".into(),
         box_wing(),
+    )?;
+    add(
+        "v_groove_90.obj",
+        "90 deg V-groove of two-sided 1 m sheets opening towards +x, 2 m long".into(),
+        v_groove(1.0, 2.0),
     )?;
     Ok(out)
 }

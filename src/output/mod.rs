@@ -35,11 +35,28 @@ pub fn dimensional(rows: &[Row], aref: f64, lref: f64, q: f64) -> Vec<[f64; 6]> 
 /// Formats the database as CSV; with `q` \[Pa\] the dimensional columns follow. Numbers use Rust's
 /// shortest round-trip form, so no digit is lost.
 pub fn to_csv(rows: &[Row], aref: f64, lref: f64, q: Option<f64>) -> String {
+    to_csv_with(rows, aref, lref, q, &[], &[])
+}
+
+/// [`to_csv`] with `extra_header` columns appended, `extra[i]` holding row `i`'s values (TPMC's
+/// statistical errors and counts).
+pub fn to_csv_with(
+    rows: &[Row],
+    aref: f64,
+    lref: f64,
+    q: Option<f64>,
+    extra_header: &[&str],
+    extra: &[Vec<f64>],
+) -> String {
     let mut s = String::with_capacity(64 + rows.len() * 200);
     s.push_str(CSV_HEADER);
     if q.is_some() {
         s.push(',');
         s.push_str(CSV_DIMENSIONAL);
+    }
+    for h in extra_header {
+        s.push(',');
+        s.push_str(h);
     }
     s.push('\n');
     let dims = q.map(|q| dimensional(rows, aref, lref, q));
@@ -64,6 +81,9 @@ pub fn to_csv(rows: &[Row], aref: f64, lref: f64, q: Option<f64>) -> String {
         let mut line: Vec<String> = v.iter().map(|&x| format_number(x)).collect();
         if let Some(d) = &dims {
             line.extend(d[i].iter().map(|&x| format_number(x)));
+        }
+        if let Some(e) = extra.get(i) {
+            line.extend(e.iter().map(|&x| format_number(x)));
         }
         s.push_str(&line.join(","));
         s.push('\n');

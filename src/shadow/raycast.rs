@@ -29,6 +29,26 @@ pub fn default_samples(n_panels: usize) -> usize {
     m * m
 }
 
+/// The parry3d BVH of every panel (body frame, f32; triangle `i` is panel `i`) and the length
+/// of the panels' bounding-box diagonal \[m\]. Shared by this shadow method and TPMC.
+pub fn body_bvh(panels: &Panels) -> Result<(TriMesh, f64)> {
+    let mut vertices = Vec::with_capacity(panels.corners.len() * 3);
+    let mut indices = Vec::with_capacity(panels.corners.len());
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for (k, c) in panels.corners.iter().enumerate() {
+        for v in c {
+            vertices.push(v.as_vec3());
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+        let b = 3 * k as u32;
+        indices.push([b, b + 1, b + 2]);
+    }
+    let bvh = TriMesh::new(vertices, indices)
+        .map_err(|e| Error::Output(format!("building the ray-cast BVH: {e:?}")))?;
+    Ok((bvh, (hi - lo).length()))
+}
+
 /// BVH ray casting.
 pub struct RayCastShadow {
     bvh: TriMesh,
@@ -63,21 +83,7 @@ impl RayCastShadow {
             }
         }
         debug_assert_eq!(pattern.len(), samples);
-        let mut vertices = Vec::with_capacity(panels.corners.len() * 3);
-        let mut indices = Vec::with_capacity(panels.corners.len());
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for (k, c) in panels.corners.iter().enumerate() {
-            for v in c {
-                vertices.push(v.as_vec3());
-                lo = lo.min(*v);
-                hi = hi.max(*v);
-            }
-            let b = 3 * k as u32;
-            indices.push([b, b + 1, b + 2]);
-        }
-        let diag = (hi - lo).length();
-        let bvh = TriMesh::new(vertices, indices)
-            .map_err(|e| Error::Output(format!("building the ray-cast BVH: {e:?}")))?;
+        let (bvh, diag) = body_bvh(panels)?;
         Ok(Self {
             bvh,
             samples: pattern,

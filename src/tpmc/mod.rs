@@ -1,0 +1,482 @@
+//! Test-particle Monte Carlo (TPMC): the reference for multiple reflections, on the same mesh,
+//! parameters and coefficients as the panel method.
+//!
+//! Molecules of the free stream, a Maxwellian drifting with the gas velocity `V u` at speed
+//! ratio `s` (thermal motion included), enter an axis-aligned control box around the body
+//! (body frame) through all six faces, each face chosen with probability proportional to its
+//! inward number flux `A_f h(u·n_f)` (REFERENCE.md §2; `n_f` the inward normal) and each velocity
+//! drawn from the flux-weighted distribution of that face ([`sample::inflow_normal`]). Molecules
+//! fly straight (free-molecular flow) and are traced with the parry3d BVH shared with
+//! `--shadow raycast`; at each hit the material's [`Kernel`] re-emits them, until they leave the
+//! box or reach `max_bounces`. Box faces exist only for injection: a molecule that crosses one
+//! outwards never returns (the box is convex and nothing outside it scatters).
+//!
+//! The momentum `m (v_in − v_out)` given at each hit is the force. With velocities in units of
+//! `V` and `N` particles, each carries `W/N` of the flux, `W = Σ_f A_f h_f`, so
+//! `F/q = (W/N) Σ Δv` \[m²\] and `M/q = (W/N) Σ (r − r_ref) × Δv` \[m³\]: the [`PanelSums`] of the
+//! panel method, resolved into coefficients by the same code.
+//!
+//! Statistics: particles are split into `batches` fixed index ranges; the 1-σ error of each
+//! coefficient is the standard error of the batch means. Every particle's random stream is keyed
+//! by `(seed, attitude, particle index)` and each batch is summed in index order, batches in
+//! batch order, so results are identical for any thread count.
+
+pub mod kernel;
+pub mod sample;
+
+pub use kernel::Kernel;
+
+use crate::aero::{Coefficients, PanelSums, Reference};
+use crate::database::{AngleGrid, Row};
+use crate::error::{Error, Result};
+use crate::frames::FlowAngles;
+use crate::gsi::flux::FaceFlux;
+use crate::gsi::PanelLaw;
+use crate::mesh::Panels;
+use glam::DVec3;
+use parry3d::query::Ray;
+use parry3d::shape::{CompositeShapeRef, TriMesh};
+use rayon::prelude::*;
+use sample::Rng;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Run options.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct TpmcOptions {
+    /// Test particles per attitude.
+    pub particles: usize,
+    /// Random seed.
+    pub seed: u64,
+    /// Hits after which a molecule is dropped (counted as truncated).
+    pub max_bounces: u32,
+    /// Batches for the batch-means error (fixed, so results do not depend on threads).
+    pub batches: usize,
+}
+
+impl Default for TpmcOptions {
+    fn default() -> Self {
+        Self {
+            particles: DEFAULT_PARTICLES,
+            seed: 1,
+            max_bounces: 100,
+            batches: 64,
+        }
+    }
+}
+
+/// Default test particles per attitude: enough for σ(C_D) ≤ 0.3 % on the convex reference
+/// bodies (tests/tpmc.rs measures it).
+pub const DEFAULT_PARTICLES: usize = 400_000;
+
+/// Counts of one attitude.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct TpmcStats {
+    /// Test particles injected.
+    pub particles: u64,
+    /// Ray casts (one per flight segment).
+    pub rays: u64,
+    /// Wall hits.
+    pub hits: u64,
+    /// Particles that hit the body at least once.
+    pub hit_particles: u64,
+    /// Particles that hit it more than once.
+    pub multi_hit_particles: u64,
+    /// Particles dropped at `max_bounces`.
+    pub truncated: u64,
+    /// Hits on the back side of a panel with no coincident twin (open or leaky meshes).
+    pub backside_hits: u64,
+}
+
+impl std::ops::AddAssign for TpmcStats {
+    fn add_assign(&mut self, o: Self) {
+        self.particles += o.particles;
+        self.rays += o.rays;
+        self.hits += o.hits;
+        self.hit_particles += o.hit_particles;
+        self.multi_hit_particles += o.multi_hit_particles;
+        self.truncated += o.truncated;
+        self.backside_hits += o.backside_hits;
+    }
+}
+
+/// The result of one attitude.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TpmcRow {
+    /// The mean coefficients (`aproj_m2` is 0: TPMC does not measure it).
+    pub row: Row,
+    /// 1-σ statistical error of each coefficient (batch means).
+    pub error: Coefficients,
+    /// Counts.
+    pub stats: TpmcStats,
+}
+
+/// Per-panel loads of one attitude.
+#[derive(Clone, Debug)]
+pub struct PanelLoads {
+    /// Force over `q` on each panel \[m²\], body frame.
+    pub force_over_q: Vec<DVec3>,
+    /// Hits on each panel.
+    pub hits: Vec<u64>,
+}
+
+/// A body ready for TPMC: BVH, kernels, control box.
+pub struct Tpmc<'a> {
+    panels: &'a Panels,
+    bvh: TriMesh,
+    /// Coincident reversed twin of each panel (`u32::MAX`: none).
+    twin: Vec<u32>,
+    kernels: Vec<Kernel>,
+    s: f64,
+    lo: DVec3,
+    hi: DVec3,
+    eps: f64,
+    max_toi: f32,
+}
+
+#[derive(Default)]
+struct Acc {
+    force: DVec3,
+    moment: DVec3,
+    stats: TpmcStats,
+}
+
+impl<'a> Tpmc<'a> {
+    /// Builds the BVH and binds a kernel to each material (`laws[m]`, all at one speed ratio).
+    pub fn new(panels: &'a Panels, laws: &[PanelLaw]) -> Result<Self> {
+        if panels.panels.is_empty() {
+            return Err(Error::parameter("mesh", "empty", "at least one triangle"));
+        }
+        let kernels = laws
+            .iter()
+            .map(Kernel::from_law)
+            .collect::<Result<Vec<_>>>()?;
+        let s = laws[0].s;
+        let (bvh, diag) = crate::shadow::raycast::body_bvh(panels)?;
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for c in panels.corners.iter().flatten() {
+            lo = lo.min(*c);
+            hi = hi.max(*c);
+        }
+        let margin = 1e-3 * diag.max(1e-9);
+        lo -= DVec3::splat(margin);
+        hi += DVec3::splat(margin);
+        Ok(Self {
+            panels,
+            bvh,
+            twin: twins(panels),
+            kernels,
+            s,
+            lo,
+            hi,
+            eps: 1e-5 * diag.max(1e-9),
+            max_toi: (2.0 * (hi - lo).length()) as f32,
+        })
+    }
+
+    /// The control box `(lo, hi)` \[m\], body frame.
+    pub fn control_box(&self) -> (DVec3, DVec3) {
+        (self.lo, self.hi)
+    }
+
+    /// The six injection faces for gas direction `u`: `(axis, at_hi, area, flux weight A h)`.
+    fn faces(&self, u: DVec3) -> [(usize, bool, f64, f64); 6] {
+        let ext = self.hi - self.lo;
+        let mut out = [(0, false, 0.0, 0.0); 6];
+        for k in 0..3 {
+            let area = ext[(k + 1) % 3] * ext[(k + 2) % 3];
+            for (j, at_hi) in [false, true].into_iter().enumerate() {
+                // Inward normal: +e_k on the low face, −e_k on the high face.
+                let gamma = if at_hi { -u[k] } else { u[k] };
+                let w = area * FaceFlux::new(gamma, self.s).h;
+                out[2 * k + j] = (k, at_hi, area, w);
+            }
+        }
+        out
+    }
+
+    /// Traces particles `range` of attitude `att` (gas direction `u`); with `record`, pushes
+    /// `(panel, Δv)` of every hit.
+    fn trace(
+        &self,
+        u: DVec3,
+        att: u64,
+        range: std::ops::Range<usize>,
+        opts: &TpmcOptions,
+        ref_point: DVec3,
+        mut record: Option<&mut Vec<(u32, DVec3)>>,
+    ) -> Acc {
+        let faces = self.faces(u);
+        let total: f64 = faces.iter().map(|f| f.3).sum();
+        let inv_s = 1.0 / self.s;
+        let mut acc = Acc::default();
+        let shape = CompositeShapeRef(&self.bvh);
+        for i in range {
+            let mut rng = Rng::new(opts.seed, att, i as u64);
+            // Face by flux.
+            let mut pick = rng.uniform() * total;
+            let mut f = faces[5];
+            for face in &faces {
+                if pick < face.3 {
+                    f = *face;
+                    break;
+                }
+                pick -= face.3;
+            }
+            let (k, at_hi, _, _) = f;
+            let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+            let n_in = if at_hi { -1.0 } else { 1.0 };
+            let mut pos = DVec3::ZERO;
+            pos[k] = if at_hi { self.hi[k] } else { self.lo[k] };
+            pos[k1] = self.lo[k1] + rng.uniform() * (self.hi[k1] - self.lo[k1]);
+            pos[k2] = self.lo[k2] + rng.uniform() * (self.hi[k2] - self.lo[k2]);
+            let z = sample::inflow_normal(self.s * u[k] * n_in, &mut rng);
+            let (g1, g2) = rng.gauss_half_pair();
+            let mut v = DVec3::ZERO;
+            v[k] = n_in * z * inv_s;
+            v[k1] = u[k1] + g1 * inv_s;
+            v[k2] = u[k2] + g2 * inv_s;
+            acc.stats.particles += 1;
+            let mut hits = 0u32;
+            loop {
+                let speed = v.length();
+                let dir = v / speed;
+                let ray = Ray::new(pos.as_vec3(), dir.as_vec3());
+                acc.stats.rays += 1;
+                let Some((tri, toi)) = shape.cast_local_ray(&ray, self.max_toi, false) else {
+                    break;
+                };
+                let p = pos + dir * toi as f64;
+                let mut id = tri as usize;
+                let mut n = self.panels.panels[id].normal;
+                if v.dot(n) > 0.0 {
+                    let t = self.twin[id];
+                    if t != u32::MAX {
+                        id = t as usize;
+                        n = self.panels.panels[id].normal;
+                    } else {
+                        n = -n;
+                        acc.stats.backside_hits += 1;
+                    }
+                }
+                let kernel = &self.kernels[self.panels.panels[id].material as usize];
+                let out = kernel.reflect(v, n, hits == 0, &mut rng);
+                let dv = v - out;
+                acc.force += dv;
+                acc.moment += (p - ref_point).cross(dv);
+                if let Some(r) = record.as_deref_mut() {
+                    r.push((id as u32, dv));
+                }
+                hits += 1;
+                acc.stats.hits += 1;
+                if hits >= opts.max_bounces {
+                    acc.stats.truncated += 1;
+                    break;
+                }
+                v = out;
+                pos = p + n * self.eps;
+            }
+            if hits > 0 {
+                acc.stats.hit_particles += 1;
+            }
+            if hits > 1 {
+                acc.stats.multi_hit_particles += 1;
+            }
+        }
+        acc
+    }
+
+    fn check(opts: &TpmcOptions) -> Result<()> {
+        if opts.batches < 2 {
+            return Err(Error::parameter(
+                "batches",
+                opts.batches,
+                "at least 2 batches",
+            ));
+        }
+        if opts.particles < 10 * opts.batches {
+            return Err(Error::parameter(
+                "--particles",
+                opts.particles,
+                &format!(
+                    "at least {} (10 per batch, {} batches)",
+                    10 * opts.batches,
+                    opts.batches
+                ),
+            ));
+        }
+        if opts.max_bounces == 0 {
+            return Err(Error::parameter("--max-bounces", 0, "at least 1"));
+        }
+        Ok(())
+    }
+
+    /// Runs every attitude of `grid` (β-major, as `sweep`); `progress` gets the number of
+    /// batches done out of `attitudes × batches`.
+    pub fn run(
+        &self,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<TpmcRow>> {
+        Self::check(opts)?;
+        let attitudes = grid.attitudes();
+        let b = opts.batches;
+        let n = opts.particles;
+        let ref_point = DVec3::from_array(reference.point_body);
+        let done = AtomicUsize::new(0);
+        let tasks: Vec<(usize, usize)> = (0..attitudes.len())
+            .flat_map(|a| (0..b).map(move |j| (a, j)))
+            .collect();
+        let accs: Vec<Acc> = tasks
+            .par_iter()
+            .map(|&(a, j)| {
+                let (al, be) = attitudes[a];
+                let u = FlowAngles::from_degrees(al, be).flow_dir_body();
+                let range = (j * n / b)..((j + 1) * n / b);
+                let acc = self.trace(u, a as u64, range, opts, ref_point, None);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                acc
+            })
+            .collect();
+        Ok(attitudes
+            .iter()
+            .enumerate()
+            .map(|(a, &(al, be))| {
+                let angles = FlowAngles::from_degrees(al, be);
+                let u = angles.flow_dir_body();
+                let w: f64 = self.faces(u).iter().map(|f| f.3).sum();
+                let batch = &accs[a * b..(a + 1) * b];
+                let mut stats = TpmcStats::default();
+                let mut total = Acc::default();
+                let per_batch: Vec<[f64; 9]> = batch
+                    .iter()
+                    .map(|acc| {
+                        stats += acc.stats;
+                        total.force += acc.force;
+                        total.moment += acc.moment;
+                        let scale = w / acc.stats.particles as f64;
+                        to_array(
+                            &PanelSums {
+                                force: acc.force * scale,
+                                moment: acc.moment * scale,
+                                projected_area: 0.0,
+                            }
+                            .coefficients(&angles, reference),
+                        )
+                    })
+                    .collect();
+                let scale = w / n as f64;
+                let mean = PanelSums {
+                    force: total.force * scale,
+                    moment: total.moment * scale,
+                    projected_area: 0.0,
+                }
+                .coefficients(&angles, reference);
+                let m = to_array(&mean);
+                let mut err = [0.0; 9];
+                for (k, e) in err.iter_mut().enumerate() {
+                    let ss: f64 = per_batch.iter().map(|c| (c[k] - m[k]).powi(2)).sum();
+                    *e = (ss / (b * (b - 1)) as f64).sqrt();
+                }
+                TpmcRow {
+                    row: Row {
+                        alpha_deg: al,
+                        beta_deg: be,
+                        coefficients: mean,
+                    },
+                    error: from_array(err),
+                    stats,
+                }
+            })
+            .collect())
+    }
+
+    /// Per-panel loads at one attitude (the same particles as [`Tpmc::run`] with this attitude
+    /// as the grid's first).
+    pub fn panel_loads(
+        &self,
+        angles: FlowAngles,
+        reference: &Reference,
+        opts: &TpmcOptions,
+    ) -> Result<PanelLoads> {
+        Self::check(opts)?;
+        let (b, n) = (opts.batches, opts.particles);
+        let u = angles.flow_dir_body();
+        let ref_point = DVec3::from_array(reference.point_body);
+        let records: Vec<Vec<(u32, DVec3)>> = (0..b)
+            .into_par_iter()
+            .map(|j| {
+                let mut r = Vec::new();
+                self.trace(
+                    u,
+                    0,
+                    (j * n / b)..((j + 1) * n / b),
+                    opts,
+                    ref_point,
+                    Some(&mut r),
+                );
+                r
+            })
+            .collect();
+        let w: f64 = self.faces(u).iter().map(|f| f.3).sum();
+        let scale = w / n as f64;
+        let np = self.panels.panels.len();
+        let mut out = PanelLoads {
+            force_over_q: vec![DVec3::ZERO; np],
+            hits: vec![0; np],
+        };
+        for (id, dv) in records.iter().flatten() {
+            out.force_over_q[*id as usize] += *dv * scale;
+            out.hits[*id as usize] += 1;
+        }
+        Ok(out)
+    }
+}
+
+/// Coefficients as `[cd, cs, cl, cx, cy, cz, cmx, cmy, cmz]`.
+pub fn to_array(c: &Coefficients) -> [f64; 9] {
+    [c.cd, c.cs, c.cl, c.cx, c.cy, c.cz, c.cmx, c.cmy, c.cmz]
+}
+
+fn from_array(a: [f64; 9]) -> Coefficients {
+    Coefficients {
+        cd: a[0],
+        cs: a[1],
+        cl: a[2],
+        cx: a[3],
+        cy: a[4],
+        cz: a[5],
+        cmx: a[6],
+        cmy: a[7],
+        cmz: a[8],
+        aproj_m2: 0.0,
+    }
+}
+
+/// For each panel, a coincident panel with the same corners and the opposite normal (the back
+/// face of a two-sided sheet), or `u32::MAX`.
+fn twins(panels: &Panels) -> Vec<u32> {
+    let key = |c: &[DVec3; 3]| {
+        let mut k = c.map(|v| v.to_array().map(f64::to_bits));
+        k.sort_unstable();
+        k
+    };
+    let mut map: rustc_hash::FxHashMap<[[u64; 3]; 3], Vec<u32>> = Default::default();
+    for (i, c) in panels.corners.iter().enumerate() {
+        map.entry(key(c)).or_default().push(i as u32);
+    }
+    let mut twin = vec![u32::MAX; panels.panels.len()];
+    for ids in map.values().filter(|v| v.len() > 1) {
+        for &i in ids {
+            let ni = panels.panels[i as usize].normal;
+            if let Some(&j) = ids
+                .iter()
+                .find(|&&j| panels.panels[j as usize].normal.dot(ni) < -0.999)
+            {
+                twin[i as usize] = j;
+            }
+        }
+    }
+    twin
+}

@@ -1,0 +1,367 @@
+//! TPMC against closed forms (REFERENCE.md §6), the panel method on convex bodies, the exact
+//! retro-reflection of a 90° V-groove, and multiple reflections on the box-wing.
+
+mod common;
+
+use common::{coefficients, law, reference, rel};
+use fmfray::aero::Reference;
+use fmfray::database::AngleGrid;
+use fmfray::gsi::{GsiModel, PanelLaw};
+use fmfray::mesh::{generate, Mesh};
+use fmfray::tpmc::{to_array, Tpmc, TpmcOptions, TpmcRow};
+use glam::DVec3;
+
+/// Diffuse at T_w (Maxwell α_E = 1, the same as Sentman α_E = 1) or specular (α_E = 0), at
+/// T_w/T∞ = `tau`.
+fn maxwell(s: f64, tau: f64, diffuse: f64) -> PanelLaw {
+    law(GsiModel::Maxwell, s, |p| {
+        p.wall_temperature = 1000.0 * tau;
+        p.accommodation = diffuse;
+    })
+}
+
+fn run(mesh: &Mesh, law: PanelLaw, r: Reference, a: f64, b: f64, opts: &TpmcOptions) -> TpmcRow {
+    let panels = mesh.panels();
+    let laws = vec![law; mesh.material_names.len()];
+    let t = Tpmc::new(&panels, &laws).unwrap();
+    let grid = AngleGrid {
+        alpha_deg: vec![a],
+        beta_deg: vec![b],
+    };
+    t.run(&grid, &r, opts, &|_| {}).unwrap().remove(0)
+}
+
+/// One convex case: TPMC C_D within 3σ of the panel method on the same mesh (exact for convex
+/// bodies, one hit per molecule), within 3σ + the mesh's own faceting error of the closed form,
+/// with σ ≤ 0.3 % of C_D at the default particle count.
+fn convex(name: &str, mesh: &Mesh, law: PanelLaw, r: Reference, a: f64, exact: Option<f64>) {
+    let panels = mesh.panels();
+    let panel = coefficients(mesh, &panels, law, r, a, 0.0);
+    let t = run(mesh, law, r, a, 0.0, &TpmcOptions::default());
+    let (cd, sd) = (t.row.coefficients.cd, t.error.cd);
+    eprintln!(
+        "{name}: panel {:.6}  tpmc {cd:.6} ± {sd:.6} ({:.3} %)  z = {:.2}{}",
+        panel.cd,
+        100.0 * sd / cd,
+        (cd - panel.cd) / sd,
+        exact.map_or(String::new(), |e| format!("  exact {e:.6}"))
+    );
+    assert!(sd <= 0.003 * cd, "{name}: σ = {sd} > 0.3 % of {cd}");
+    assert!(
+        (cd - panel.cd).abs() <= 3.0 * sd,
+        "{name}: TPMC {cd} ± {sd} vs panel method {}",
+        panel.cd
+    );
+    // The other coefficients agree too (3σ, or 1e-3 of C_D where σ vanishes by symmetry).
+    let (tp, te, pa) = (
+        to_array(&t.row.coefficients),
+        to_array(&t.error),
+        to_array(&panel),
+    );
+    for k in 1..9 {
+        assert!(
+            (tp[k] - pa[k]).abs() <= 3.0 * te[k] + 1e-3 * cd,
+            "{name}: coefficient {k}: {} ± {} vs {}",
+            tp[k],
+            te[k],
+            pa[k]
+        );
+    }
+    if let Some(e) = exact {
+        assert!(
+            (cd - e).abs() <= 3.0 * sd + (panel.cd - e).abs(),
+            "{name}: TPMC {cd} ± {sd} vs exact {e} (panel {})",
+            panel.cd
+        );
+    }
+}
+
+#[test]
+fn sphere_diffuse_and_specular() {
+    let (m, _) = generate::icosphere(4, 0.5).unwrap();
+    let r = reference(std::f64::consts::PI * 0.25, 1.0);
+    convex(
+        "sphere s=2 diffuse τ=1",
+        &m,
+        maxwell(2.0, 1.0, 1.0),
+        r,
+        0.0,
+        Some(3.0596449713),
+    );
+    convex(
+        "sphere s=8 diffuse τ=0.3",
+        &m,
+        maxwell(8.0, 0.3, 1.0),
+        r,
+        0.0,
+        Some(2.1120290094),
+    );
+    convex(
+        "sphere s=2 specular",
+        &m,
+        maxwell(2.0, 1.0, 0.0),
+        r,
+        0.0,
+        Some(2.468827),
+    );
+    convex(
+        "sphere s=8 specular",
+        &m,
+        maxwell(8.0, 0.3, 0.0),
+        r,
+        0.0,
+        Some(2.031128),
+    );
+}
+
+/// Two-sided plate (§6.2), flow at 30° and 90° to the surface: the thermal part of the inflow
+/// (molecules reaching the back face) matters at s = 2.
+#[test]
+fn plate_diffuse_and_specular() {
+    let (m, _) = generate::flat_plate(1.0).unwrap();
+    let r = reference(1.0, 1.0);
+    convex(
+        "plate s=2 diffuse 30°",
+        &m,
+        maxwell(2.0, 1.0, 1.0),
+        r,
+        30.0,
+        Some(1.37714887),
+    );
+    convex(
+        "plate s=8 diffuse 90°",
+        &m,
+        maxwell(8.0, 0.3, 1.0),
+        r,
+        90.0,
+        Some(2.13697662),
+    );
+    convex(
+        "plate s=8 specular 45°",
+        &m,
+        maxwell(8.0, 0.3, 0.0),
+        r,
+        45.0,
+        Some(1.436311),
+    );
+    // Specular s = 2 at a = 30°, from §6.2's specular formula.
+    let (s, a) = (2.0f64, 30f64.to_radians());
+    let sa = a.sin();
+    let exact = 4.0 * sa * sa / (std::f64::consts::PI.sqrt() * s) * (-s * s * sa * sa).exp()
+        + 2.0 * sa / (s * s) * (1.0 + 2.0 * s * s * sa * sa) * libm::erf(s * sa);
+    convex(
+        "plate s=2 specular 30°",
+        &m,
+        maxwell(2.0, 1.0, 0.0),
+        r,
+        30.0,
+        Some(exact),
+    );
+}
+
+/// Unit cube (§6.5: Sentman α_E = 1 at τ_w = 0.3, s = 8, yaw 0° and 45°) and end-on cylinder
+/// L/r = 2 (§6.3).
+#[test]
+fn cube_and_cylinder() {
+    let (cube, _) = generate::cuboid(DVec3::ONE, [1, 1, 1], "default", "cube").unwrap();
+    let r = reference(1.0, 1.0);
+    let sentman = common::sentman_full(8.0, 0.3);
+    convex("cube s=8 yaw 0", &cube, sentman, r, 0.0, Some(2.419071));
+    let t45 = run(&cube, sentman, r, 0.0, 45.0, &TpmcOptions::default());
+    let (cd, sd) = (t45.row.coefficients.cd, t45.error.cd);
+    eprintln!("cube s=8 yaw 45: tpmc {cd} ± {sd}, exact 3.112923");
+    assert!((cd - 3.112923).abs() <= 3.0 * sd && sd <= 0.003 * cd);
+    convex(
+        "cube s=2 specular",
+        &cube,
+        maxwell(2.0, 1.0, 0.0),
+        r,
+        20.0,
+        None,
+    );
+    let (cyl, _) = generate::cylinder(0.5, 1.0, 128, 1).unwrap();
+    let rc = reference(std::f64::consts::PI * 0.25, 1.0);
+    convex(
+        "cylinder end-on s=2 τ=1",
+        &cyl,
+        maxwell(2.0, 1.0, 1.0),
+        rc,
+        0.0,
+        Some(4.26441468),
+    );
+    convex(
+        "cylinder end-on s=8 τ=0.3",
+        &cyl,
+        maxwell(8.0, 0.3, 1.0),
+        rc,
+        0.0,
+        Some(2.41907141),
+    );
+    convex(
+        "cylinder s=8 specular 40°",
+        &cyl,
+        maxwell(8.0, 0.3, 0.0),
+        rc,
+        40.0,
+        None,
+    );
+}
+
+/// A 90° V-groove facing the flow retro-reflects every molecule under specular hyperthermal
+/// reflection: each molecule hits one sheet (turned by 90°, now parallel to the opening), then the
+/// mirror point on the other (turned again) and leaves with its velocity reversed, so
+/// `F = ṁ·2V = 2ρV²A_open` and `C_D = 4` on the opening area. The single-reflection panel method
+/// gives `C_D = 2` (each sheet at γ = cos 45°: `c_p = 4γ² = 2`, half the opening each).
+#[test]
+fn v_groove_retro_reflects() {
+    let (m, _) = generate::v_groove(1.0, 2.0).unwrap();
+    let r = reference(2f64.sqrt() * 2.0, 1.0);
+    let specular = maxwell(1e4, 0.3, 0.0);
+    let panels = m.panels();
+    let panel = coefficients(&m, &panels, specular, r, 0.0, 0.0);
+    assert!((panel.cd - 2.0).abs() < 1e-3, "panel method {}", panel.cd);
+    let t = run(&m, specular, r, 0.0, 0.0, &TpmcOptions::default());
+    let c = &t.row.coefficients;
+    eprintln!(
+        "v-groove: tpmc C_D {} ± {}, C_L {} ± {}, stats {:?}",
+        c.cd, t.error.cd, c.cl, t.error.cl, t.stats
+    );
+    // Molecules hitting within the ray offset (1e-5 of the size) of the apex are the only ones
+    // not retro-reflected exactly.
+    assert!(
+        (c.cd - 4.0).abs() < 3.0 * t.error.cd + 1e-3,
+        "C_D {} ± {}",
+        c.cd,
+        t.error.cd
+    );
+    assert!(c.cl.abs() < 3.0 * t.error.cl + 1e-3 && c.cs.abs() < 1e-3);
+    // Every molecule that enters hits exactly twice.
+    assert!(t.stats.multi_hit_particles as f64 >= 0.999 * t.stats.hit_particles as f64);
+    assert!((t.stats.hits as f64 / t.stats.hit_particles as f64 - 2.0).abs() < 1e-3);
+    assert_eq!(t.stats.backside_hits, 0);
+}
+
+/// The shipped box-wing (Sentman, α_E = 1, s = 8): at α = 0, β = 45° the flow sweeps along the
+/// edge-on arrays and into the bus side; molecules re-emitted from the bus side hit the arrays
+/// (and back), which the panel method cannot see. TPMC gives a C_D several percent lower and a
+/// side force of the opposite sign; at α = β = 0 (1.9 % multiple hits) the two agree.
+#[test]
+fn box_wing_multiple_reflections() {
+    let (m, _) = generate::box_wing().unwrap();
+    let r = reference(1.0, 1.2);
+    let panels = m.panels();
+    let law = common::sentman_full(8.0, 0.3);
+    let shadow = fmfray::shadow::raycast::RayCastShadow::new(&panels, 64).unwrap();
+    let case = fmfray::database::Case {
+        panels: &panels,
+        laws: vec![law; 2],
+        shadow: &shadow,
+        reference: r,
+    };
+    let grid = AngleGrid {
+        alpha_deg: vec![0.0],
+        beta_deg: vec![0.0, 45.0],
+    };
+    let t = Tpmc::new(&panels, &[law, law]).unwrap();
+    let rows = t.run(&grid, &r, &TpmcOptions::default(), &|_| {}).unwrap();
+    let p = case.sweep(&grid, &|_| {}).unwrap();
+    for (t, p) in rows.iter().zip(&p) {
+        eprintln!(
+            "box-wing β={}: C_D panel {:.5} TPMC {:.5} ± {:.5}; C_S {:.5} vs {:.5} ± {:.5}; multi {:.4}",
+            p.beta_deg,
+            p.coefficients.cd,
+            t.row.coefficients.cd,
+            t.error.cd,
+            p.coefficients.cs,
+            t.row.coefficients.cs,
+            t.error.cs,
+            t.stats.multi_hit_particles as f64 / t.stats.hit_particles as f64
+        );
+        assert!(t.error.cd < 0.003 * t.row.coefficients.cd);
+    }
+    let (t0, p0) = (&rows[0], &p[0].coefficients);
+    assert!((t0.row.coefficients.cd - p0.cd).abs() < 3.0 * t0.error.cd);
+    let (t45, p45) = (&rows[1], &p[1].coefficients);
+    let dcd = t45.row.coefficients.cd - p45.cd;
+    assert!(dcd < -10.0 * t45.error.cd, "ΔC_D {dcd} ± {}", t45.error.cd);
+    assert!(rel(t45.row.coefficients.cd, p45.cd) > 0.02);
+    assert!(t45.row.coefficients.cs - p45.cs > 10.0 * t45.error.cs);
+}
+
+/// Results are bit-identical for any thread count (counter-based RNG, fixed batches), and the
+/// per-panel loads add up to the total force.
+#[test]
+fn deterministic_across_threads_and_panel_loads_sum() {
+    let (m, _) = generate::cubesat_3u_panels().unwrap();
+    let panels = m.panels();
+    let law = maxwell(6.0, 0.3, 0.8);
+    let t = Tpmc::new(&panels, &[law, law]).unwrap();
+    let r = reference(0.01, 0.34);
+    let grid = AngleGrid {
+        alpha_deg: vec![0.0, 30.0],
+        beta_deg: vec![10.0],
+    };
+    let opts = TpmcOptions {
+        particles: 50_000,
+        ..Default::default()
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let three = rayon::ThreadPoolBuilder::new()
+        .num_threads(3)
+        .build()
+        .unwrap();
+    let a = one.install(|| t.run(&grid, &r, &opts, &|_| {}).unwrap());
+    let b = three.install(|| t.run(&grid, &r, &opts, &|_| {}).unwrap());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(to_array(&x.row.coefficients), to_array(&y.row.coefficients));
+        assert_eq!(to_array(&x.error), to_array(&y.error));
+        assert_eq!(x.stats, y.stats);
+    }
+    let other = t
+        .run(&grid, &r, &TpmcOptions { seed: 2, ..opts }, &|_| {})
+        .unwrap();
+    assert_ne!(
+        to_array(&other[0].row.coefficients),
+        to_array(&a[0].row.coefficients)
+    );
+    let angles = fmfray::frames::FlowAngles::from_degrees(0.0, 10.0);
+    let loads = t.panel_loads(angles, &r, &opts).unwrap();
+    let sum: DVec3 = loads.force_over_q.iter().copied().sum();
+    let hits: u64 = loads.hits.iter().sum();
+    let c = fmfray::aero::PanelSums {
+        force: sum,
+        moment: DVec3::ZERO,
+        projected_area: 0.0,
+    }
+    .coefficients(&angles, &r);
+    assert!((c.cd - a[0].row.coefficients.cd).abs() < 1e-12 * c.cd.abs());
+    assert_eq!(hits, a[0].stats.hits);
+}
+
+/// Models without a scattering kernel and bad options are refused with the option named.
+#[test]
+fn bad_inputs_are_refused() {
+    let (m, _) = generate::flat_plate(1.0).unwrap();
+    let panels = m.panels();
+    let newton = law(GsiModel::Newton, 8.0, |_| {});
+    let e = Tpmc::new(&panels, &[newton]).err().unwrap().to_string();
+    assert!(e.contains("--model") && e.contains("maxwell"), "{e}");
+    let t = Tpmc::new(&panels, &[maxwell(8.0, 0.3, 1.0)]).unwrap();
+    let grid = AngleGrid {
+        alpha_deg: vec![0.0],
+        beta_deg: vec![0.0],
+    };
+    let few = TpmcOptions {
+        particles: 100,
+        ..Default::default()
+    };
+    let e = t
+        .run(&grid, &reference(1.0, 1.0), &few, &|_| {})
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("--particles"), "{e}");
+}
