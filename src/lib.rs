@@ -52,6 +52,7 @@ pub mod kernels;
 pub mod layout;
 pub mod mesh;
 pub mod output;
+pub mod plot;
 pub mod shadow;
 pub mod stability;
 pub mod tpmc;

@@ -1071,3 +1071,454 @@ fn tpmc_command() {
         &["--panel-out", "single attitude"],
     );
 }
+
+/// A legacy ASCII VTK file read by a parser written here (independent of vtkio's reader):
+/// points, triangle cells, and every cell-data array by name.
+struct LegacyVtk {
+    points: Vec<[f64; 3]>,
+    cells: Vec<[usize; 3]>,
+    arrays: std::collections::HashMap<String, Vec<f64>>,
+}
+
+fn parse_legacy_vtk(text: &str) -> LegacyVtk {
+    let mut t = text.split_whitespace().peekable();
+    let mut out = LegacyVtk {
+        points: vec![],
+        cells: vec![],
+        arrays: Default::default(),
+    };
+    let num = |t: &mut std::iter::Peekable<std::str::SplitWhitespace>| -> f64 {
+        t.next().unwrap().parse().unwrap()
+    };
+    let mut n_cells = 0;
+    while let Some(tok) = t.next() {
+        match tok {
+            "POINTS" => {
+                let n = num(&mut t) as usize;
+                t.next();
+                out.points = (0..n)
+                    .map(|_| [num(&mut t), num(&mut t), num(&mut t)])
+                    .collect();
+            }
+            "CELLS" => {
+                n_cells = num(&mut t) as usize;
+                t.next();
+                for _ in 0..n_cells {
+                    assert_eq!(num(&mut t), 3.0, "triangles only");
+                    out.cells.push([
+                        num(&mut t) as usize,
+                        num(&mut t) as usize,
+                        num(&mut t) as usize,
+                    ]);
+                }
+            }
+            "CELL_TYPES" => {
+                let n = num(&mut t) as usize;
+                for _ in 0..n {
+                    assert_eq!(num(&mut t), 5.0, "VTK_TRIANGLE");
+                }
+            }
+            "SCALARS" => {
+                let name = t.next().unwrap().to_string();
+                t.next();
+                t.next();
+                assert_eq!(t.next(), Some("LOOKUP_TABLE"));
+                t.next();
+                let v = (0..n_cells).map(|_| num(&mut t)).collect();
+                out.arrays.insert(name, v);
+            }
+            "VECTORS" => {
+                let name = t.next().unwrap().to_string();
+                t.next();
+                let v = (0..3 * n_cells).map(|_| num(&mut t)).collect();
+                out.arrays.insert(name, v);
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// `fmfray panels`: VTK cell data read back (a parser written here for the legacy file, vtkio
+/// for the XML one) agrees with the sweep's own numbers: Σ A_i (force per area)_i = A_ref C_F.
+#[test]
+fn panels_vtk_fields_match_the_sweep() {
+    let d = tempfile::tempdir().unwrap();
+    let (vtk, vtu) = (d.path().join("p.vtk"), d.path().join("p.vtu"));
+    let common = [
+        "meshes/box_wing.obj",
+        "--alpha",
+        "20",
+        "--beta",
+        "30",
+        "--shadow",
+        "raycast",
+        "--model",
+        "dria",
+        "--accommodation",
+        "0.9",
+    ];
+    for out in [&vtk, &vtu] {
+        let mut args = vec!["panels"];
+        args.extend(common);
+        args.extend(["--out", out.to_str().unwrap()]);
+        let o = fmfray(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let mut args = vec!["sweep"];
+    args.extend(common);
+    args.extend(["--aref", "1"]);
+    let sweep = rows(&stdout(&fmfray(&args)));
+    let (cx, cy, cz) = (sweep[0][5], sweep[0][6], sweep[0][7]);
+    let v = parse_legacy_vtk(&std::fs::read_to_string(&vtk).unwrap());
+    assert_eq!(v.points.len(), 304);
+    assert_eq!(v.cells.len(), 740);
+    let f = &v.arrays["force_per_area_body"];
+    let mut sum = [0.0; 3];
+    for (i, c) in v.cells.iter().enumerate() {
+        let [a, b, e] = c.map(|k| glam::DVec3::from_array(v.points[k]));
+        let area = 0.5 * (b - a).cross(e - a).length();
+        for k in 0..3 {
+            sum[k] += area * f[3 * i + k];
+        }
+    }
+    for (s, c) in sum.iter().zip([cx, cy, cz]) {
+        assert!((s - c).abs() < 1e-9 * cx.abs(), "Σ A f = {s} vs sweep {c}");
+    }
+    let lit = &v.arrays["lit_fraction"];
+    assert!(lit.iter().all(|&x| (0.0..=1.0).contains(&x)));
+    assert!(
+        lit.iter().any(|&x| x < 1.0),
+        "the bus shadows part of an array here"
+    );
+    let inc = &v.arrays["incidence_deg"];
+    assert!(inc.iter().all(|&x| (0.0..=180.0).contains(&x)));
+    for name in ["cp", "ctau", "material_id", "force_per_area_mesh"] {
+        assert!(v.arrays.contains_key(name), "{name}");
+    }
+    // Shadowed panels carry nothing: f = 0 ⇒ c_p = c_τ = 0.
+    for (i, &l) in lit.iter().enumerate() {
+        if l == 0.0 {
+            assert_eq!(v.arrays["cp"][i], 0.0);
+        }
+    }
+    // The XML file, read by vtkio, holds the same cells and values.
+    use vtkio::model::{Attribute, DataSet, Piece};
+    let x = vtkio::Vtk::import(&vtu).unwrap();
+    let DataSet::UnstructuredGrid { pieces, .. } = x.data else {
+        panic!("not an unstructured grid")
+    };
+    let Piece::Inline(p) = &pieces[0] else {
+        panic!("not inline")
+    };
+    assert_eq!(p.cells.num_cells(), 740);
+    let cp = p
+        .data
+        .cell
+        .iter()
+        .find_map(|a| match a {
+            Attribute::DataArray(d) if d.name == "cp" => d.data.clone().cast_into::<f64>(),
+            _ => None,
+        })
+        .unwrap();
+    for (a, b) in cp.iter().zip(&v.arrays["cp"]) {
+        assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-30), "{a} vs {b}");
+    }
+}
+
+fn png_size(path: &Path) -> (u32, u32, Vec<u8>) {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size()];
+    let info = r.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+/// `sweep --plot`, `plot` (PNG and SVG) and `render` write images that decode, at the asked size,
+/// with content; `tpmc --plot` draws error bars from its database.
+#[test]
+fn plots_and_renders_decode() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |n: &str| d.path().join(n).to_string_lossy().into_owned();
+    let o = fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--alpha",
+        "-20:20:5",
+        "--beta",
+        "0,20",
+        "--out",
+        &p("db.csv"),
+        "--plot",
+        &p("db.png"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (w, h, px) = png_size(Path::new(&p("db.png")));
+    assert_eq!((w, h), (1200, 900));
+    let ink = px.chunks(3).filter(|c| c != &[255, 255, 255]).count();
+    assert!(
+        ink > (w * h / 50) as usize,
+        "the plot has content: {ink} pixels"
+    );
+    let o = fmfray(&[
+        "plot",
+        &p("db.csv"),
+        "--out",
+        &p("db.svg"),
+        "--size",
+        "800x600",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(p("db.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("width=\"800\"") && svg.contains("height=\"600\"")
+    );
+    for label in [
+        "C_D [–]",
+        "C_L [–]",
+        "C_S [–]",
+        "C_m (pitch) [–]",
+        "α [deg]",
+        "β = 0°",
+        "β = 20°",
+    ] {
+        assert!(svg.contains(label), "{label} missing");
+    }
+    let o = fmfray(&[
+        "tpmc",
+        "meshes/cube.obj",
+        "--alpha",
+        "0,10,20",
+        "--particles",
+        "20000",
+        "--plot",
+        &p("tpmc.svg"),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(p("tpmc.svg")).unwrap();
+    assert!(svg.contains("± 1σ"));
+    let o = fmfray(&[
+        "render",
+        "meshes/cubesat_3u_panels.obj",
+        "--alpha",
+        "10",
+        "--beta",
+        "10",
+        "--view",
+        "30,20",
+        "--size",
+        "400",
+        "--out",
+        &p("cp.png"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (w, h, _) = png_size(Path::new(&p("cp.png")));
+    assert!(w > 400 && w <= 400 + 200 && h >= 300, "{w}×{h}");
+}
+
+/// `fmfray run`: a case reproduces the command line exactly (golden: the same bytes), records
+/// itself in JSON, and every shipped case expands to valid commands; one runs end to end.
+#[test]
+fn run_case_files() {
+    let d = tempfile::tempdir().unwrap();
+    let root = root();
+    let case = format!(
+        "# test case\nmesh = \"{}\"\nmodel = \"sentman\"\naccommodation = 0.9\nmaterial = [\"array:accommodation=0.8\"]\naref = 1.5\n\n[sweep]\nalpha = [-10, 0, 10]\nbeta = \"0,5\"\nshadow = \"raycast\"\nbackend = \"cpu\"\nout = \"db.csv\"\n\n[panels]\nalpha = 10\nout = \"p.vtk\"\n",
+        root.join("meshes/box_wing.obj").display()
+    );
+    let case_path = write(d.path(), "case.toml", &case);
+    let out_dir = d.path().join("out");
+    std::fs::create_dir(&out_dir).unwrap();
+    let o = fmfray(&[
+        "run",
+        &case_path,
+        "--out-dir",
+        out_dir.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let direct = fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--model",
+        "sentman",
+        "--accommodation",
+        "0.9",
+        "--material",
+        "array:accommodation=0.8",
+        "--aref",
+        "1.5",
+        "--alpha",
+        "-10,0,10",
+        "--beta",
+        "0,5",
+        "--shadow",
+        "raycast",
+        "--backend",
+        "cpu",
+    ]);
+    assert_eq!(
+        std::fs::read_to_string(out_dir.join("db.csv")).unwrap(),
+        stdout(&direct),
+        "the case gives exactly the command line's database"
+    );
+    assert!(std::fs::read_to_string(out_dir.join("p.vtk"))
+        .unwrap()
+        .contains("CELL_DATA 740"));
+    // JSON records the case.
+    let json_case = case.replace("out = \"db.csv\"", "out = \"db.json\"\nformat = \"json\"");
+    let json_path = write(d.path(), "json.toml", &json_case);
+    let o = fmfray(&[
+        "run",
+        &json_path,
+        "--out-dir",
+        out_dir.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("db.json")).unwrap()).unwrap();
+    assert_eq!(v["inputs"]["case"]["file"], json_path.as_str());
+    assert_eq!(v["inputs"]["case"]["contents"]["sweep"]["beta"], "0,5");
+    // Every shipped mesh has a case, and every case expands to commands clap accepts.
+    let cases = root.join("cases");
+    for m in std::fs::read_dir(root.join("meshes")).unwrap() {
+        let name = m.unwrap().path();
+        if name.extension().is_some_and(|e| e == "obj") {
+            let c = cases.join(format!(
+                "{}.toml",
+                name.file_stem().unwrap().to_string_lossy()
+            ));
+            assert!(c.exists(), "no example case for {}", name.display());
+            let o = fmfray(&["run", c.to_str().unwrap(), "--dry-run"]);
+            assert!(o.status.success(), "{}: {}", c.display(), stderr(&o));
+            assert!(stdout(&o).starts_with("fmfray sweep "));
+        }
+    }
+    let shipped = d.path().join("shipped");
+    std::fs::create_dir(&shipped).unwrap();
+    let o = fmfray(&[
+        "run",
+        "cases/box_wing.toml",
+        "--out-dir",
+        shipped.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "box_wing_db.csv",
+        "box_wing_db.png",
+        "box_wing_panels.vtu",
+        "box_wing_cp.png",
+        "box_wing_tpmc.csv",
+    ] {
+        assert!(shipped.join(f).metadata().unwrap().len() > 300, "{f}");
+    }
+    assert!(
+        stdout(&o).contains("| C_D panel | C_D TPMC |"),
+        "the tpmc section compares"
+    );
+}
+
+/// Bad visual and case inputs: clear errors and no output file left behind.
+#[test]
+fn visual_and_case_errors() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |n: &str| d.path().join(n).to_string_lossy().into_owned();
+    fails(
+        &[
+            "render",
+            "meshes/cube.obj",
+            "--field",
+            "heat",
+            "--out",
+            &p("x.png"),
+        ],
+        &["--field", "heat", "cp, ctau, lit"],
+    );
+    fails(
+        &[
+            "render",
+            "meshes/cube.obj",
+            "--field",
+            "pressure",
+            "--out",
+            &p("x.png"),
+        ],
+        &["--altitude-km"],
+    );
+    fails(
+        &["render", "meshes/cube.obj", "--out", &p("x.svg")],
+        &["--out", ".png"],
+    );
+    fails(
+        &["panels", "meshes/cube.obj", "--out", &p("x.txt")],
+        &[".vtu", ".vtk"],
+    );
+    fails(
+        &[
+            "panels",
+            "meshes/cube.obj",
+            "--out",
+            "/nonexistent/dir/p.vtu",
+        ],
+        &["/nonexistent/dir"],
+    );
+    fails(
+        &[
+            "render",
+            "meshes/cube.obj",
+            "--out",
+            "/nonexistent/dir/r.png",
+        ],
+        &["/nonexistent/dir"],
+    );
+    let csv = write(d.path(), "db.csv", "alpha_deg,beta_deg,cd\n0,0,2\n");
+    fails(
+        &["plot", &csv, "--out", &p("x.png")],
+        &["db.csv:1", "no column 'cl'"],
+    );
+    let csv = write(
+        d.path(),
+        "db2.csv",
+        "alpha_deg,beta_deg,cd,cs,cl,cmy\n0,0,2,0,0,0\n5,0,2.1,0,x,0\n",
+    );
+    fails(&["plot", &csv, "--out", &p("x.png")], &["db2.csv:3", "'x'"]);
+    let bad = write(
+        d.path(),
+        "bad.toml",
+        "mesh = \"m.obj\"\n[sweep\nalpha = 1\n",
+    );
+    fails(&["run", &bad], &["bad.toml", "malformed TOML", "line 2"]);
+    let unknown = write(
+        d.path(),
+        "unknown.toml",
+        &format!(
+            "mesh = \"{}\"\n[sweep]\nalpha = 1\nspeed-ration = 8\nout = \"db.csv\"\n",
+            root().join("meshes/cube.obj").display()
+        ),
+    );
+    fails(
+        &["run", &unknown, "--out-dir", d.path().to_str().unwrap()],
+        &["unknown.toml", "[sweep]", "--speed-ration"],
+    );
+    let shared = write(
+        d.path(),
+        "shared.toml",
+        "mesh = \"x.obj\"\nparticle = 5\n[sweep]\n",
+    );
+    fails(&["run", &shared], &["unknown key 'particle'"]);
+    let names: Vec<String> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names
+            .iter()
+            .all(|n| n.ends_with(".toml") || n.ends_with(".csv") && n.starts_with("db")),
+        "no output files: {names:?}"
+    );
+}

@@ -148,3 +148,52 @@ impl PanelSums {
         }
     }
 }
+
+/// What one panel carries at one attitude (for `fmfray panels` and `fmfray render`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PanelField {
+    /// Pressure coefficient averaged over the panel, `f c_p(γ)` (`p = q c_p`, into the wall):
+    /// a shadowed panel shows 0, a half-lit one half its law's value.
+    pub cp: f64,
+    /// Shear coefficient averaged over the panel, `f c_τ(γ)` (`τ = q c_τ` along `t`).
+    pub ctau: f64,
+    /// Lit fraction `f` ∈ \[0, 1\].
+    pub lit: f64,
+    /// Incidence angle `δ = acos γ` between the outward normal and the oncoming flow `−u`
+    /// \[deg\]: 0 at normal incidence, 90 edge-on, > 90 on back faces.
+    pub incidence_deg: f64,
+    /// Force per unit area over `q`, panel-averaged, `f (−c_p n + c_τ t)` \[–\], body frame:
+    /// `Σ A_i × this = F/q`, the sweep's force.
+    pub force_per_area: DVec3,
+}
+
+/// Per-panel fields for gas direction `flow_dir_body`, with the same laws, lit data and traction
+/// as [`integrate`] (so the area-weighted sum of `force_per_area` is its force).
+pub fn panel_fields(
+    panels: &[Panel],
+    laws: &[PanelLaw],
+    lit: Option<&[LitPanel]>,
+    flow_dir_body: DVec3,
+) -> Vec<PanelField> {
+    panels
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let frac = lit.map_or(1.0, |l| l[i].fraction);
+            let law = &laws[p.material as usize];
+            let (gamma, traction) = panel_traction(p.normal, flow_dir_body, law);
+            let (cp, ctau) = law.coefficients(gamma.clamp(-1.0, 1.0));
+            PanelField {
+                cp: frac * cp,
+                ctau: frac * ctau,
+                lit: frac,
+                incidence_deg: gamma.clamp(-1.0, 1.0).acos().to_degrees(),
+                force_per_area: if frac > 0.0 {
+                    frac * traction
+                } else {
+                    DVec3::ZERO
+                },
+            }
+        })
+        .collect()
+}

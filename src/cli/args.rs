@@ -41,6 +41,14 @@ pub enum Command {
     /// Test-particle Monte Carlo with multiple reflections: the sweep's CSV plus 1-σ errors,
     /// optionally side by side with the panel method (`--compare`).
     Tpmc(Box<TpmcArgs>),
+    /// Per-panel fields at one attitude as a VTK file for ParaView (.vtu or .vtk).
+    Panels(Box<PanelsArgs>),
+    /// Plot C_D, C_L, C_S and C_m over α, one curve per β, from a database CSV (.png or .svg).
+    Plot(PlotArgs),
+    /// Picture of the mesh coloured by a panel field, with a colour bar (.png).
+    Render(Box<RenderArgs>),
+    /// Run a case file (TOML): every option of sweep, panels, plot, render and tpmc from a file.
+    Run(RunArgs),
     /// Time every shadow method on meshes and compare them with a high-resolution reference
     /// (a markdown table on stdout).
     BenchShadow(Box<BenchShadowArgs>),
@@ -350,6 +358,12 @@ pub struct SweepArgs {
     /// Output file (written whole or not at all) [default: stdout].
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// Also plot the database (.png or .svg), as `fmfray plot` does.
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
+    /// The case file this run came from (set by `fmfray run`; recorded in JSON output).
+    #[arg(long, hide = true)]
+    pub case_file: Option<std::path::PathBuf>,
     /// Compute backend: cpu (f64 reference), gpu (WGSL kernels via wgpu, any adapter including
     /// software ones; fails without one), auto (a hardware GPU adapter when one exists, else the
     /// CPU, saying which on stderr).
@@ -407,6 +421,12 @@ pub struct TpmcArgs {
     /// Per-panel TPMC loads (CSV) for a single attitude.
     #[arg(long)]
     pub panel_out: Option<PathBuf>,
+    /// Also plot the database with error bars (.png or .svg).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// The case file this run came from (set by `fmfray run`; recorded in JSON output).
+    #[arg(long, hide = true)]
+    pub case_file: Option<PathBuf>,
     /// Output format: csv or json.
     #[arg(long, default_value = "csv")]
     pub format: String,
@@ -414,6 +434,109 @@ pub struct TpmcArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// No input echo, progress or summary on stderr (warnings and errors still print).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// One attitude of one body (shared by `panels` and `render`).
+#[derive(Args, Debug, Clone)]
+pub struct AttitudeOpts {
+    /// Mesh options.
+    #[command(flatten)]
+    pub mesh: MeshOpts,
+    /// Flow and model.
+    #[command(flatten)]
+    pub flow: FlowOpts,
+    /// Atmosphere and orbit (adds pressure and shear in Pa).
+    #[command(flatten)]
+    pub env: EnvOpts,
+    /// Angle of attack [deg].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub alpha: f64,
+    /// Sideslip [deg].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub beta: f64,
+    /// Shadow method: none, panel, raycast, map.
+    #[arg(long, default_value = "none")]
+    pub shadow: String,
+    /// Rays per forward-facing panel for --shadow raycast (a perfect square).
+    #[arg(long)]
+    pub shadow_samples: Option<usize>,
+    /// Shadow-map resolution for --shadow map.
+    #[arg(long)]
+    pub map_res: Option<u32>,
+    /// No input echo on stderr (warnings and errors still print).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `fmfray panels`.
+#[derive(Args, Debug)]
+pub struct PanelsArgs {
+    /// The body and attitude.
+    #[command(flatten)]
+    pub at: AttitudeOpts,
+    /// Output file: .vtu (XML unstructured grid) or .vtk (legacy ASCII).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The case file this run came from (set by `fmfray run`).
+    #[arg(long, hide = true)]
+    pub case_file: Option<PathBuf>,
+}
+
+/// `fmfray plot`.
+#[derive(Args, Debug)]
+pub struct PlotArgs {
+    /// Database CSV from `fmfray sweep` or `fmfray tpmc`.
+    pub database: PathBuf,
+    /// Output image (.png or .svg).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Title [default: the database file name].
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Image size WIDTHxHEIGHT [px].
+    #[arg(long, default_value = "1200x900")]
+    pub size: String,
+}
+
+/// `fmfray render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// The body and attitude.
+    #[command(flatten)]
+    pub at: AttitudeOpts,
+    /// Field: cp, ctau (averaged over each panel, so shadows show), lit (fraction), incidence
+    /// (deg), pressure, shear (Pa, need --altitude-km).
+    #[arg(long, default_value = "cp")]
+    pub field: String,
+    /// View direction: flow (from upstream), +x, -x, +y, -y, +z, -z (mesh axes), or AZ,EL [deg]
+    /// (mesh frame: azimuth from +x towards +y, elevation towards +z).
+    #[arg(long, default_value = "flow", allow_hyphen_values = true)]
+    pub view: String,
+    /// Pixels along the longer side of the mesh's view (16–4096).
+    #[arg(long, default_value_t = 700)]
+    pub size: u32,
+    /// Colour-bar range LO,HI [default: the field's min and max].
+    #[arg(long, allow_hyphen_values = true)]
+    pub range: Option<String>,
+    /// Output image (.png).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `fmfray run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The case file (TOML).
+    pub case: PathBuf,
+    /// Folder for relative output paths [default: the case file's folder].
+    #[arg(long)]
+    pub out_dir: Option<PathBuf>,
+    /// Print the commands the case expands to, without running them.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Pass --quiet to every command of the case.
     #[arg(long, short)]
     pub quiet: bool,
 }

@@ -2,9 +2,11 @@
 //! `--out`; inputs, warnings, progress and timing go to stderr.
 
 pub mod args;
+pub mod case;
 pub mod config;
 pub mod env;
 mod tpmc;
+pub mod visual;
 
 use crate::database::{parse_angles, AngleGrid};
 use crate::error::{Error, Result};
@@ -28,6 +30,10 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Response(a) => response(a),
         Command::Dumping(a) => dumping(*a),
         Command::Tpmc(a) => tpmc::tpmc(*a),
+        Command::Panels(a) => visual::panels(*a),
+        Command::Plot(a) => visual::plot(a),
+        Command::Render(a) => visual::render(*a),
+        Command::Run(a) => case::run_case(a),
     }
 }
 
@@ -251,6 +257,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
                 "environment": environment,
                 "species_weights": flows.iter().map(|(w, f)| (f.stream.species.name(), *w, f.stream.speed_ratio)).collect::<Vec<_>>(),
                 "accommodation_model": accommodation_note,
+                "case": case::case_record(a.case_file.as_deref()),
             },
             "mesh": loaded.report,
             "rows": rows,
@@ -259,6 +266,17 @@ fn sweep(a: SweepArgs) -> Result<()> {
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
     };
     emit(a.out.as_deref(), &text)?;
+    if let Some(plot) = &a.plot {
+        let title = format!(
+            "{} — {} model",
+            a.mesh
+                .mesh
+                .file_name()
+                .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+            flow.model.name()
+        );
+        visual::write_plot(&visual::plot_rows(&rows, None), &title, plot, (1200, 900))?;
+    }
     if a.timing {
         let t_out = t0.elapsed();
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;

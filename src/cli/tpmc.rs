@@ -163,6 +163,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
                 "panel_method_shadow": shadow.name(),
                 "environment": environment,
                 "accommodation_model": accommodation_note,
+                "case": super::case::case_record(a.case_file.as_deref()),
             },
             "mesh": loaded.report,
             "rows": rows,
@@ -178,6 +179,24 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         emit(None, &comparison(&rows, &panel_rows, shadow.name()))?;
     } else {
         emit(a.out.as_deref(), &data)?;
+    }
+    if let Some(plot) = &a.plot {
+        let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
+        let errors: Vec<_> = rows.iter().map(|r| r.error).collect();
+        let title = format!(
+            "{} — TPMC, {} kernel, ± 1σ",
+            a.mesh
+                .mesh
+                .file_name()
+                .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+            flow.model.name()
+        );
+        super::visual::write_plot(
+            &super::visual::plot_rows(&plain, Some(&errors)),
+            &title,
+            plot,
+            (1200, 900),
+        )?;
     }
     if let Some(path) = &a.panel_out {
         let (al, be) = grid.attitudes()[0];

@@ -1,5 +1,7 @@
 //! Writers for the coefficient database: CSV and JSON, written whole or not at all.
 
+pub mod vtk;
+
 use crate::database::Row;
 use crate::error::{Error, Result};
 use std::io::Write;
@@ -131,4 +133,22 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(io)
+}
+
+/// Four significant digits for labels (colour bars, tables): `0.0123`, `-1.235`, `1.2e-5`.
+pub fn format_short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return if x.is_finite() {
+            "0".into()
+        } else {
+            x.to_string()
+        };
+    }
+    let a = x.abs();
+    if (1e-3..1e5).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
 }

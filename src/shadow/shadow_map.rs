@@ -84,7 +84,13 @@ impl ShadowMap {
 
     /// Projects the mesh for gas direction `u`.
     pub fn setup(&self, panels: &Panels, u: DVec3) -> MapSetup {
-        let view = View::new(u);
+        self.setup_view(panels, View::new(u))
+    }
+
+    /// Projects the mesh along `view.u` with the given in-plane axes (pixel x along `e1`, pixel
+    /// y along `e2`); `fmfray render` picks axes with the mesh's up direction on screen.
+    pub fn setup_view(&self, panels: &Panels, view: View) -> MapSetup {
+        let u = view.u;
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         let (mut w_min, mut w_max) = (f64::INFINITY, f64::NEG_INFINITY);
         let mut front_areas = Vec::new();

@@ -10,7 +10,7 @@ pub struct View {
     pub u: DVec3,
     /// First in-plane axis.
     pub e1: DVec3,
-    /// Second in-plane axis, `u × e1`.
+    /// Second in-plane axis (`u × e1` from [`View::new`]).
     pub e2: DVec3,
 }
 

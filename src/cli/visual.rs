@@ -1,0 +1,259 @@
+//! `fmfray panels`, `plot` and `render`: results people can look at.
+
+use super::args::{AttitudeOpts, PanelsArgs, PlotArgs, RenderArgs};
+use super::config::LoadedMesh;
+use super::{echo_inputs, env, Echo};
+use crate::aero::PanelField;
+use crate::database::{AngleGrid, Row};
+use crate::error::{Error, Result};
+use crate::frames::FlowAngles;
+use crate::output::vtk::{panel_vtk, VtkFormat};
+use crate::output::write_atomic;
+use crate::plot::render::{render as render_picture, Camera};
+use crate::plot::{database_plot, read_database, ImageFormat, PlotRow};
+use crate::shadow::ShadowKind;
+use std::path::Path;
+
+/// Per-panel fields of one attitude, with the loaded mesh and the dynamic pressure (when an
+/// atmosphere was given). Mixtures (`--species each`) are summed by mass fraction.
+pub(super) struct AttitudeFields {
+    pub loaded: LoadedMesh,
+    pub fields: Vec<PanelField>,
+    pub q: Option<f64>,
+    pub angles: FlowAngles,
+}
+
+pub(super) fn attitude_fields(o: &AttitudeOpts, command: &str) -> Result<AttitudeFields> {
+    let loaded = o.mesh.load()?;
+    let (flows, environment, accommodation_note) = env::flows(&o.flow, &o.env, &loaded.mesh)?;
+    let shadow = o.shadow.parse::<ShadowKind>()?.build(
+        &loaded.panels,
+        &crate::shadow::ShadowOptions {
+            samples: o.shadow_samples,
+            map_res: o.map_res,
+        },
+        None,
+    )?;
+    let choice =
+        crate::database::default_reference(&loaded.mesh, &loaded.panels, None, None, None)?;
+    let grid = AngleGrid {
+        alpha_deg: vec![o.alpha],
+        beta_deg: vec![o.beta],
+    };
+    echo_inputs(
+        &Echo {
+            command,
+            mesh: &o.mesh.mesh,
+            loaded: &loaded,
+            flows: &flows,
+            environment: environment.as_ref(),
+            accommodation_note: accommodation_note.as_deref(),
+            choice: &choice,
+            grid: &grid,
+            shadow: shadow.name(),
+        },
+        o.quiet,
+    );
+    if !(o.alpha.is_finite() && o.beta.is_finite()) {
+        return Err(Error::parameter(
+            "--alpha/--beta",
+            format!("{}/{}", o.alpha, o.beta),
+            "finite angles in degrees",
+        ));
+    }
+    let angles = FlowAngles::from_degrees(o.alpha, o.beta);
+    let u = angles.flow_dir_body();
+    let lit = shadow.lit(&loaded.panels, u)?;
+    let mut fields = vec![PanelField::default(); loaded.panels.panels.len()];
+    for (w, f) in &flows {
+        let part = crate::aero::panel_fields(&loaded.panels.panels, &f.laws, lit.as_deref(), u);
+        for (acc, p) in fields.iter_mut().zip(part) {
+            acc.cp += w * p.cp;
+            acc.ctau += w * p.ctau;
+            acc.force_per_area += *w * p.force_per_area;
+            acc.lit = p.lit;
+            acc.incidence_deg = p.incidence_deg;
+        }
+    }
+    Ok(AttitudeFields {
+        loaded,
+        fields,
+        q: environment.map(|e| e.dynamic_pressure),
+        angles,
+    })
+}
+
+pub(super) fn panels(a: PanelsArgs) -> Result<()> {
+    let format = VtkFormat::of(&a.out)?;
+    let r = attitude_fields(&a.at, "panels")?;
+    let title = format!(
+        "fmfray panels {} alpha_deg={} beta_deg={} model={}{}",
+        a.at.mesh.mesh.display(),
+        a.at.alpha,
+        a.at.beta,
+        a.at.flow.model,
+        a.case_file
+            .as_ref()
+            .map_or(String::new(), |c| format!(" case={}", c.display()))
+    );
+    let bytes = panel_vtk(&r.loaded.mesh, &r.fields, r.q, format, &title)?;
+    write_atomic(&a.out, &bytes)?;
+    if !a.at.quiet {
+        eprintln!(
+            "panels: {} cells written to {}",
+            r.fields.len(),
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
+/// Parses `WIDTHxHEIGHT`.
+fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let bad = || {
+        Error::parameter(
+            "--size",
+            s,
+            "WIDTHxHEIGHT in pixels, each 200–8000 (e.g. 1200x900)",
+        )
+    };
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    if (200..=8000).contains(&w) && (200..=8000).contains(&h) {
+        Ok((w, h))
+    } else {
+        Err(bad())
+    }
+}
+
+/// Plot rows from database rows (and their errors, for TPMC).
+pub(super) fn plot_rows(
+    rows: &[Row],
+    errors: Option<&[crate::aero::Coefficients]>,
+) -> Vec<PlotRow> {
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let c = &r.coefficients;
+            PlotRow {
+                alpha_deg: r.alpha_deg,
+                beta_deg: r.beta_deg,
+                values: [c.cd, c.cl, c.cs, c.cmy],
+                errors: errors.map(|e| [e[i].cd, e[i].cl, e[i].cs, e[i].cmy]),
+            }
+        })
+        .collect()
+}
+
+/// Writes the database plot to `out` (`.png` or `.svg`, 1200 × 900).
+pub(super) fn write_plot(
+    rows: &[PlotRow],
+    title: &str,
+    out: &Path,
+    size: (u32, u32),
+) -> Result<()> {
+    let format = ImageFormat::of(out, "--plot/--out", &[ImageFormat::Png, ImageFormat::Svg])?;
+    let bytes = database_plot(rows, title, format, size)?;
+    write_atomic(out, &bytes)
+}
+
+pub(super) fn plot(a: PlotArgs) -> Result<()> {
+    let size = parse_size(&a.size)?;
+    ImageFormat::of(&a.out, "--out", &[ImageFormat::Png, ImageFormat::Svg])?;
+    let rows = read_database(&a.database)?;
+    let title = a.title.unwrap_or_else(|| {
+        a.database
+            .file_name()
+            .map_or("database".into(), |n| n.to_string_lossy().into_owned())
+    });
+    write_plot(&rows, &title, &a.out, size)
+}
+
+/// The fields `render` can show: name, label.
+pub const RENDER_FIELDS: [(&str, &str); 6] = [
+    ("cp", "c_p [–]"),
+    ("ctau", "c_τ [–]"),
+    ("lit", "lit fraction [–]"),
+    ("incidence", "incidence [deg]"),
+    ("pressure", "p [Pa]"),
+    ("shear", "τ [Pa]"),
+];
+
+pub(super) fn render(a: RenderArgs) -> Result<()> {
+    let Some(&(field, label)) = RENDER_FIELDS.iter().find(|(n, _)| *n == a.field) else {
+        return Err(Error::parameter(
+            "--field",
+            &a.field,
+            "one of cp, ctau, lit, incidence, pressure, shear",
+        ));
+    };
+    ImageFormat::of(&a.out, "--out", &[ImageFormat::Png])?;
+    let range = match &a.range {
+        None => None,
+        Some(t) => {
+            let v: Vec<f64> = t.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+            if v.len() != 2 || v[0] >= v[1] || !v.iter().all(|x| x.is_finite()) {
+                return Err(Error::parameter("--range", t, "LO,HI with LO < HI"));
+            }
+            Some((v[0], v[1]))
+        }
+    };
+    if !(16..=4096).contains(&a.size) {
+        return Err(Error::parameter("--size", a.size, "16 to 4096 pixels"));
+    }
+    if matches!(field, "pressure" | "shear") && a.at.env.altitude_km.is_none() {
+        return Err(Error::parameter(
+            "--field",
+            field,
+            "--altitude-km as well (pressure and shear in Pa need the dynamic pressure); or use cp / ctau",
+        ));
+    }
+    let r = attitude_fields(&a.at, "render")?;
+    let q = r.q.unwrap_or(1.0);
+    let values: Vec<f64> = r
+        .fields
+        .iter()
+        .map(|f| match field {
+            "cp" => f.cp,
+            "ctau" => f.ctau,
+            "lit" => f.lit,
+            "incidence" => f.incidence_deg,
+            "pressure" => q * f.cp,
+            _ => q * f.ctau,
+        })
+        .collect();
+    let camera = Camera::parse(&a.view, r.angles.flow_dir_body())?;
+    let title = format!(
+        "{} — {label} at α = {}°, β = {}°, {} model, view {}",
+        a.at.mesh
+            .mesh
+            .file_name()
+            .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+        a.at.alpha,
+        a.at.beta,
+        a.at.flow.model,
+        a.view
+    );
+    let pic = render_picture(
+        &r.loaded.panels,
+        &values,
+        &camera,
+        a.size,
+        &title,
+        label,
+        range,
+    )?;
+    write_atomic(&a.out, &pic.png)?;
+    if !a.at.quiet {
+        eprintln!(
+            "render: {}×{} px written to {}",
+            pic.size.0,
+            pic.size.1,
+            a.out.display()
+        );
+    }
+    Ok(())
+}

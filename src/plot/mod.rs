@@ -1,0 +1,364 @@
+//! Pictures of results, headless: coefficient curves (PNG or SVG, plotters) and pressure maps
+//! (PNG, software-rendered with the shadow-map rasteriser's CPU twin). The font is bundled
+//! (`assets/fonts/DejaVuSans.ttf`, Bitstream Vera licence), so no system font library is used.
+//! Every picture is built in memory and returned as bytes, so files are written whole or not at
+//! all.
+
+pub mod render;
+
+use crate::error::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+/// The bundled font.
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// The font family every picture uses.
+pub const FAMILY: &str = "sans-serif";
+
+/// Registers the bundled font with plotters once per process.
+pub fn ensure_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for style in [FontStyle::Normal, FontStyle::Bold] {
+            // The bundled file is a valid TrueType font; a failure would show as missing text.
+            let _ = plotters::style::register_font(FAMILY, style, FONT);
+        }
+    });
+}
+
+/// An image file type, from the output path's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFormat {
+    /// Portable Network Graphics (8-bit RGB).
+    Png,
+    /// Scalable Vector Graphics.
+    Svg,
+}
+
+impl ImageFormat {
+    /// The format of `path` (`.png` or `.svg`), naming `option` in the error.
+    pub fn of(path: &Path, option: &str, allowed: &[ImageFormat]) -> Result<Self> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let f = match ext.as_deref() {
+            Some("png") => ImageFormat::Png,
+            Some("svg") => ImageFormat::Svg,
+            _ => ImageFormat::Svg,
+        };
+        if ext.as_deref().is_some_and(|e| e == "png" || e == "svg") && allowed.contains(&f) {
+            Ok(f)
+        } else {
+            let names: Vec<&str> = allowed
+                .iter()
+                .map(|f| match f {
+                    ImageFormat::Png => ".png",
+                    ImageFormat::Svg => ".svg",
+                })
+                .collect();
+            Err(Error::parameter(
+                option,
+                path.display(),
+                &format!("a file ending in {}", names.join(" or ")),
+            ))
+        }
+    }
+}
+
+/// Encodes 8-bit RGB pixels (row-major, top row first) as PNG.
+pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        enc.set_filter(png::FilterType::Paeth);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut w = enc
+            .write_header()
+            .map_err(|e| Error::Output(format!("encoding PNG: {e}")))?;
+        w.write_image_data(rgb)
+            .map_err(|e| Error::Output(format!("encoding PNG: {e}")))?;
+    }
+    Ok(out)
+}
+
+/// Something plotters can draw on any backend (a chart, a stability map).
+pub trait Drawing {
+    /// Draws on `root`.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String>;
+}
+
+/// Draws `drawing` on a `width × height` canvas and returns the file's bytes.
+pub fn draw_image(
+    format: ImageFormat,
+    width: u32,
+    height: u32,
+    drawing: &impl Drawing,
+) -> Result<Vec<u8>> {
+    ensure_font();
+    match format {
+        ImageFormat::Png => {
+            let mut buf = vec![255u8; (width * height * 3) as usize];
+            {
+                let root =
+                    BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+                drawing
+                    .draw(&root)
+                    .map_err(|e| Error::Output(format!("drawing: {e}")))?;
+                root.present()
+                    .map_err(|e| Error::Output(format!("drawing: {e}")))?;
+            }
+            encode_png(&buf, width, height)
+        }
+        ImageFormat::Svg => {
+            let mut s = String::new();
+            {
+                let root = SVGBackend::with_string(&mut s, (width, height)).into_drawing_area();
+                drawing
+                    .draw(&root)
+                    .map_err(|e| Error::Output(format!("drawing: {e}")))?;
+                root.present()
+                    .map_err(|e| Error::Output(format!("drawing: {e}")))?;
+            }
+            Ok(s.into_bytes())
+        }
+    }
+}
+
+/// One database row as the plot needs it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlotRow {
+    /// Angle of attack \[deg\].
+    pub alpha_deg: f64,
+    /// Sideslip \[deg\].
+    pub beta_deg: f64,
+    /// `[C_D, C_L, C_S, C_m]`.
+    pub values: [f64; 4],
+    /// 1-σ errors of the same (TPMC databases), if present.
+    pub errors: Option<[f64; 4]>,
+}
+
+/// The four plotted quantities: column, axis label.
+pub const QUANTITIES: [(&str, &str); 4] = [
+    ("cd", "C_D [–]"),
+    ("cl", "C_L [–]"),
+    ("cs", "C_S [–]"),
+    ("cmy", "C_m (pitch) [–]"),
+];
+
+/// Reads a database CSV written by `sweep` or `tpmc` (columns found by name; `*_err` columns
+/// give error bars).
+pub fn read_database(path: &Path) -> Result<Vec<PlotRow>> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |line: usize, what: String| {
+        Error::Output(format!(
+            "{}:{line}: {what} (expected a database CSV from `fmfray sweep` or `fmfray tpmc`)",
+            path.display()
+        ))
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| bad(1, "empty file".into()))?
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let col = |name: &str| header.iter().position(|h| *h == name);
+    let need = |name: &str| col(name).ok_or_else(|| bad(1, format!("no column '{name}'")));
+    let (ia, ib) = (need("alpha_deg")?, need("beta_deg")?);
+    let iv = QUANTITIES
+        .iter()
+        .map(|(c, _)| need(c))
+        .collect::<Result<Vec<_>>>()?;
+    let ie: Option<Vec<usize>> = QUANTITIES
+        .iter()
+        .map(|(c, _)| col(&format!("{c}_err")))
+        .collect();
+    let mut rows = Vec::new();
+    for (k, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| -> Result<f64> {
+            let s = f
+                .get(i)
+                .ok_or_else(|| bad(k + 2, format!("only {} fields", f.len())))?;
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(k + 2, format!("'{s}' is not a finite number")))
+        };
+        let values = [num(iv[0])?, num(iv[1])?, num(iv[2])?, num(iv[3])?];
+        let errors = match &ie {
+            Some(e) => Some([num(e[0])?, num(e[1])?, num(e[2])?, num(e[3])?]),
+            None => None,
+        };
+        rows.push(PlotRow {
+            alpha_deg: num(ia)?,
+            beta_deg: num(ib)?,
+            values,
+            errors,
+        });
+    }
+    if rows.is_empty() {
+        return Err(bad(2, "no data rows".into()));
+    }
+    Ok(rows)
+}
+
+/// The database plot: C_D, C_L, C_S and C_m over α, one curve per β, 2 × 2 panels with labelled
+/// axes and a legend; error bars where the rows have errors.
+pub fn database_plot(
+    rows: &[PlotRow],
+    title: &str,
+    format: ImageFormat,
+    size: (u32, u32),
+) -> Result<Vec<u8>> {
+    if rows.is_empty() {
+        return Err(Error::Output("nothing to plot: no rows".into()));
+    }
+    draw_image(format, size.0, size.1, &DatabasePlot { rows, title })
+}
+
+struct DatabasePlot<'a> {
+    rows: &'a [PlotRow],
+    title: &'a str,
+}
+
+impl Drawing for DatabasePlot<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String> {
+        draw_database(root, self.rows, self.title)
+    }
+}
+
+fn draw_database<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    rows: &[PlotRow],
+    title: &str,
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let root = root.titled(title, (FAMILY, 22).into_font()).map_err(e)?;
+    let mut betas: Vec<f64> = rows.iter().map(|r| r.beta_deg).collect();
+    betas.sort_by(f64::total_cmp);
+    betas.dedup();
+    let (amin, amax) = rows
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+            (a.min(r.alpha_deg), b.max(r.alpha_deg))
+        });
+    let (amin, amax) = if amax > amin {
+        (amin, amax)
+    } else {
+        (amin - 1.0, amax + 1.0)
+    };
+    for (q, area) in root.split_evenly((2, 2)).iter().enumerate() {
+        let (lo, hi) = rows
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                let err = r.errors.map_or(0.0, |x| x[q]);
+                (a.min(r.values[q] - err), b.max(r.values[q] + err))
+            });
+        let pad = ((hi - lo) * 0.06)
+            .max(1e-3 * hi.abs().max(lo.abs()))
+            .max(1e-6);
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(70)
+            .build_cartesian_2d(amin..amax, (lo - pad)..(hi + pad))
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("α [deg]")
+            .y_desc(QUANTITIES[q].1)
+            .label_style((FAMILY, 14).into_font())
+            .axis_desc_style((FAMILY, 16).into_font())
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(e)?;
+        for (k, &b) in betas.iter().enumerate() {
+            let color = Palette99::pick(k).to_rgba();
+            let mut pts: Vec<(f64, f64, f64)> = rows
+                .iter()
+                .filter(|r| r.beta_deg == b)
+                .map(|r| (r.alpha_deg, r.values[q], r.errors.map_or(0.0, |x| x[q])))
+                .collect();
+            pts.sort_by(|x, y| x.0.total_cmp(&y.0));
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter().map(|p| (p.0, p.1)),
+                    color.stroke_width(2),
+                ))
+                .map_err(e)?
+                .label(format!("β = {b}°"))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(
+                    pts.iter()
+                        .map(|p| Circle::new((p.0, p.1), 3, color.filled())),
+                )
+                .map_err(e)?;
+            if pts.iter().any(|p| p.2 > 0.0) {
+                chart
+                    .draw_series(
+                        pts.iter().map(|p| {
+                            PathElement::new(vec![(p.0, p.1 - p.2), (p.0, p.1 + p.2)], color)
+                        }),
+                    )
+                    .map_err(e)?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 13).into_font())
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.5))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+/// Viridis colour map at `t` ∈ \[0, 1\] (9 control points of matplotlib's table, linear in between).
+pub fn viridis(t: f64) -> [u8; 3] {
+    const C: [[f64; 3]; 9] = [
+        [68.0, 1.0, 84.0],
+        [71.0, 44.0, 122.0],
+        [59.0, 81.0, 139.0],
+        [44.0, 113.0, 142.0],
+        [33.0, 144.0, 141.0],
+        [39.0, 173.0, 129.0],
+        [92.0, 200.0, 99.0],
+        [170.0, 220.0, 50.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let x = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 8.0;
+    let i = (x.floor() as usize).min(7);
+    let f = x - i as f64;
+    [0, 1, 2].map(|k| (C[i][k] + f * (C[i + 1][k] - C[i][k])).round() as u8)
+}

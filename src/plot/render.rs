@@ -1,0 +1,195 @@
+//! `fmfray render`: an orthographic picture of the mesh with each panel coloured by a field and a
+//! colour bar. Software-rendered with the shadow map's CPU rasteriser (the same coverage rule and
+//! depth keys, `kernels::shadow_map::raster`) as a z-buffer, so it needs no GPU.
+
+use super::{encode_png, ensure_font, viridis, FAMILY};
+use crate::error::{Error, Result};
+use crate::frames::mesh_to_body;
+use crate::kernels::shadow_map::raster;
+use crate::mesh::Panels;
+use crate::shadow::shadow_map::{CpuRaster, ShadowMap};
+use crate::shadow::view::View;
+use glam::DVec3;
+use plotters::prelude::*;
+
+/// Where the picture is taken from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Unit vector from the body towards the viewer, body frame.
+    pub to_viewer: DVec3,
+    /// Unit vector that points up on the screen (orthogonal to `to_viewer`), body frame.
+    pub up: DVec3,
+}
+
+impl Camera {
+    /// A camera looking back at the body from `to_viewer` (body frame), with the mesh's up
+    /// (`+z` mesh, `−z` body) on top of the screen, or the mesh's forward (`+x`) when looking
+    /// along z.
+    pub fn looking_from(to_viewer: DVec3) -> Self {
+        let d = to_viewer.normalize();
+        let up_mesh = mesh_to_body(DVec3::Z);
+        let candidate = if d.dot(up_mesh).abs() > 0.99 {
+            mesh_to_body(DVec3::X)
+        } else {
+            up_mesh
+        };
+        let up = (candidate - candidate.dot(d) * d).normalize();
+        Self { to_viewer: d, up }
+    }
+
+    /// Parses `--view`: `flow` (from upstream, looking along the gas direction `u`), `+x`, `-x`,
+    /// `+y`, `-y`, `+z`, `-z` (mesh axes), or `AZ,EL` \[deg\] (mesh frame: azimuth from +x towards
+    /// +y, elevation towards +z).
+    pub fn parse(text: &str, flow_dir_body: DVec3) -> Result<Self> {
+        let mesh_dir = match text.trim() {
+            "flow" => return Ok(Self::looking_from(-flow_dir_body)),
+            "+x" | "x" => DVec3::X,
+            "-x" => -DVec3::X,
+            "+y" | "y" => DVec3::Y,
+            "-y" => -DVec3::Y,
+            "+z" | "z" => DVec3::Z,
+            "-z" => -DVec3::Z,
+            t => {
+                let v: Vec<f64> = t
+                    .split(',')
+                    .map(|x| x.trim().parse::<f64>())
+                    .collect::<std::result::Result<_, _>>()
+                    .ok()
+                    .filter(|v: &Vec<f64>| v.len() == 2 && v.iter().all(|x| x.is_finite()))
+                    .ok_or_else(|| {
+                        Error::parameter(
+                            "--view",
+                            t,
+                            "flow, +x, -x, +y, -y, +z, -z, or AZ,EL in degrees (mesh frame)",
+                        )
+                    })?;
+                let (az, el) = (v[0].to_radians(), v[1].to_radians());
+                DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
+            }
+        };
+        Ok(Self::looking_from(mesh_to_body(mesh_dir)))
+    }
+}
+
+/// A rendered field.
+pub struct Picture {
+    /// PNG bytes.
+    pub png: Vec<u8>,
+    /// Image size `(width, height)` \[px\].
+    pub size: (u32, u32),
+}
+
+/// Colour bar and title space around the mesh view \[px\].
+const BAR_W: u32 = 150;
+const TITLE_H: u32 = 50;
+const BOTTOM: u32 = 20;
+const PAD: u32 = 12;
+
+/// Renders `values[i]` on panel `i` seen by `camera`, `size` pixels along the longer side of
+/// the mesh's view, with `title` above and a colour bar labelled `label` on the right.
+/// `range` fixes the colour-bar range (default: the values' min and max).
+pub fn render(
+    panels: &Panels,
+    values: &[f64],
+    camera: &Camera,
+    size: u32,
+    title: &str,
+    label: &str,
+    range: Option<(f64, f64)>,
+) -> Result<Picture> {
+    if values.len() != panels.panels.len() {
+        return Err(Error::Output(format!(
+            "render: {} values for {} panels",
+            values.len(),
+            panels.panels.len()
+        )));
+    }
+    let u = -camera.to_viewer;
+    let view = View {
+        u,
+        e1: u.cross(camera.up),
+        e2: camera.up,
+    };
+    let setup = ShadowMap::new(Box::new(CpuRaster), Some(size))?.setup_view(panels, view);
+    let [rw, rh] = setup.res;
+    // z-buffer: nearest key and its triangle.
+    let mut zbuf = vec![u32::MAX; (rw * rh) as usize];
+    let mut id = vec![u32::MAX; (rw * rh) as usize];
+    for (t, tri) in setup.tris.iter().enumerate() {
+        raster(tri, setup.res, |pix, _, _, key| {
+            if key < zbuf[pix] {
+                zbuf[pix] = key;
+                id[pix] = t as u32;
+            }
+        });
+    }
+    let (lo, hi) = range.unwrap_or_else(|| {
+        values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            })
+    });
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let (w, h) = (rw + 2 * PAD + BAR_W, rh.max(260) + TITLE_H + BOTTOM);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    let top = TITLE_H + (h - TITLE_H - BOTTOM - rh) / 2;
+    for iy in 0..rh {
+        for ix in 0..rw {
+            let t = id[(iy * rw + ix) as usize];
+            if t == u32::MAX {
+                continue;
+            }
+            let c = viridis((values[t as usize] - lo) / span);
+            // Pixel y grows along `up`: the top image row is the largest y.
+            let (px, py) = (PAD + ix, top + (rh - 1 - iy));
+            let o = ((py * w + px) * 3) as usize;
+            buf[o..o + 3].copy_from_slice(&c);
+        }
+    }
+    // Colour bar: a gradient from lo (bottom) to hi (top).
+    let (bx, by0, by1) = (rw + 2 * PAD + 25, TITLE_H + 10, h - BOTTOM - 10);
+    for y in by0..by1 {
+        let c = viridis((by1 - 1 - y) as f64 / (by1 - by0 - 1).max(1) as f64);
+        for x in bx..bx + 24 {
+            let o = ((y * w + x) * 3) as usize;
+            buf[o..o + 3].copy_from_slice(&c);
+        }
+    }
+    ensure_font();
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let err = |e: DrawingAreaErrorKind<_>| Error::Output(format!("drawing: {e}"));
+        let font = (FAMILY, 18).into_font();
+        root.draw(&Text::new(title.to_string(), (10, 12), font.clone()))
+            .map_err(err)?;
+        let small = (FAMILY, 14).into_font();
+        root.draw(&Text::new(
+            label.to_string(),
+            (bx as i32 - 5, (by0 as i32) - 22),
+            small.clone(),
+        ))
+        .map_err(err)?;
+        for k in 0..=4 {
+            let f = k as f64 / 4.0;
+            let y = by1 as i32 - 1 - (f * (by1 - by0 - 1) as f64) as i32;
+            let v = lo + f * (hi - lo);
+            root.draw(&PathElement::new(
+                vec![(bx as i32 + 24, y), (bx as i32 + 30, y)],
+                BLACK,
+            ))
+            .map_err(err)?;
+            root.draw(&Text::new(
+                crate::output::format_short(v),
+                (bx as i32 + 34, y - 7),
+                small.clone(),
+            ))
+            .map_err(err)?;
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(Picture {
+        png: encode_png(&buf, w, h)?,
+        size: (w, h),
+    })
+}
