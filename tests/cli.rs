@@ -873,22 +873,37 @@ fn response_command() {
         "1,1.5,1",
         "--a-p",
         "0.25",
-        "--day-night-ratio",
-        "3",
+        "--q-orbit",
+        "day-night:3",
         "--orbits",
         "1",
     ]);
-    assert!(stderr(&o).contains("growing"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("pitch Floquet") && stderr(&o).contains("growing"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).contains("roll–yaw Floquet"));
     fails(&["response", "--inertia", "1,2"], &["--inertia"]);
     fails(
         &[
             "response",
             "--inertia",
             "2,3,1.5",
-            "--day-night-ratio",
-            "0.5",
+            "--q-orbit",
+            "day-night:0.5",
         ],
-        &["--day-night-ratio"],
+        &["--q-orbit", "R ≥ 1"],
+    );
+    fails(
+        &[
+            "response",
+            "--inertia",
+            "2,3,1.5",
+            "--q-orbit",
+            "atmosphere",
+        ],
+        &["--q-orbit", "--altitude-km"],
     );
 }
 
@@ -1520,5 +1535,80 @@ fn visual_and_case_errors() {
             .iter()
             .all(|n| n.ends_with(".toml") || n.ends_with(".csv") && n.starts_with("db")),
         "no output files: {names:?}"
+    );
+}
+
+/// `stability --map --cog-scan --response`: the σ_x–σ_z map (PNG at its size), the centre-of-mass
+/// scan (table, neutral point, SVG plot) and the response with q from the atmosphere along the
+/// orbit (CSV, plot, Floquet multipliers for pitch and roll–yaw).
+#[test]
+fn stability_map_scan_and_response() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |n: &str| d.path().join(n).to_string_lossy().into_owned();
+    let o = fmfray(&[
+        "stability",
+        "meshes/cylinder_ld5.obj",
+        "--cog",
+        "1,0,0",
+        "--inertia",
+        "2,25,25",
+        "--aref",
+        "0.7853981633974483",
+        "--lref",
+        "1",
+        "--altitude-km",
+        "400",
+        "--inclination",
+        "51.6",
+        "--map",
+        &p("map.png"),
+        "--cog-scan=-1.5:1.5:0.5",
+        "--cog-scan-plot",
+        &p("scan.svg"),
+        "--response",
+        &p("resp.csv"),
+        "--response-plot",
+        &p("resp.png"),
+        "--q-orbit",
+        "atmosphere",
+        "--orbits",
+        "3",
+        "--steps-per-orbit",
+        "400",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("centre-of-mass scan"), "{text}");
+    // Mid-length of the closed cylinder (mesh x = 0) is the neutral point (REFERENCE.md §7.3).
+    let np: f64 = text
+        .lines()
+        .find(|l| l.starts_with("neutral point"))
+        .and_then(|l| l.split("x = ").nth(1))
+        .and_then(|v| v.split(' ').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(np.abs() < 1e-6, "neutral point {np}");
+    assert!(text.contains("pitch Floquet") && text.contains("roll–yaw Floquet"));
+    let (w, h, _) = png_size(Path::new(&p("map.png")));
+    assert_eq!((w, h), (1400, 700));
+    let svg = std::fs::read_to_string(p("scan.svg")).unwrap();
+    assert!(svg.contains("C_mα") && svg.contains("neutral point"));
+    let csv = std::fs::read_to_string(p("resp.csv")).unwrap();
+    assert!(csv.starts_with("orbit,theta_deg,phi_deg,psi_deg\n"));
+    assert_eq!(csv.lines().count(), 3 * 400 + 2);
+    assert_eq!(png_size(Path::new(&p("resp.png"))).0, 1000);
+    fails(
+        &[
+            "stability",
+            "meshes/cube.obj",
+            "--cog",
+            "0,0,0",
+            "--inertia",
+            "1,1,1",
+            "--cog-scan-plot",
+            &p("x.png"),
+        ],
+        &["--cog-scan"],
     );
 }

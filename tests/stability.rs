@@ -7,7 +7,7 @@ use fmfray::database::Case;
 use fmfray::gsi::GsiModel;
 use fmfray::mesh::generate;
 use fmfray::shadow::BackFaceOnly;
-use fmfray::stability::{derivatives, trim};
+use fmfray::stability::{cog_scan, derivatives, neutral_point, trim};
 use std::f64::consts::PI;
 
 fn sentman_k08() -> fmfray::gsi::PanelLaw {
@@ -76,5 +76,41 @@ fn cone_cm_alpha_and_neutral_point() {
     assert!(
         cma(neutral).abs() < 1e-3,
         "C_mα vanishes at the neutral point"
+    );
+}
+
+/// The centre-of-mass scan (one set of sweeps, moments transferred) equals the direct central
+/// differences about each point, and finds the cone's neutral point (x/H = 0.966, §7.3).
+#[test]
+fn cog_scan_matches_direct_derivatives() {
+    let (m, _) = generate::cone(0.5f64.atan(), 1.0, 256, 4).unwrap();
+    let p = m.panels();
+    let case_at = |x: f64| Case {
+        panels: &p,
+        laws: vec![sentman_k08()],
+        shadow: &BackFaceOnly,
+        reference: Reference {
+            area: PI,
+            length: 2.0,
+            point_body: [x, 0.0, 0.0],
+        },
+    };
+    // Apex at the origin, base at x = −2 (H = 2): x/H = 0.25 … 0.75 from the apex.
+    let xs = [-0.5, -1.0, -1.5];
+    let scan = cog_scan(&case_at(0.0), 0.0, 0.0, &xs).unwrap();
+    for (c, &x) in scan.iter().zip(&xs) {
+        let d = derivatives(&case_at(x), 0.0, 0.0).unwrap();
+        assert!(
+            (c.cm_alpha - d.cm_alpha()).abs() < 1e-9,
+            "{c:?} vs {}",
+            d.cm_alpha()
+        );
+        assert!((c.cn_beta - d.cn_beta()).abs() < 1e-9);
+    }
+    assert!((scan[0].cm_alpha + 1.7976).abs() <= 0.01 * 1.7976);
+    let np = -neutral_point(&scan).unwrap() / 2.0;
+    assert!(
+        (np - 0.966).abs() <= 0.01 * 0.966,
+        "neutral point x/H = {np}"
     );
 }

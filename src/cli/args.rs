@@ -33,7 +33,7 @@ pub enum Command {
     /// conditions with gravity gradient (REFERENCE.md §9).
     Stability(Box<StabilityArgs>),
     /// Time response of the linearised pitch and roll–yaw equations (CSV on stdout, Floquet
-    /// multipliers of pitch on stderr).
+    /// multipliers on stderr).
     Response(ResponseArgs),
     /// Momentum-dumping capacity: torque per axis from attitude offsets, momentum per orbit,
     /// and the drag it costs (REFERENCE.md §9.1).
@@ -92,6 +92,44 @@ pub struct StabilityArgs {
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,
+    /// Draw the σ_x–σ_z stability map for this body's aerodynamic stiffness (.png or .svg).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// Scan the centre of mass along x (mesh frame) x0:x1:dx [m]: C_mα and C_nβ per position
+    /// and the neutral point, added to the output.
+    #[arg(long, allow_hyphen_values = true)]
+    pub cog_scan: Option<String>,
+    /// Plot of the --cog-scan (.png or .svg).
+    #[arg(long)]
+    pub cog_scan_plot: Option<PathBuf>,
+    /// Integrate the linearised response with this body's a_p, a_y and write the angles (CSV).
+    #[arg(long)]
+    pub response: Option<PathBuf>,
+    /// Plot of the --response angles (.png or .svg).
+    #[arg(long)]
+    pub response_plot: Option<PathBuf>,
+    /// Time-response settings (with --response).
+    #[command(flatten)]
+    pub integrate: IntegrateOpts,
+}
+
+/// Time-response settings (shared by `response` and `stability --response`).
+#[derive(Args, Debug, Clone)]
+pub struct IntegrateOpts {
+    /// Initial pitch, roll, yaw [deg] as θ,φ,ψ (rates zero).
+    #[arg(long, default_value = "1,1,1", allow_hyphen_values = true)]
+    pub initial_deg: String,
+    /// Orbits to integrate.
+    #[arg(long, default_value_t = 10.0)]
+    pub orbits: f64,
+    /// RK4 steps per orbit.
+    #[arg(long, default_value_t = 720)]
+    pub steps_per_orbit: usize,
+    /// Dynamic pressure around the orbit: constant, day-night:R (q ∝ 1 + ε cos τ,
+    /// ε = (R−1)/(R+1)), or atmosphere (NRLMSISE-00 along the circular orbit; stability only,
+    /// with --altitude-km).
+    #[arg(long, default_value = "constant")]
+    pub q_orbit: String,
 }
 
 /// `fmfray response`.
@@ -106,18 +144,12 @@ pub struct ResponseArgs {
     /// Mean yaw aerodynamic stiffness a_y [–].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub a_y: f64,
-    /// Day/night dynamic-pressure ratio (q ∝ 1 + ε cos τ, ε = (r−1)/(r+1)) [default: constant q].
+    /// Time-response settings.
+    #[command(flatten)]
+    pub integrate: IntegrateOpts,
+    /// Plot of the angles over time (.png or .svg).
     #[arg(long)]
-    pub day_night_ratio: Option<f64>,
-    /// Initial pitch, roll, yaw [deg] as θ,φ,ψ.
-    #[arg(long, default_value = "1,1,1", allow_hyphen_values = true)]
-    pub initial_deg: String,
-    /// Orbits to integrate.
-    #[arg(long, default_value_t = 10.0)]
-    pub orbits: f64,
-    /// RK4 steps per orbit.
-    #[arg(long, default_value_t = 720)]
-    pub steps_per_orbit: usize,
+    pub plot: Option<PathBuf>,
 }
 
 /// `fmfray dumping`.

@@ -346,6 +346,30 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
     })
 }
 
+/// The atmosphere at `samples` points equally spaced in argument of latitude around one circular
+/// orbit, starting at `inputs.arg_latitude_deg` (τ = 0) with the ground point at `--lon`: inclination
+/// `inputs.inclination_deg` (equatorial when not given), latitude and longitude following the
+/// ground track (so `--lat` is replaced by the orbit's own latitude), at the run's UT. Local solar
+/// time changes with longitude, so the day/night bulge is swept; the Earth's rotation during the
+/// orbit (≈ 6 % of a day) is neglected, which makes the profile exactly periodic.
+pub fn along_orbit(inputs: &EnvInputs, samples: usize) -> Result<Vec<Environment>> {
+    let i = inputs.inclination_deg.unwrap_or(0.0).to_radians();
+    let u0 = inputs.arg_latitude_deg.to_radians();
+    let node = inputs.longitude_deg.to_radians() - (i.cos() * u0.sin()).atan2(u0.cos());
+    (0..samples)
+        .map(|k| {
+            let u = u0 + 2.0 * std::f64::consts::PI * k as f64 / samples as f64;
+            let lat = (i.sin() * u.sin()).asin();
+            let lon = node + (i.cos() * u.sin()).atan2(u.cos());
+            let mut at = inputs.clone();
+            at.latitude_deg = lat.to_degrees();
+            at.longitude_deg = (lon.to_degrees() + 180.0).rem_euclid(360.0) - 180.0;
+            at.arg_latitude_deg = u.to_degrees();
+            compute(&at)
+        })
+        .collect()
+}
+
 /// Goodman's energy accommodation (REFERENCE.md §5): `α_E = K_s μ/(1 + μ)²`,
 /// `μ = m̄_gas / m_surface`.
 pub fn goodman(mean_gas_molar_mass: f64, surface_molar_mass: f64, ks: f64) -> f64 {

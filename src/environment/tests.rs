@@ -541,3 +541,57 @@ fn bad_inputs_are_errors() {
     .unwrap();
     assert!(ok.indices_source.contains("record") && ok.f107 > 50.0);
 }
+
+/// Along an equatorial orbit the satellite sweeps every local solar time, so q follows the
+/// diurnal bulge: the densest point is in the afternoon (NRLMSISE-00's bulge peaks near 14–16 h
+/// local time) and day/night differ by well over 20 % at 400 km; on an inclined orbit the
+/// ground track reaches ±i in latitude and the first sample is the given point.
+#[test]
+fn along_orbit_sweeps_the_diurnal_bulge() {
+    let base = EnvInputs {
+        altitude_km: 400.0,
+        date: None,
+        latitude_deg: 0.0,
+        longitude_deg: 30.0,
+        f107: Some(150.0),
+        f107a: Some(150.0),
+        ap: Some(4.0),
+        inclination_deg: None,
+        arg_latitude_deg: 0.0,
+    };
+    let e = along_orbit(&base, 72).unwrap();
+    assert_eq!(e.len(), 72);
+    assert!(e.iter().all(|x| x.inputs.latitude_deg.abs() < 1e-9));
+    let first = compute(&base).unwrap();
+    assert_eq!(e[0].dynamic_pressure, first.dynamic_pressure);
+    let (imax, max) = e
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (i, x.dynamic_pressure))
+        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    let min = e
+        .iter()
+        .map(|x| x.dynamic_pressure)
+        .fold(f64::INFINITY, f64::min);
+    assert!(max / min > 1.2, "day/night q ratio {}", max / min);
+    // Default UT: 29000 s = 8.06 h; local time = UT + lon/15.
+    let lst = (29000.0 / 3600.0 + e[imax].inputs.longitude_deg / 15.0).rem_euclid(24.0);
+    assert!(
+        (12.0..=17.0).contains(&lst),
+        "densest at {lst} h local time"
+    );
+    let inclined = along_orbit(
+        &EnvInputs {
+            inclination_deg: Some(51.6),
+            ..base
+        },
+        72,
+    )
+    .unwrap();
+    let top = inclined
+        .iter()
+        .map(|x| x.inputs.latitude_deg)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!((top - 51.6).abs() < 1e-9, "{top}");
+    assert!((inclined[0].inputs.longitude_deg - 30.0).abs() < 1e-9);
+}

@@ -4,6 +4,7 @@
 //! Every picture is built in memory and returned as bytes, so files are written whole or not at
 //! all.
 
+pub mod charts;
 pub mod render;
 
 use crate::error::{Error, Result};
@@ -292,6 +293,8 @@ fn draw_database<DB: DrawingBackend>(
             .label_style((FAMILY, 14).into_font())
             .axis_desc_style((FAMILY, 16).into_font())
             .light_line_style(RGBColor(235, 235, 235))
+            .x_label_formatter(&|v| crate::output::format_short(*v))
+            .y_label_formatter(&|v| crate::output::format_short(*v))
             .draw()
             .map_err(e)?;
         for (k, &b) in betas.iter().enumerate() {

@@ -176,6 +176,104 @@ pub fn stiffness(
     )
 }
 
+/// One point of a centre-of-mass scan.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct CogPoint {
+    /// Centre-of-mass x \[m\], mesh frame (y, z as given).
+    pub x_m: f64,
+    /// `C_mα` about that point \[1/rad\].
+    pub cm_alpha: f64,
+    /// `C_nβ` about that point \[1/rad\].
+    pub cn_beta: f64,
+}
+
+/// `C_mα` and `C_nβ` at `(α, β)` \[deg\] about centres of mass at mesh-frame `x` positions
+/// `xs` (y and z of the case's reference point kept): the four ±[`STEP_DEG`] sweeps are run once
+/// and their moments transferred, `M' = M − (r' − r) × F` (REFERENCE.md §3), which is exact.
+pub fn cog_scan(
+    case: &Case<'_>,
+    alpha_deg: f64,
+    beta_deg: f64,
+    xs: &[f64],
+) -> Result<Vec<CogPoint>> {
+    let h = STEP_DEG;
+    let mut sums = Vec::with_capacity(4);
+    for (a, b) in [
+        (alpha_deg + h, beta_deg),
+        (alpha_deg - h, beta_deg),
+        (alpha_deg, beta_deg + h),
+        (alpha_deg, beta_deg - h),
+    ] {
+        let angles = FlowAngles::from_degrees(a, b);
+        sums.push((angles, case.sums(angles)?));
+    }
+    let d = (2.0 * h).to_radians();
+    let r0 = glam::DVec3::from_array(case.reference.point_body);
+    Ok(xs
+        .iter()
+        .map(|&x| {
+            // Mesh x is body x (REFERENCE.md §1).
+            let shift = glam::DVec3::new(x - r0.x, 0.0, 0.0);
+            let mut reference = case.reference;
+            reference.point_body = (r0 + shift).to_array();
+            let c = |k: usize| -> Coefficients {
+                let (angles, s) = &sums[k];
+                let moved = crate::aero::PanelSums {
+                    moment: s.moment - shift.cross(s.force),
+                    ..*s
+                };
+                moved.coefficients(angles, &reference)
+            };
+            CogPoint {
+                x_m: x,
+                cm_alpha: (c(0).cmy - c(1).cmy) / d,
+                cn_beta: (c(2).cmz - c(3).cmz) / d,
+            }
+        })
+        .collect())
+}
+
+/// The neutral point of a scan: the x \[m\] where `C_mα = 0`, from the first and last points
+/// (`C_mα` is exactly linear in x); `None` when it does not change with x.
+pub fn neutral_point(scan: &[CogPoint]) -> Option<f64> {
+    let (a, b) = (scan.first()?, scan.last()?);
+    let slope = (b.cm_alpha - a.cm_alpha) / (b.x_m - a.x_m);
+    (slope.is_finite() && slope != 0.0).then(|| a.x_m - a.cm_alpha / slope)
+}
+
+/// `k2` of an inertia set with ratios `k1`, `k3`: `(k1 − k3)/(1 − k1 k3)` (Hughes 1986).
+pub fn k2_from(k1: f64, k3: f64) -> f64 {
+    (k1 - k3) / (1.0 - k1 * k3)
+}
+
+/// Where an inertia set falls for given aerodynamic stiffness (the σ_x–σ_z map).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Region {
+    /// The sufficient (Lyapunov) conditions hold: stable.
+    Lyapunov,
+    /// Pitch and roll–yaw conditions I, II, III hold (all roots imaginary), not Lyapunov.
+    Linear,
+    /// Roll–yaw stable, pitch unstable.
+    PitchUnstable,
+    /// Roll–yaw unstable.
+    Unstable,
+}
+
+/// The region of `(k1, k3)` = `(σ_x, σ_z)` for stiffness `a_p`, `a_y`.
+pub fn region(k1: f64, k3: f64, a_p: f64, a_y: f64) -> Region {
+    let c = conditions([k1, k2_from(k1, k3), k3], a_p, a_y);
+    let roll_yaw = c[1].holds && c[2].holds && c[3].holds;
+    if !roll_yaw {
+        Region::Unstable
+    } else if !c[0].holds {
+        Region::PitchUnstable
+    } else if c[4..].iter().all(|x| x.holds) {
+        Region::Lyapunov
+    } else {
+        Region::Linear
+    }
+}
+
 /// Circular orbit rate `n = sqrt(μ/r³)` [rad/s] at altitude `h_km`.
 pub fn orbit_rate(h_km: f64) -> f64 {
     let r = crate::environment::R_EARTH + h_km * 1e3;
@@ -201,6 +299,24 @@ mod tests {
             "aerodynamic yaw stiffness rescues it"
         );
         assert_eq!(case(-0.5, -0.2, 0.0), [false, true, false]);
+    }
+
+    /// The map's regions: the §9 check cases land where the conditions say, and a_y moves
+    /// (0.5, −0.2) from unstable to stable.
+    #[test]
+    fn regions() {
+        assert_eq!(region(0.5, 0.2, 0.0, 0.0), Region::Lyapunov);
+        assert_eq!(region(0.5, -0.2, 0.0, 0.0), Region::Unstable);
+        assert_eq!(region(0.5, -0.2, 0.0, 1.0), Region::Lyapunov);
+        assert_eq!(region(-0.5, -0.2, 0.0, 0.0), Region::Unstable);
+        // DeBra–Delp region (k1 < 0, k3 < 0, roll–yaw stable), not Lyapunov.
+        assert_eq!(region(-0.02, -0.5, 0.0, 0.0), Region::Linear);
+        // Pitch needs k2 > 0: k1 < k3 without a_p fails it.
+        assert_eq!(region(0.2, 0.6, 0.0, 0.0), Region::PitchUnstable);
+        assert_eq!(region(0.2, 0.6, 2.0, 0.0), Region::Lyapunov);
+        let i = Inertia::new(2.0, 3.0, 1.5).unwrap();
+        let [k1, k2, k3] = i.ratios();
+        assert!((k2_from(k1, k3) - k2).abs() < 1e-15);
     }
 
     #[test]

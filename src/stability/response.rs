@@ -6,10 +6,13 @@
 //!
 //! with the aerodynamic stiffness scaled by the dynamic pressure around the orbit,
 //! `a(τ) = a · g(τ)`, `g = 1` (constant q) or `g(τ) = 1 + ε cos τ` with `ε = (r − 1)/(r + 1)` for a
-//! day/night density ratio `r` (peak at τ = 0). Integrated with classical fixed-step RK4.
+//! day/night density ratio `r` (peak at τ = 0), or `g(τ) = q(τ)/q(0)` tabulated from the
+//! atmosphere along the orbit. Integrated with classical fixed-step RK4. For periodic `g` the
+//! Floquet multipliers (eigenvalues of the one-orbit monodromy matrix, 2 × 2 for pitch, 4 × 4 for
+//! roll–yaw) decide stability: bounded motion needs every `|λ| ≤ 1`.
 
-/// How the dynamic pressure varies around the orbit (mean 1).
-#[derive(Clone, Copy, Debug, serde::Serialize)]
+/// How the dynamic pressure varies around the orbit.
+#[derive(Clone, Debug, serde::Serialize)]
 pub enum Modulation {
     /// Constant q.
     Constant,
@@ -17,6 +20,12 @@ pub enum Modulation {
     DayNight {
         /// Day/night density ratio.
         ratio: f64,
+    },
+    /// `q(τ)/q(0)` at `τ_k = 2πk/N`, `k = 0 … N−1` (periodic, linear in between): the atmosphere
+    /// sampled along one orbit.
+    Table {
+        /// The samples (`values[0] = 1`).
+        values: Vec<f64>,
     },
 }
 
@@ -26,12 +35,20 @@ impl Modulation {
         match *self {
             Modulation::Constant => 1.0,
             Modulation::DayNight { ratio } => 1.0 + (ratio - 1.0) / (ratio + 1.0) * tau.cos(),
+            Modulation::Table { ref values } => {
+                let n = values.len();
+                let x = tau.rem_euclid(2.0 * std::f64::consts::PI) / (2.0 * std::f64::consts::PI)
+                    * n as f64;
+                let i = (x.floor() as usize).min(n - 1);
+                let f = x - i as f64;
+                values[i] + f * (values[(i + 1) % n] - values[i])
+            }
         }
     }
 }
 
 /// The linear system: inertia ratios, mean aerodynamic stiffness and its modulation.
-#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize)]
 pub struct Linear {
     /// `(k1, k2, k3)`.
     pub k: [f64; 3],
@@ -91,25 +108,106 @@ impl Linear {
         x[1] * x[1] + (3.0 * self.k[1] + self.a_p) * x[0] * x[0]
     }
 
-    /// Floquet multipliers of the pitch equation over one orbit (`τ = 2π`): the eigenvalues of
-    /// the monodromy matrix; all on the unit circle (|λ| = 1) means bounded motion.
-    pub fn pitch_floquet(&self, steps_per_orbit: usize) -> [(f64, f64); 2] {
-        let col = |x0: State| {
+    /// Roll–yaw energy `φ'² + 4k1 φ² + w (ψ'² + (k3 + a_y) ψ²)` with `w = I_z/I_x =
+    /// (k1 − 1)/(k3 − 1)` (per unit `I_x n²`): the gyroscopic terms do no work, so it is
+    /// conserved at constant q (REFERENCE.md §9, multiplying the equations by `φ'` and `w ψ'`).
+    pub fn roll_yaw_energy(&self, x: &State) -> f64 {
+        let [k1, _, k3] = self.k;
+        let w = (k1 - 1.0) / (k3 - 1.0);
+        x[3] * x[3] + 4.0 * k1 * x[2] * x[2] + w * (x[5] * x[5] + (k3 + self.a_y) * x[4] * x[4])
+    }
+
+    /// The one-orbit monodromy matrix of the state components `idx` (columns: the end states
+    /// of unit initial conditions).
+    fn monodromy<const N: usize>(&self, idx: [usize; N], steps_per_orbit: usize) -> [[f64; N]; N] {
+        let mut m = [[0.0; N]; N];
+        for (j, &c) in idx.iter().enumerate() {
+            let mut x0 = [0.0; 6];
+            x0[c] = 1.0;
             let end = self.integrate(x0, 1.0, steps_per_orbit).last().unwrap().1;
-            [end[0], end[1]]
-        };
-        let (c1, c2) = (
-            col([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
-            col([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),
-        );
-        let (tr, det) = (c1[0] + c2[1], c1[0] * c2[1] - c2[0] * c1[1]);
-        let disc = tr * tr / 4.0 - det;
-        if disc >= 0.0 {
-            [(tr / 2.0 + disc.sqrt(), 0.0), (tr / 2.0 - disc.sqrt(), 0.0)]
-        } else {
-            [(tr / 2.0, (-disc).sqrt()), (tr / 2.0, -(-disc).sqrt())]
+            for (i, &r) in idx.iter().enumerate() {
+                m[i][j] = end[r];
+            }
+        }
+        m
+    }
+
+    /// Floquet multipliers of the pitch equation over one orbit (`τ = 2π`) as `(re, im)`.
+    pub fn pitch_floquet(&self, steps_per_orbit: usize) -> Vec<(f64, f64)> {
+        eigenvalues(&self.monodromy([0, 1], steps_per_orbit))
+    }
+
+    /// Floquet multipliers of the coupled roll–yaw equations over one orbit (4 × 4 monodromy
+    /// of `[φ, φ', ψ, ψ']`) as `(re, im)`.
+    pub fn roll_yaw_floquet(&self, steps_per_orbit: usize) -> Vec<(f64, f64)> {
+        eigenvalues(&self.monodromy([2, 3, 4, 5], steps_per_orbit))
+    }
+}
+
+/// Largest `|λ|` of a set of multipliers.
+pub fn spectral_radius(l: &[(f64, f64)]) -> f64 {
+    l.iter().map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max)
+}
+
+/// Eigenvalues of a small real matrix as `(re, im)`: the characteristic polynomial by
+/// Faddeev–LeVerrier, its roots by Durand–Kerner (Weierstrass) iteration, polished by Newton.
+pub fn eigenvalues<const N: usize>(a: &[[f64; N]; N]) -> Vec<(f64, f64)> {
+    // det(λI − A) = λ^N + c[1] λ^{N−1} + … + c[N].
+    let mut c = vec![0.0; N + 1];
+    c[0] = 1.0;
+    let mut m = [[0.0; N]; N];
+    for k in 1..=N {
+        // M_k = A M_{k−1} + c_{k−1} I, c_k = −tr(A M_k)/k.
+        let mut next = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                next[i][j] = (0..N).map(|l| a[i][l] * m[l][j]).sum::<f64>();
+            }
+            next[i][i] += c[k - 1];
+        }
+        m = next;
+        let tr: f64 = (0..N)
+            .map(|i| (0..N).map(|l| a[i][l] * m[l][i]).sum::<f64>())
+            .sum();
+        c[k] = -tr / k as f64;
+    }
+    type C = (f64, f64);
+    let mul = |x: C, y: C| (x.0 * y.0 - x.1 * y.1, x.0 * y.1 + x.1 * y.0);
+    let div = |x: C, y: C| {
+        let d = y.0 * y.0 + y.1 * y.1;
+        ((x.0 * y.0 + x.1 * y.1) / d, (x.1 * y.0 - x.0 * y.1) / d)
+    };
+    let poly = |z: C| {
+        c.iter().fold((0.0, 0.0), |acc, &ck| {
+            let p = mul(acc, z);
+            (p.0 + ck, p.1)
+        })
+    };
+    let scale = 1.0 + c.iter().skip(1).map(|x| x.abs()).fold(0.0, f64::max);
+    let mut z: Vec<C> = (0..N)
+        .map(|k| {
+            let th = 0.4 + 2.0 * std::f64::consts::PI * k as f64 / N as f64;
+            (scale * th.cos(), scale * th.sin())
+        })
+        .collect();
+    for _ in 0..500 {
+        let mut moved: f64 = 0.0;
+        for i in 0..N {
+            let mut den = (1.0, 0.0);
+            for j in 0..N {
+                if i != j {
+                    den = mul(den, (z[i].0 - z[j].0, z[i].1 - z[j].1));
+                }
+            }
+            let d = div(poly(z[i]), den);
+            z[i] = (z[i].0 - d.0, z[i].1 - d.1);
+            moved = moved.max(d.0.hypot(d.1));
+        }
+        if moved < 1e-15 * scale {
+            break;
         }
     }
+    z
 }
 
 #[cfg(test)]
@@ -161,6 +259,106 @@ mod tests {
             .map(|(_, x)| ((sys.pitch_energy(x) - e0) / e0).abs())
             .fold(0.0, f64::max);
         assert!(worst < 1e-6, "energy drift {worst}");
+    }
+
+    /// Roll–yaw energy is conserved by RK4 over 100 orbits at constant q (coupled, gyroscopic),
+    /// relative drift below 1e-6 at 2000 steps per orbit.
+    #[test]
+    fn roll_yaw_energy_is_conserved() {
+        // Ix, Iy, Iz = 2, 3, 1.5 (k = 0.75, 1/6, 2/3) with a_y = 0.4.
+        let sys = Linear {
+            k: [0.75, 0.5 / 3.0, 2.0 / 3.0],
+            a_p: 0.0,
+            a_y: 0.4,
+            modulation: Modulation::Constant,
+        };
+        let path = sys.integrate([0.0, 0.0, 0.02, 0.003, -0.01, 0.004], 100.0, 2000);
+        let e0 = sys.roll_yaw_energy(&path[0].1);
+        let worst = path
+            .iter()
+            .map(|(_, x)| ((sys.roll_yaw_energy(x) - e0) / e0).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-6, "energy drift {worst}");
+        // The coupling is real: roll alone starts yaw.
+        let mixed = sys.integrate([0.0, 0.0, 0.02, 0.0, 0.0, 0.0], 1.0, 2000);
+        assert!(mixed.iter().any(|(_, x)| x[4].abs() > 1e-3));
+    }
+
+    /// Roll–yaw Floquet multipliers at constant q are `e^{±i 2π ω}` for the roots `±iω` of
+    /// `λ⁴ + Bλ² + C = 0` (REFERENCE.md §9); an inertia set failing condition I gives |λ| > 1.
+    #[test]
+    fn roll_yaw_floquet_matches_characteristic_roots() {
+        let (k1, k3, a_y) = (0.75, 2.0 / 3.0, 0.4);
+        let sys = Linear {
+            k: [k1, 0.5 / 3.0, k3],
+            a_p: 0.0,
+            a_y,
+            modulation: Modulation::Constant,
+        };
+        let b = 1.0 + 3.0 * k1 + k1 * k3 + a_y;
+        let c = 4.0 * k1 * (k3 + a_y);
+        let disc = (b * b - 4.0 * c).sqrt();
+        let omegas = [((b + disc) / 2.0).sqrt(), ((b - disc) / 2.0).sqrt()];
+        let l = sys.roll_yaw_floquet(4000);
+        assert!((spectral_radius(&l) - 1.0).abs() < 1e-8);
+        for w in omegas {
+            let (re, im) = ((2.0 * PI * w).cos(), (2.0 * PI * w).sin());
+            for sign in [1.0, -1.0] {
+                let near = l
+                    .iter()
+                    .map(|(a, bb)| (a - re).hypot(bb - sign * im))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(near < 1e-7, "ω = {w}: multipliers {l:?}");
+            }
+        }
+        // (k1, k3) = (−0.5, −0.2) fails I and III: growing motion.
+        let unstable = Linear {
+            k: [-0.5, 0.3, -0.2],
+            a_p: 0.0,
+            a_y: 0.0,
+            modulation: Modulation::Constant,
+        };
+        assert!(spectral_radius(&unstable.roll_yaw_floquet(4000)) > 1.01);
+        // A tabulated modulation equal to the day/night cosine gives the same multipliers.
+        let day_night = Linear {
+            modulation: Modulation::DayNight { ratio: 3.0 },
+            ..sys.clone()
+        };
+        let table = Linear {
+            modulation: Modulation::Table {
+                values: (0..720)
+                    .map(|k| 1.0 + 0.5 * (2.0 * PI * k as f64 / 720.0).cos())
+                    .collect(),
+            },
+            a_y: sys.a_y,
+            ..sys.clone()
+        };
+        let (r1, r2) = (
+            spectral_radius(&day_night.roll_yaw_floquet(2000)),
+            spectral_radius(&table.roll_yaw_floquet(2000)),
+        );
+        assert!((r1 - r2).abs() < 1e-3, "{r1} vs {r2}");
+    }
+
+    /// Eigenvalues of a known 4 × 4 matrix (block rotation by 0.3 rad and scalings 2, 0.5).
+    #[test]
+    fn eigenvalues_of_a_known_matrix() {
+        let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+        let a = [
+            [c, -s, 0.0, 0.0],
+            [s, c, 0.0, 0.0],
+            [0.0, 0.0, 2.0, 1.0],
+            [0.0, 0.0, 0.0, 0.5],
+        ];
+        let mut l = eigenvalues(&a);
+        l.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
+        let expect = [(0.5, 0.0), (c, -s), (c, s), (2.0, 0.0)];
+        for (g, e) in l.iter().zip(expect) {
+            assert!(
+                (g.0 - e.0).abs() < 1e-10 && (g.1 - e.1).abs() < 1e-10,
+                "{l:?}"
+            );
+        }
     }
 
     /// Floquet: constant q gives |λ| = 1 (stable); a strong day/night modulation at the Mathieu

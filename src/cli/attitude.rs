@@ -1,0 +1,559 @@
+//! `fmfray stability`, `response` and `dumping`: the thesis's applications (REFERENCE.md §9).
+
+use super::{args, config, emit, env};
+use crate::error::{Error, Result};
+use crate::plot::charts::{LinePlot, StabilityMap};
+use crate::shadow::ShadowKind;
+use crate::stability::response::{spectral_radius, Linear, Modulation};
+use crate::stability::Inertia;
+
+/// A body ready for attitude analysis: mesh, mean-gas panel laws, environment, reference about
+/// the centre of mass, and shadow method (shared by `stability` and `dumping`).
+struct Body {
+    loaded: config::LoadedMesh,
+    laws: Vec<crate::gsi::PanelLaw>,
+    environment: Option<crate::environment::Environment>,
+    choice: crate::database::ReferenceChoice,
+    shadow: Box<dyn crate::shadow::ShadowMethod>,
+}
+
+impl Body {
+    fn new(o: &args::BodyOpts, command: &str) -> Result<Self> {
+        let loaded = o.mesh.load()?;
+        let (mut flows, environment, _) = env::flows(&o.flow, &o.env, &loaded.mesh)?;
+        if flows.len() != 1 {
+            return Err(Error::parameter(
+                "--species",
+                &o.env.species,
+                &format!("mean for {command} (each is not supported here yet)"),
+            ));
+        }
+        let cog = config::parse_point("--cog", &o.cog)?;
+        let choice = crate::database::default_reference(
+            &loaded.mesh,
+            &loaded.panels,
+            o.aref,
+            o.lref,
+            Some(cog),
+        )?;
+        let shadow =
+            o.shadow
+                .parse::<ShadowKind>()?
+                .build(&loaded.panels, &Default::default(), None)?;
+        let laws = flows.remove(0).1.laws;
+        Ok(Self {
+            loaded,
+            laws,
+            environment,
+            choice,
+            shadow,
+        })
+    }
+
+    fn case(&self) -> crate::database::Case<'_> {
+        crate::database::Case {
+            panels: &self.loaded.panels,
+            laws: self.laws.clone(),
+            shadow: self.shadow.as_ref(),
+            reference: self.choice.reference,
+        }
+    }
+}
+
+/// Three comma-separated finite numbers.
+fn three(name: &str, s: &str, what: &str) -> Result<[f64; 3]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .unwrap_or_default();
+    if v.len() == 3 && v.iter().all(|x| x.is_finite()) {
+        Ok([v[0], v[1], v[2]])
+    } else {
+        Err(Error::parameter(name, s, what))
+    }
+}
+
+fn inertia_of(s: &str) -> Result<Inertia> {
+    let [x, y, z] = three("--inertia", s, "three numbers Ix,Iy,Iz in kg·m²")?;
+    Inertia::new(x, y, z)
+}
+
+/// The q modulation of `--q-orbit`; `atmosphere` needs the environment inputs.
+fn modulation(
+    o: &args::IntegrateOpts,
+    env_inputs: Option<&crate::environment::EnvInputs>,
+) -> Result<Modulation> {
+    let text = o.q_orbit.trim();
+    if text == "constant" {
+        return Ok(Modulation::Constant);
+    }
+    if text == "atmosphere" {
+        let Some(inputs) = env_inputs else {
+            return Err(Error::parameter(
+                "--q-orbit",
+                text,
+                "constant or day-night:R here (atmosphere needs a body and --altitude-km: fmfray stability MESH --altitude-km H --response FILE --q-orbit atmosphere)",
+            ));
+        };
+        let along = crate::environment::along_orbit(inputs, ORBIT_SAMPLES)?;
+        let q0 = along[0].dynamic_pressure;
+        return Ok(Modulation::Table {
+            values: along.iter().map(|e| e.dynamic_pressure / q0).collect(),
+        });
+    }
+    if let Some(r) = text.strip_prefix("day-night:") {
+        if let Ok(r) = r.trim().parse::<f64>() {
+            if r.is_finite() && r >= 1.0 {
+                return Ok(Modulation::DayNight { ratio: r });
+            }
+        }
+    }
+    Err(Error::parameter(
+        "--q-orbit",
+        text,
+        "constant, day-night:R with a ratio R ≥ 1, or atmosphere",
+    ))
+}
+
+/// Samples of the atmosphere along one orbit for `--q-orbit atmosphere` (every 5° of argument of
+/// latitude).
+const ORBIT_SAMPLES: usize = 72;
+
+/// Integrates `sys` as `o` says; returns the CSV, a plot and the Floquet report lines.
+fn run_response(
+    sys: &Linear,
+    o: &args::IntegrateOpts,
+    plot: Option<&std::path::Path>,
+    title: &str,
+) -> Result<(String, Vec<String>, serde_json::Value)> {
+    let x0 = three(
+        "--initial-deg",
+        &o.initial_deg,
+        "three angles θ,φ,ψ in degrees",
+    )?;
+    if !(o.orbits.is_finite()
+        && o.orbits > 0.0
+        && o.orbits <= 1e4
+        && (16..=1_000_000).contains(&o.steps_per_orbit))
+    {
+        return Err(Error::parameter(
+            "--orbits/--steps-per-orbit",
+            format!("{}/{}", o.orbits, o.steps_per_orbit),
+            "0 < orbits ≤ 1e4 and 16…1e6 steps per orbit",
+        ));
+    }
+    let path = sys.integrate(
+        [
+            x0[0].to_radians(),
+            0.0,
+            x0[1].to_radians(),
+            0.0,
+            x0[2].to_radians(),
+            0.0,
+        ],
+        o.orbits,
+        o.steps_per_orbit,
+    );
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let mut csv = String::from("orbit,theta_deg,phi_deg,psi_deg\n");
+    for (t, x) in &path {
+        csv += &format!(
+            "{},{},{},{}\n",
+            t / two_pi,
+            x[0].to_degrees(),
+            x[2].to_degrees(),
+            x[4].to_degrees()
+        );
+    }
+    // The fastest natural frequency [per orbit] sets the step needed: ω² is at most the largest
+    // of the pitch stiffness and B = 1 + 3k1 + k1k3 + a_y (roll–yaw), at the peak of the modulation.
+    let [k1, k2, k3] = sys.k;
+    let g_max = (0..360)
+        .map(|i| sys.modulation.factor(i as f64 * two_pi / 360.0))
+        .fold(1.0, f64::max);
+    let w2 = (3.0 * k2 + sys.a_p * g_max)
+        .abs()
+        .max((1.0 + 3.0 * k1 + k1 * k3 + sys.a_y * g_max).abs())
+        .max(4.0 * k1.abs());
+    let omega = w2.sqrt();
+    if (o.steps_per_orbit as f64) < 40.0 * omega {
+        eprintln!(
+            "fmfray: warning: --steps-per-orbit {} gives {:.0} steps per period of the fastest mode (ω = {omega:.2} n); use at least {:.0} for accurate angles",
+            o.steps_per_orbit,
+            o.steps_per_orbit as f64 / omega.max(1e-9),
+            (40.0 * omega).ceil()
+        );
+    }
+    let steps = o
+        .steps_per_orbit
+        .max(2000)
+        .max((400.0 * omega).ceil() as usize);
+    let (pitch, roll_yaw) = (sys.pitch_floquet(steps), sys.roll_yaw_floquet(steps));
+    let fmt = |l: &[(f64, f64)]| {
+        l.iter()
+            .map(|(a, b)| format!("{a:.6}{b:+.6}i"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let verdict = |r: f64| {
+        if r <= 1.0 + 1e-6 {
+            "bounded"
+        } else {
+            "growing"
+        }
+    };
+    let (rp, rr) = (spectral_radius(&pitch), spectral_radius(&roll_yaw));
+    let lines = vec![
+        format!(
+            "pitch Floquet multipliers over one orbit: {} (max |λ| = {rp:.6}: {})",
+            fmt(&pitch),
+            verdict(rp)
+        ),
+        format!(
+            "roll–yaw Floquet multipliers over one orbit: {} (max |λ| = {rr:.6}: {})",
+            fmt(&roll_yaw),
+            verdict(rr)
+        ),
+    ];
+    if let Some(p) = plot {
+        let pick = |i: usize| -> Vec<(f64, f64)> {
+            path.iter()
+                .map(|(t, x)| (t / two_pi, x[i].to_degrees()))
+                .collect()
+        };
+        let chart = LinePlot {
+            title,
+            x_label: "time [orbits]",
+            y_label: "angle [deg]",
+            series: vec![
+                ("pitch θ".into(), pick(0)),
+                ("roll φ".into(), pick(2)),
+                ("yaw ψ".into(), pick(4)),
+            ],
+            markers: false,
+            vlines: vec![],
+        };
+        write_chart(p, &chart, CHART)?;
+    }
+    let json = serde_json::json!({
+        "pitch_floquet": pitch, "roll_yaw_floquet": roll_yaw,
+        "pitch_max_abs": rp, "roll_yaw_max_abs": rr, "modulation": sys.modulation,
+    });
+    Ok((csv, lines, json))
+}
+
+/// Line charts are 1000 × 650 px; the two-panel stability map 1400 × 700.
+const CHART: (u32, u32) = (1000, 650);
+const MAP: (u32, u32) = (1400, 700);
+
+fn write_chart(
+    path: &std::path::Path,
+    chart: &impl crate::plot::Drawing,
+    (w, h): (u32, u32),
+) -> Result<()> {
+    use crate::plot::{draw_image, ImageFormat};
+    let format = ImageFormat::of(path, "plot", &[ImageFormat::Png, ImageFormat::Svg])?;
+    crate::output::write_atomic(path, &draw_image(format, w, h, chart)?)
+}
+
+pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
+    use crate::stability::{
+        cog_scan, conditions, derivatives, neutral_point, orbit_rate, stiffness, trim,
+    };
+    if !matches!(a.format.as_str(), "text" | "json") {
+        return Err(Error::parameter("--format", &a.format, "text or json"));
+    }
+    let scan_xs = a
+        .cog_scan
+        .as_deref()
+        .map(|t| crate::database::parse_range("--cog-scan", t))
+        .transpose()?;
+    if a.cog_scan_plot.is_some() && scan_xs.is_none() {
+        return Err(Error::parameter(
+            "--cog-scan-plot",
+            "given",
+            "--cog-scan x0:x1:dx as well",
+        ));
+    }
+    if a.response_plot.is_some() && a.response.is_none() {
+        return Err(Error::parameter(
+            "--response-plot",
+            "given",
+            "--response FILE.csv as well",
+        ));
+    }
+    let inertia = inertia_of(&a.inertia)?;
+    let body = Body::new(&a.body, "stability")?;
+    let env_inputs = a.body.env.altitude_km.map(|h| a.body.env.inputs(h));
+    let modulation = modulation(&a.integrate, env_inputs.as_ref())?;
+    let (environment, choice) = (&body.environment, &body.choice);
+    let case = body.case();
+    let (ta, tb) = trim(&case, 10.0)?;
+    let (a0, b0) = (ta.unwrap_or(0.0), tb.unwrap_or(0.0));
+    let d = derivatives(&case, a0, b0)?;
+    let k = inertia.ratios();
+    let (q, n) = match &environment {
+        Some(e) => (e.dynamic_pressure, orbit_rate(e.inputs.altitude_km)),
+        None => (0.0, f64::NAN),
+    };
+    let (a_p, a_y) = if environment.is_some() {
+        stiffness(
+            q,
+            choice.reference.area,
+            choice.reference.length,
+            n,
+            &inertia,
+            &d,
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let conds = conditions(k, a_p, a_y);
+    let linear = conds[..4].iter().all(|c| c.holds);
+    let lyapunov = conds[4..].iter().all(|c| c.holds);
+    let verdict = match (linear, lyapunov) {
+        (_, true) => "stable (sufficient Lyapunov conditions hold)",
+        (true, false) => "marginally stable in the linear model (all roots imaginary); the sufficient conditions do not all hold",
+        (false, _) => "unstable",
+    };
+    let mesh_name = a
+        .body
+        .mesh
+        .mesh
+        .file_name()
+        .map_or("mesh".into(), |n| n.to_string_lossy().into_owned());
+    let scan = match &scan_xs {
+        Some(xs) => Some(cog_scan(&case, a0, b0, xs)?),
+        None => None,
+    };
+    let neutral = scan.as_deref().and_then(neutral_point);
+    if let (Some(scan), Some(p)) = (&scan, &a.cog_scan_plot) {
+        let title = format!("{mesh_name}: static stability against centre-of-mass position");
+        let chart = LinePlot {
+            title: &title,
+            x_label: "centre of mass x [m] (mesh frame, forward +)",
+            y_label: "derivative [1/rad]",
+            series: vec![
+                (
+                    "C_mα".into(),
+                    scan.iter().map(|c| (c.x_m, c.cm_alpha)).collect(),
+                ),
+                (
+                    "C_nβ".into(),
+                    scan.iter().map(|c| (c.x_m, c.cn_beta)).collect(),
+                ),
+            ],
+            markers: true,
+            vlines: neutral
+                .map(|x| vec![(x, format!("neutral point x = {x:.4} m"))])
+                .unwrap_or_default(),
+        };
+        write_chart(p, &chart, CHART)?;
+    }
+    if let Some(p) = &a.map {
+        let title = format!(
+            "{mesh_name}: pitch and roll–yaw stability in the σ_x–σ_z plane (REFERENCE.md §9)"
+        );
+        let chart = StabilityMap {
+            title: &title,
+            a_p,
+            a_y,
+            point: (k[0], k[2]),
+            cells: 200,
+        };
+        write_chart(p, &chart, MAP)?;
+    }
+    let response = match &a.response {
+        Some(path) => {
+            let sys = Linear {
+                k,
+                a_p,
+                a_y,
+                modulation,
+            };
+            let title = format!("{mesh_name}: linearised attitude response");
+            let (csv, lines, json) =
+                run_response(&sys, &a.integrate, a.response_plot.as_deref(), &title)?;
+            crate::output::write_atomic(path, csv.as_bytes())?;
+            Some((lines, json))
+        }
+        None => None,
+    };
+    let text = if a.format == "json" {
+        let doc = serde_json::json!({
+            "trim_alpha_deg": ta, "trim_beta_deg": tb, "step_deg": crate::stability::STEP_DEG,
+            "derivatives_per_rad": d, "cm_alpha": d.cm_alpha(), "cn_beta": d.cn_beta(),
+            "inertia_kg_m2": inertia.principal, "k1_k2_k3": k, "q_pa": q, "orbit_rate_rad_s": n,
+            "a_p": a_p, "a_y": a_y, "conditions": conds, "verdict": verdict,
+            "reference": choice.reference, "environment": environment,
+            "cog_scan": scan, "neutral_point_x_m": neutral,
+            "response": response.as_ref().map(|r| &r.1),
+        });
+        serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
+    } else {
+        let mut s = String::new();
+        let f = |v: Option<f64>| v.map_or("none within ±10°".to_string(), |x| format!("{x:.4}°"));
+        s += &format!("trim: α* = {}, β* = {} (C_m = 0, C_n = 0)\n", f(ta), f(tb));
+        s += &format!(
+            "derivatives at trim (central differences ±{}°) [1/rad]:\n",
+            crate::stability::STEP_DEG
+        );
+        let names = ["C_D", "C_S", "C_L", "C_l", "C_m", "C_n"];
+        for (i, nm) in names.iter().enumerate() {
+            s += &format!(
+                "  ∂{nm}/∂α = {:+.6}   ∂{nm}/∂β = {:+.6}\n",
+                d.d_alpha[i], d.d_beta[i]
+            );
+        }
+        let word = |restoring: bool| {
+            if restoring {
+                "restoring"
+            } else {
+                "destabilising"
+            }
+        };
+        s += &format!(
+            "C_mα = {:+.6} /rad ({}), C_nβ = {:+.6} /rad ({})\n",
+            d.cm_alpha(),
+            word(d.cm_alpha() < 0.0),
+            d.cn_beta(),
+            word(d.cn_beta() > 0.0)
+        );
+        s += &format!(
+            "inertia Ix, Iy, Iz = {:?} kg·m²; k1 = σ_x = {:.5}, k2 = {:.5}, k3 = σ_z = {:.5}\n",
+            inertia.principal, k[0], k[1], k[2]
+        );
+        match &environment {
+            Some(e) => s += &format!("q = {:.4e} Pa at {} km, n = {:.5e} rad/s; aerodynamic stiffness a_p = {:.5}, a_y = {:.5}\n", q, e.inputs.altitude_km, n, a_p, a_y),
+            None => s += "no --altitude-km: gravity gradient only (a_p = a_y = 0)\n",
+        }
+        for c in &conds {
+            s += &format!(
+                "  {:<26} {:+.6}  {}\n",
+                c.name,
+                c.margin,
+                if c.holds { "holds" } else { "FAILS" }
+            );
+        }
+        s += &format!("verdict: {verdict}\n");
+        if let Some(scan) = &scan {
+            s += "centre-of-mass scan (mesh-frame x; y, z as --cog):\n  x_m        C_mα [1/rad]   C_nβ [1/rad]\n";
+            for c in scan {
+                s += &format!(
+                    "  {:<10.4} {:+.6}      {:+.6}\n",
+                    c.x_m, c.cm_alpha, c.cn_beta
+                );
+            }
+            match neutral {
+                Some(x) => s += &format!("neutral point (C_mα = 0): x = {x:.5} m; a centre of mass ahead of it is statically stable in pitch\n"),
+                None => s += "neutral point: none (C_mα does not change with x)\n",
+            }
+        }
+        if let Some((lines, _)) = &response {
+            for l in lines {
+                s += l;
+                s.push('\n');
+            }
+        }
+        s
+    };
+    emit(None, &text)
+}
+
+pub(super) fn response(a: args::ResponseArgs) -> Result<()> {
+    let inertia = inertia_of(&a.inertia)?;
+    if !(a.a_p.is_finite() && a.a_y.is_finite()) {
+        return Err(Error::parameter(
+            "--a-p/--a-y",
+            format!("{}/{}", a.a_p, a.a_y),
+            "finite stiffness values",
+        ));
+    }
+    let sys = Linear {
+        k: inertia.ratios(),
+        a_p: a.a_p,
+        a_y: a.a_y,
+        modulation: modulation(&a.integrate, None)?,
+    };
+    let (csv, lines, _) = run_response(
+        &sys,
+        &a.integrate,
+        a.plot.as_deref(),
+        "linearised attitude response",
+    )?;
+    for l in lines {
+        eprintln!("{l}");
+    }
+    emit(None, &csv)
+}
+
+pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
+    use crate::stability::dumping::{capacity, delta_v_per_year};
+    if a.body.env.altitude_km.is_none() {
+        return Err(Error::parameter(
+            "--altitude-km",
+            "(none)",
+            "an altitude: the dynamic pressure and orbit period come from the atmosphere",
+        ));
+    }
+    if !(a.offset_limit.is_finite()
+        && a.offset_limit > 0.0
+        && a.offset_limit <= 45.0
+        && (2..=101).contains(&a.steps))
+    {
+        return Err(Error::parameter(
+            "--offset-limit/--steps",
+            format!("{}/{}", a.offset_limit, a.steps),
+            "a limit in (0, 45] degrees and 2…101 steps",
+        ));
+    }
+    if let Some(m) = a.mass {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(Error::parameter("--mass", m, "a mass > 0 kg"));
+        }
+    }
+    let body = Body::new(&a.body, "dumping")?;
+    let env = body.environment.as_ref().expect("altitude given");
+    let choice = &body.choice;
+    let case = body.case();
+    let (ta, tb) = crate::stability::trim(&case, 10.0)?;
+    let trim = (ta.unwrap_or(0.0), tb.unwrap_or(0.0));
+    let period = 2.0 * std::f64::consts::PI / crate::stability::orbit_rate(env.inputs.altitude_km);
+    let caps = capacity(
+        &case,
+        trim,
+        a.offset_limit,
+        a.steps,
+        env.dynamic_pressure,
+        period,
+    )?;
+    let names = ["roll (x)", "pitch (y)", "yaw (z)"];
+    let text = if a.format == "json" {
+        let dv: Vec<Option<f64>> = caps
+            .iter()
+            .map(|c| a.mass.map(|m| delta_v_per_year(c.drag_increment_n, m)))
+            .collect();
+        let doc = serde_json::json!({"trim_deg": trim, "q_pa": env.dynamic_pressure, "period_s": period, "offset_limit_deg": a.offset_limit, "axes": caps, "delta_v_per_year_m_s": dv, "reference": choice.reference});
+        serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
+    } else if a.format == "text" {
+        let mut s = format!("q = {:.4e} Pa at {} km, orbit period {:.1} s, trim (α, β) = ({:.3}, {:.3})°, offsets within ±{}°\n", env.dynamic_pressure, env.inputs.altitude_km, period, trim.0, trim.1, a.offset_limit);
+        for (c, n) in caps.iter().zip(names) {
+            s += &format!(
+                "{n:<10} torque {:+.4e} N·m at (α, β) = ({:.2}, {:.2})°, {:+.4e} N·m at ({:.2}, {:.2})°; momentum per orbit {:.4e} N·m·s; drag increment {:+.4e} N",
+                c.max_torque_nm, c.max_at_deg.0, c.max_at_deg.1, c.min_torque_nm, c.min_at_deg.0, c.min_at_deg.1, c.momentum_per_orbit_nms, c.drag_increment_n
+            );
+            if let Some(m) = a.mass {
+                s += &format!(
+                    " (ΔV {:.4e} m/s per year at {m} kg)",
+                    delta_v_per_year(c.drag_increment_n, m)
+                );
+            }
+            s += "\n";
+        }
+        s
+    } else {
+        return Err(Error::parameter("--format", &a.format, "text or json"));
+    };
+    emit(None, &text)
+}
