@@ -862,6 +862,29 @@ fn response_command() {
     let s = stdout(&o);
     assert!(s.starts_with("orbit,theta_deg,phi_deg,psi_deg"));
     assert_eq!(s.lines().count(), 202);
+    // An initial pitch rate alone: θ(τ) = (θ̇₀/ω) sin(ωτ) with ω = sqrt(3k2), k2 = 0.5/3; at
+    // 360 deg/orbit θ̇₀ = 1 rad per unit τ, so the amplitude is 1/ω rad.
+    let o = fmfray(&[
+        "response",
+        "--inertia",
+        "2,3,1.5",
+        "--initial-deg",
+        "0,0,0",
+        "--initial-rates",
+        "360,0,0",
+        "--orbits",
+        "3",
+        "--steps-per-orbit",
+        "2000",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let peak = stdout(&o)
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap().abs())
+        .fold(0.0, f64::max);
+    let expect = (1.0 / 0.5f64.sqrt()).to_degrees();
+    assert!((peak - expect).abs() < 1e-3 * expect, "{peak} vs {expect}");
     assert!(
         stderr(&o).contains("Floquet") && stderr(&o).contains("bounded"),
         "{}",
@@ -1064,6 +1087,38 @@ fn tpmc_command() {
     assert_eq!(
         loaded, 64,
         "the 64 inner triangles are hit, the 64 outer ones not"
+    );
+    // The same loads as VTK cell data for ParaView.
+    let vtk = dir.path().join("groove.vtk");
+    let o = fmfray(&[
+        "tpmc",
+        "meshes/v_groove_90.obj",
+        "--model",
+        "maxwell",
+        "--accommodation",
+        "0",
+        "--speed-ratio",
+        "10000",
+        "--particles",
+        "100000",
+        "-q",
+        "--panel-out",
+        vtk.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = parse_legacy_vtk(&std::fs::read_to_string(&vtk).unwrap());
+    let (cp, hits) = (&v.arrays["cp"], &v.arrays["tpmc_hits"]);
+    assert_eq!(hits.iter().filter(|&&h| h > 0.0).count(), 64);
+    for (c, h) in cp.iter().zip(hits) {
+        if *h > 0.0 {
+            assert!((c - 4.0).abs() < 0.25, "{c}");
+        } else {
+            assert_eq!(*c, 0.0);
+        }
+    }
+    fails(
+        &["tpmc", "meshes/cube.obj", "--panel-out", "x.txt"],
+        &["--panel-out", ".csv, .vtu or .vtk"],
     );
 
     fails(

@@ -179,6 +179,22 @@ fn cube_and_cylinder() {
         20.0,
         None,
     );
+    convex(
+        "cube s=8 specular",
+        &cube,
+        maxwell(8.0, 0.3, 0.0),
+        r,
+        30.0,
+        None,
+    );
+    convex(
+        "cube s=2 diffuse",
+        &cube,
+        maxwell(2.0, 1.0, 1.0),
+        r,
+        15.0,
+        None,
+    );
     let (cyl, _) = generate::cylinder(0.5, 1.0, 128, 1).unwrap();
     let rc = reference(std::f64::consts::PI * 0.25, 1.0);
     convex(

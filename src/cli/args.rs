@@ -116,9 +116,13 @@ pub struct StabilityArgs {
 /// Time-response settings (shared by `response` and `stability --response`).
 #[derive(Args, Debug, Clone)]
 pub struct IntegrateOpts {
-    /// Initial pitch, roll, yaw [deg] as θ,φ,ψ (rates zero).
+    /// Initial pitch, roll, yaw [deg] as θ,φ,ψ.
     #[arg(long, default_value = "1,1,1", allow_hyphen_values = true)]
     pub initial_deg: String,
+    /// Initial rates dθ/dt, dφ/dt, dψ/dt relative to the orbital frame [deg per orbit]
+    /// (1 deg/orbit = n·1°/2π).
+    #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
+    pub initial_rates: String,
     /// Orbits to integrate.
     #[arg(long, default_value_t = 10.0)]
     pub orbits: f64,
@@ -450,7 +454,8 @@ pub struct TpmcArgs {
     /// Shadow method of the panel method in --compare: none, panel, raycast, map.
     #[arg(long, default_value = "raycast")]
     pub shadow: String,
-    /// Per-panel TPMC loads (CSV) for a single attitude.
+    /// Per-panel TPMC loads for a single attitude: .csv, or .vtu/.vtk for ParaView (the
+    /// `panels` cell data with TPMC's c_p, c_τ and force per area, plus `tpmc_hits`).
     #[arg(long)]
     pub panel_out: Option<PathBuf>,
     /// Also plot the database with error bars (.png or .svg).

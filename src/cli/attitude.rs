@@ -143,14 +143,21 @@ fn run_response(
             "0 < orbits ≤ 1e4 and 16…1e6 steps per orbit",
         ));
     }
+    let r0 = three(
+        "--initial-rates",
+        &o.initial_rates,
+        "three rates in degrees per orbit",
+    )?;
+    // d/dτ with τ = n t: a rate of r deg per orbit is r·(π/180)/(2π) rad per unit τ.
+    let per_tau = |r: f64| r.to_radians() / (2.0 * std::f64::consts::PI);
     let path = sys.integrate(
         [
             x0[0].to_radians(),
-            0.0,
+            per_tau(r0[0]),
             x0[1].to_radians(),
-            0.0,
+            per_tau(r0[1]),
             x0[2].to_radians(),
-            0.0,
+            per_tau(r0[2]),
         ],
         o.orbits,
         o.steps_per_orbit,

@@ -44,6 +44,18 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
             "a single attitude (one --alpha and one --beta value)",
         ));
     }
+    if let Some(p) = &a.panel_out {
+        if !matches!(
+            p.extension().and_then(|e| e.to_str()),
+            Some("csv" | "vtu" | "vtk")
+        ) {
+            return Err(Error::parameter(
+                "--panel-out",
+                p.display(),
+                "a file ending in .csv, .vtu or .vtk",
+            ));
+        }
+    }
     let opts = TpmcOptions {
         particles: a.particles,
         seed: a.seed,
@@ -200,23 +212,74 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     }
     if let Some(path) = &a.panel_out {
         let (al, be) = grid.attitudes()[0];
-        let loads = engine.panel_loads(FlowAngles::from_degrees(al, be), &reference, &opts)?;
-        let mut s =
-            String::from("panel,material,area_m2,cfx_area,cfy_area,cfz_area,cp,ctau,hits\n");
-        for (i, p) in loaded.panels.panels.iter().enumerate() {
-            let f = loads.force_over_q[i] / p.area;
-            let fn_ = f.dot(p.normal);
-            let ft = (f - fn_ * p.normal).length();
-            let v = [p.area, f.x, f.y, f.z, -fn_, ft];
-            let _ = writeln!(
-                s,
-                "{i},{},{},{}",
-                loaded.mesh.material_names[p.material as usize],
-                v.map(format_number).join(","),
-                loads.hits[i]
-            );
-        }
-        write_atomic(path, s.as_bytes())?;
+        let angles = FlowAngles::from_degrees(al, be);
+        let loads = engine.panel_loads(angles, &reference, &opts)?;
+        // TPMC's loads as panel fields: c_p = −F·n/(qA), c_τ = |F − (F·n)n|/(qA); lit fraction
+        // and incidence from the panel method's geometry (--shadow).
+        let u = angles.flow_dir_body();
+        let lit = shadow.lit(&loaded.panels, u)?;
+        let geometry =
+            crate::aero::panel_fields(&loaded.panels.panels, &flow.laws, lit.as_deref(), u);
+        let fields: Vec<crate::aero::PanelField> = loaded
+            .panels
+            .panels
+            .iter()
+            .zip(&geometry)
+            .enumerate()
+            .map(|(i, (p, g))| {
+                let f = loads.force_over_q[i] / p.area;
+                let fn_ = f.dot(p.normal);
+                crate::aero::PanelField {
+                    cp: -fn_,
+                    ctau: (f - fn_ * p.normal).length(),
+                    force_per_area: f,
+                    ..*g
+                }
+            })
+            .collect();
+        let hits: Vec<f64> = loads.hits.iter().map(|&h| h as f64).collect();
+        let bytes = match path.extension().and_then(|e| e.to_str()) {
+            Some("csv") => {
+                let mut s = String::from(
+                    "panel,material,area_m2,cfx_area,cfy_area,cfz_area,cp,ctau,hits\n",
+                );
+                for (i, (p, f)) in loaded.panels.panels.iter().zip(&fields).enumerate() {
+                    let v = [
+                        p.area,
+                        f.force_per_area.x,
+                        f.force_per_area.y,
+                        f.force_per_area.z,
+                        f.cp,
+                        f.ctau,
+                    ];
+                    let _ = writeln!(
+                        s,
+                        "{i},{},{},{}",
+                        loaded.mesh.material_names[p.material as usize],
+                        v.map(format_number).join(","),
+                        loads.hits[i]
+                    );
+                }
+                s.into_bytes()
+            }
+            _ => {
+                let format = crate::output::vtk::VtkFormat::of(path)?;
+                let q = environment.as_ref().map(|e| e.dynamic_pressure);
+                crate::output::vtk::panel_vtk(
+                    &loaded.mesh,
+                    &fields,
+                    q,
+                    &[("tpmc_hits", hits)],
+                    format,
+                    &format!(
+                        "fmfray tpmc {} alpha_deg={al} beta_deg={be} particles={}",
+                        a.mesh.mesh.display(),
+                        opts.particles
+                    ),
+                )?
+            }
+        };
+        write_atomic(path, &bytes)?;
     }
     if !a.quiet {
         eprintln!("tpmc: total {:.2} s", t0.elapsed().as_secs_f64());

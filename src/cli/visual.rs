@@ -96,7 +96,7 @@ pub(super) fn panels(a: PanelsArgs) -> Result<()> {
             .as_ref()
             .map_or(String::new(), |c| format!(" case={}", c.display()))
     );
-    let bytes = panel_vtk(&r.loaded.mesh, &r.fields, r.q, format, &title)?;
+    let bytes = panel_vtk(&r.loaded.mesh, &r.fields, r.q, &[], format, &title)?;
     write_atomic(&a.out, &bytes)?;
     if !a.at.quiet {
         eprintln!(

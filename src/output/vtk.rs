@@ -53,11 +53,12 @@ pub const CELL_ARRAYS: [&str; 7] = [
     "force_per_area_mesh",
 ];
 
-/// Builds the file's bytes.
+/// Builds the file's bytes; `extra` adds named per-cell scalar arrays (TPMC's `hits`).
 pub fn panel_vtk(
     mesh: &Mesh,
     fields: &[PanelField],
     q: Option<f64>,
+    extra: &[(&str, Vec<f64>)],
     format: VtkFormat,
     title: &str,
 ) -> Result<Vec<u8>> {
@@ -112,6 +113,15 @@ pub fn panel_vtk(
     if let Some(q) = q {
         cell.push(scalar("pressure_pa", &|p| q * p.cp));
         cell.push(scalar("shear_pa", &|p| q * p.ctau));
+    }
+    for (name, v) in extra {
+        if v.len() != n {
+            return Err(Error::Output(format!(
+                "panels: array {name} has {} values for {n} cells",
+                v.len()
+            )));
+        }
+        cell.push(Attribute::scalars(*name, 1).with_data(v.clone()));
     }
     let vtk = Vtk {
         version: match format {
