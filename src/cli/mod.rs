@@ -182,20 +182,18 @@ fn sweep(a: SweepArgs) -> Result<()> {
         };
     let shadow = shadow_kind.build(&loaded.panels, &shadow_opts, raster)?;
     let reference = choice.reference;
-    echo_inputs(
-        &Echo {
-            command: "sweep",
-            mesh: &a.mesh.mesh,
-            loaded: &loaded,
-            flows: &flows,
-            environment: environment.as_ref(),
-            accommodation_note: accommodation_note.as_deref(),
-            choice: &choice,
-            grid: &grid,
-            shadow: shadow.name(),
-        },
-        a.quiet,
-    );
+    let echo = Echo {
+        command: "sweep",
+        mesh: &a.mesh.mesh,
+        loaded: &loaded,
+        flows: &flows,
+        environment: environment.as_ref(),
+        accommodation_note: accommodation_note.as_deref(),
+        choice: &choice,
+        grid: &grid,
+        shadow: shadow.name(),
+    };
+    echo_inputs(&echo, a.quiet);
     let n = grid.alpha_deg.len() * grid.beta_deg.len();
     let progress = Progress::new(n * flows.len(), "attitudes", a.quiet);
     let t_setup = t0.elapsed();
@@ -241,25 +239,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
         let doc = serde_json::json!({
             "fmfray_version": env!("CARGO_PKG_VERSION"),
             "command": "sweep",
-            "inputs": {
-                "mesh": a.mesh.mesh,
-                "load_options": loaded.options,
-                "model": flow.model,
-                "free_stream": flow.stream,
-                "speed_ratio_source": flow.speed_ratio_source,
-                "materials": flow.materials,
-                "reference": reference,
-                "reference_point_mesh_m": crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body)).to_array(),
-                "area_note": choice.area_note,
-                "length_note": choice.length_note,
-                "grid": grid,
-                "shadow": shadow.name(),
-                "backend": backend_name,
-                "environment": environment,
-                "species_weights": flows.iter().map(|(w, f)| (f.stream.species.name(), *w, f.stream.speed_ratio)).collect::<Vec<_>>(),
-                "accommodation_model": accommodation_note,
-                "case": case::case_record(a.case_file.as_deref()),
-            },
+            "inputs": inputs_json(&echo, a.case_file.as_deref(), serde_json::json!({ "backend": backend_name })),
             "mesh": loaded.report,
             "rows": rows,
             "dimensional": q.map(|q| crate::output::dimensional(&rows, reference.area, reference.length, q)),
@@ -309,6 +289,40 @@ pub(crate) struct Echo<'a> {
     choice: &'a crate::database::ReferenceChoice,
     grid: &'a AngleGrid,
     shadow: &'a str,
+}
+
+/// The inputs a database's JSON records (sweep, tpmc): mesh and load options, model, free stream,
+/// materials, reference, grid, shadow method, atmosphere, species weights, accommodation model
+/// and the case file; `extra` (an object) adds the command's own.
+pub(crate) fn inputs_json(
+    e: &Echo,
+    case_file: Option<&std::path::Path>,
+    extra: serde_json::Value,
+) -> serde_json::Value {
+    let flow = &e.flows[0].1;
+    let reference = e.choice.reference;
+    let mut v = serde_json::json!({
+        "mesh": e.mesh,
+        "load_options": e.loaded.options,
+        "model": flow.model,
+        "free_stream": flow.stream,
+        "speed_ratio_source": flow.speed_ratio_source,
+        "materials": flow.materials,
+        "reference": reference,
+        "reference_point_mesh_m": crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body)).to_array(),
+        "area_note": e.choice.area_note,
+        "length_note": e.choice.length_note,
+        "grid": e.grid,
+        "shadow": e.shadow,
+        "environment": e.environment,
+        "species_weights": e.flows.iter().map(|(w, f)| (f.stream.species.name(), *w, f.stream.speed_ratio)).collect::<Vec<_>>(),
+        "accommodation_model": e.accommodation_note,
+        "case": case::case_record(case_file),
+    });
+    if let (Some(m), serde_json::Value::Object(x)) = (v.as_object_mut(), extra) {
+        m.extend(x);
+    }
+    v
 }
 
 /// Echoes a run's inputs to stderr (unless `quiet`), and always its mesh warnings and a

@@ -77,20 +77,18 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let reference = choice.reference;
     let engine = Tpmc::new(&loaded.panels, &flow.laws)?;
     let shadow = shadow_kind.build(&loaded.panels, &Default::default(), None)?;
-    echo_inputs(
-        &Echo {
-            command: "tpmc",
-            mesh: &a.mesh.mesh,
-            loaded: &loaded,
-            flows: &flows,
-            environment: environment.as_ref(),
-            accommodation_note: accommodation_note.as_deref(),
-            choice: &choice,
-            grid: &grid,
-            shadow: shadow.name(),
-        },
-        a.quiet,
-    );
+    let echo = Echo {
+        command: "tpmc",
+        mesh: &a.mesh.mesh,
+        loaded: &loaded,
+        flows: &flows,
+        environment: environment.as_ref(),
+        accommodation_note: accommodation_note.as_deref(),
+        choice: &choice,
+        grid: &grid,
+        shadow: shadow.name(),
+    };
+    echo_inputs(&echo, a.quiet);
     if !a.quiet {
         let (lo, hi) = engine.control_box();
         eprintln!(
@@ -160,23 +158,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         let doc = serde_json::json!({
             "fmfray_version": env!("CARGO_PKG_VERSION"),
             "command": "tpmc",
-            "inputs": {
-                "mesh": a.mesh.mesh,
-                "load_options": loaded.options,
-                "model": flow.model,
-                "free_stream": flow.stream,
-                "speed_ratio_source": flow.speed_ratio_source,
-                "materials": flow.materials,
-                "reference": reference,
-                "area_note": choice.area_note,
-                "length_note": choice.length_note,
-                "grid": grid,
-                "tpmc": opts,
-                "panel_method_shadow": shadow.name(),
-                "environment": environment,
-                "accommodation_model": accommodation_note,
-                "case": super::case::case_record(a.case_file.as_deref()),
-            },
+            "inputs": super::inputs_json(&echo, a.case_file.as_deref(), serde_json::json!({ "tpmc": opts })),
             "mesh": loaded.report,
             "rows": rows,
             "panel_method": panel_rows,

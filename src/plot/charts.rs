@@ -90,14 +90,7 @@ impl Drawing for LinePlot<'_> {
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
             }
         }
-        chart
-            .configure_series_labels()
-            .label_font((FAMILY, 13).into_font())
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(e)?;
+        super::draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
         Ok(())
     }
 }
@@ -227,14 +220,7 @@ impl Drawing for StabilityMap<'_> {
                 .legend(|(x, y)| {
                     PathElement::new(vec![(x, y - 5), (x + 10, y + 5)], BLACK.stroke_width(2))
                 });
-            chart
-                .configure_series_labels()
-                .label_font((FAMILY, 12).into_font())
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK.mix(0.5))
-                .position(SeriesLabelPosition::LowerRight)
-                .draw()
-                .map_err(e)?;
+            super::draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 12)?;
         }
         Ok(())
     }

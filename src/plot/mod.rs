@@ -135,6 +135,22 @@ pub fn draw_image(
     }
 }
 
+/// Draws a chart's legend in the house style: translucent white box, thin border.
+pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_size: u32,
+) -> std::result::Result<(), String> {
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, font_size).into_font())
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.5))
+        .position(position)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// One database row as the plot needs it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlotRow {
@@ -331,14 +347,7 @@ fn draw_database<DB: DrawingBackend>(
                     .map_err(e)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .label_font((FAMILY, 13).into_font())
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(e)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
     }
     Ok(())
 }
