@@ -855,7 +855,7 @@ fn response_command() {
         "2,3,1.5",
         "--orbits",
         "2",
-        "--steps-per-orbit",
+        "--samples-per-orbit",
         "100",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -874,7 +874,7 @@ fn response_command() {
         "360,0,0",
         "--orbits",
         "3",
-        "--steps-per-orbit",
+        "--samples-per-orbit",
         "2000",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -1628,7 +1628,7 @@ fn stability_map_scan_and_response() {
         "atmosphere",
         "--orbits",
         "3",
-        "--steps-per-orbit",
+        "--samples-per-orbit",
         "400",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -159,6 +159,42 @@ fn plate_diffuse_and_specular() {
     );
 }
 
+/// Incomplete accommodation: Sentman α_E = 0.8 (diffuse at the Koppenwallner T_r, first hits as
+/// the panel law) and a Maxwell mix α_E = 0.6 (specular and diffuse at T_w) equal the panel method on
+/// the plate, and CLL's closed-form fit (REFERENCE.md §4.8, "unverified") is checked against the
+/// CLL kernel itself: C_D within 0.3 % (+3σ), lift at grazing incidence within 3 %.
+#[test]
+fn incomplete_accommodation_and_cll_fit() {
+    let (m, _) = generate::flat_plate(1.0).unwrap();
+    let r = reference(1.0, 1.0);
+    let sentman = law(GsiModel::Sentman, 8.0, |p| p.accommodation = 0.8);
+    convex("plate sentman α_E=0.8 30°", &m, sentman, r, 30.0, None);
+    convex(
+        "plate maxwell α_E=0.6 s=3 60°",
+        &m,
+        maxwell(3.0, 0.3, 0.6),
+        r,
+        60.0,
+        None,
+    );
+    let panels = m.panels();
+    for (alpha_n, a) in [(0.5, 45.0), (0.5, 90.0), (0.2, 30.0), (0.5, 10.0)] {
+        let cll = law(GsiModel::Cll, 8.0, |p| {
+            p.alpha_n = alpha_n;
+            p.sigma_t = 0.9;
+        });
+        let panel = coefficients(&m, &panels, cll, r, a, 0.0);
+        let t = run(&m, cll, r, a, 0.0, &TpmcOptions::default());
+        let (c, e) = (&t.row.coefficients, &t.error);
+        eprintln!(
+            "CLL α_n={alpha_n} a={a}°: C_D fit {:.5} kernel {:.5} ± {:.5}; C_L fit {:.5} kernel {:.5} ± {:.5}",
+            panel.cd, c.cd, e.cd, panel.cl, c.cl, e.cl
+        );
+        assert!((c.cd - panel.cd).abs() <= 3.0 * e.cd + 0.003 * panel.cd);
+        assert!((c.cl - panel.cl).abs() <= 3.0 * e.cl + 0.03 * panel.cl.abs().max(1e-3));
+    }
+}
+
 /// Unit cube (§6.5: Sentman α_E = 1 at τ_w = 0.3, s = 8, yaw 0° and 45°) and end-on cylinder
 /// L/r = 2 (§6.3).
 #[test]

@@ -126,9 +126,9 @@ pub struct IntegrateOpts {
     /// Orbits to integrate.
     #[arg(long, default_value_t = 10.0)]
     pub orbits: f64,
-    /// RK4 steps per orbit.
+    /// Output rows per orbit (the integrator picks its own steps: RK4 with error control).
     #[arg(long, default_value_t = 720)]
-    pub steps_per_orbit: usize,
+    pub samples_per_orbit: usize,
     /// Dynamic pressure around the orbit: constant, day-night:R (q ∝ 1 + ε cos τ,
     /// ε = (R−1)/(R+1)), or atmosphere (NRLMSISE-00 along the circular orbit; stability only,
     /// with --altitude-km).

@@ -135,12 +135,12 @@ fn run_response(
     if !(o.orbits.is_finite()
         && o.orbits > 0.0
         && o.orbits <= 1e4
-        && (16..=1_000_000).contains(&o.steps_per_orbit))
+        && (16..=1_000_000).contains(&o.samples_per_orbit))
     {
         return Err(Error::parameter(
-            "--orbits/--steps-per-orbit",
-            format!("{}/{}", o.orbits, o.steps_per_orbit),
-            "0 < orbits ≤ 1e4 and 16…1e6 steps per orbit",
+            "--orbits/--samples-per-orbit",
+            format!("{}/{}", o.orbits, o.samples_per_orbit),
+            "0 < orbits ≤ 1e4 and 16…1e6 samples per orbit",
         ));
     }
     let r0 = three(
@@ -160,7 +160,7 @@ fn run_response(
             per_tau(r0[2]),
         ],
         o.orbits,
-        o.steps_per_orbit,
+        o.samples_per_orbit,
     );
     let two_pi = 2.0 * std::f64::consts::PI;
     let mut csv = String::from("orbit,theta_deg,phi_deg,psi_deg\n");
@@ -173,30 +173,7 @@ fn run_response(
             x[4].to_degrees()
         );
     }
-    // The fastest natural frequency [per orbit] sets the step needed: ω² is at most the largest
-    // of the pitch stiffness and B = 1 + 3k1 + k1k3 + a_y (roll–yaw), at the peak of the modulation.
-    let [k1, k2, k3] = sys.k;
-    let g_max = (0..360)
-        .map(|i| sys.modulation.factor(i as f64 * two_pi / 360.0))
-        .fold(1.0, f64::max);
-    let w2 = (3.0 * k2 + sys.a_p * g_max)
-        .abs()
-        .max((1.0 + 3.0 * k1 + k1 * k3 + sys.a_y * g_max).abs())
-        .max(4.0 * k1.abs());
-    let omega = w2.sqrt();
-    if (o.steps_per_orbit as f64) < 40.0 * omega {
-        eprintln!(
-            "fmfray: warning: --steps-per-orbit {} gives {:.0} steps per period of the fastest mode (ω = {omega:.2} n); use at least {:.0} for accurate angles",
-            o.steps_per_orbit,
-            o.steps_per_orbit as f64 / omega.max(1e-9),
-            (40.0 * omega).ceil()
-        );
-    }
-    let steps = o
-        .steps_per_orbit
-        .max(2000)
-        .max((400.0 * omega).ceil() as usize);
-    let (pitch, roll_yaw) = (sys.pitch_floquet(steps), sys.roll_yaw_floquet(steps));
+    let (pitch, roll_yaw) = (sys.pitch_floquet(), sys.roll_yaw_floquet());
     let fmt = |l: &[(f64, f64)]| {
         l.iter()
             .map(|(a, b)| format!("{a:.6}{b:+.6}i"))

@@ -7,7 +7,7 @@
 //! with the aerodynamic stiffness scaled by the dynamic pressure around the orbit,
 //! `a(τ) = a · g(τ)`, `g = 1` (constant q) or `g(τ) = 1 + ε cos τ` with `ε = (r − 1)/(r + 1)` for a
 //! day/night density ratio `r` (peak at τ = 0), or `g(τ) = q(τ)/q(0)` tabulated from the
-//! atmosphere along the orbit. Integrated with classical fixed-step RK4. For periodic `g` the
+//! atmosphere along the orbit. Integrated with RK4 under step-doubling error control. For periodic `g` the
 //! Floquet multipliers (eigenvalues of the one-orbit monodromy matrix, 2 × 2 for pitch, 4 × 4 for
 //! roll–yaw) decide stability: bounded motion needs every `|λ| ≤ 1`.
 
@@ -60,6 +60,9 @@ pub struct Linear {
     pub modulation: Modulation,
 }
 
+/// Local error tolerance of [`Linear::integrate`], relative to the state's size.
+pub const RTOL: f64 = 1e-11;
+
 /// State `[θ, θ', φ, φ', ψ, ψ']` \[rad, rad per unit τ\].
 pub type State = [f64; 6];
 
@@ -79,28 +82,57 @@ impl Linear {
         ]
     }
 
-    /// Integrates from `τ = 0` over `orbits` orbits with `steps_per_orbit` RK4 steps, returning
-    /// `(τ, state)` at every step.
-    pub fn integrate(&self, x0: State, orbits: f64, steps_per_orbit: usize) -> Vec<(f64, State)> {
-        let h = 2.0 * std::f64::consts::PI / steps_per_orbit as f64;
-        let n = (orbits * steps_per_orbit as f64).round() as usize;
+    /// Integrates from `τ = 0` over `orbits` orbits, returning `(τ, state)` at
+    /// `samples_per_orbit` equal intervals per orbit (and τ = 0). Between samples, classical RK4
+    /// with step-doubling error control: a step `h` is compared with two steps `h/2`, the local
+    /// error `‖y_{h/2,h/2} − y_h‖∞/15` is held below [`RTOL`] × the state's size (the larger of
+    /// `‖x‖∞` now and at the start), the accepted state is the Richardson-extrapolated one, and
+    /// the step grows or shrinks with `(tol/err)^{1/5}`.
+    pub fn integrate(&self, x0: State, orbits: f64, samples_per_orbit: usize) -> Vec<(f64, State)> {
+        let dt = 2.0 * std::f64::consts::PI / samples_per_orbit.max(1) as f64;
+        let n = (orbits * samples_per_orbit as f64).round() as usize;
+        let norm = |x: &State| x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale0 = norm(&x0).max(1e-300);
         let mut out = Vec::with_capacity(n + 1);
         let (mut t, mut x) = (0.0, x0);
         out.push((t, x));
-        let add =
-            |a: &State, b: &State, k: f64| -> State { std::array::from_fn(|i| a[i] + k * b[i]) };
-        for _ in 0..n {
-            let k1 = self.rhs(t, &x);
-            let k2 = self.rhs(t + 0.5 * h, &add(&x, &k1, 0.5 * h));
-            let k3 = self.rhs(t + 0.5 * h, &add(&x, &k2, 0.5 * h));
-            let k4 = self.rhs(t + h, &add(&x, &k3, h));
-            x = std::array::from_fn(|i| {
-                x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
-            t += h;
+        let mut h = dt;
+        for k in 1..=n {
+            let t_end = k as f64 * dt;
+            while t < t_end - 1e-12 * dt {
+                let step = h.min(t_end - t);
+                let big = self.rk4(t, &x, step);
+                let half = self.rk4(t, &x, 0.5 * step);
+                let small = self.rk4(t + 0.5 * step, &half, 0.5 * step);
+                let diff: State = std::array::from_fn(|i| small[i] - big[i]);
+                let err = norm(&diff) / 15.0;
+                let tol = RTOL * norm(&x).max(scale0);
+                if err <= tol {
+                    t += step;
+                    x = std::array::from_fn(|i| small[i] + diff[i] / 15.0);
+                }
+                let factor = if err > 0.0 {
+                    (0.9 * (tol / err).powf(0.2)).clamp(0.2, 4.0)
+                } else {
+                    4.0
+                };
+                h = (step * factor).min(dt);
+            }
+            t = t_end;
             out.push((t, x));
         }
         out
+    }
+
+    /// One classical RK4 step of size `h` from `(t, x)`.
+    fn rk4(&self, t: f64, x: &State, h: f64) -> State {
+        let add =
+            |a: &State, b: &State, k: f64| -> State { std::array::from_fn(|i| a[i] + k * b[i]) };
+        let k1 = self.rhs(t, x);
+        let k2 = self.rhs(t + 0.5 * h, &add(x, &k1, 0.5 * h));
+        let k3 = self.rhs(t + 0.5 * h, &add(x, &k2, 0.5 * h));
+        let k4 = self.rhs(t + h, &add(x, &k3, h));
+        std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
     }
 
     /// Pitch energy `θ'² + (3k2 + a_p) θ²` (per unit `I_y n²`), conserved at constant q.
@@ -119,12 +151,12 @@ impl Linear {
 
     /// The one-orbit monodromy matrix of the state components `idx` (columns: the end states
     /// of unit initial conditions).
-    fn monodromy<const N: usize>(&self, idx: [usize; N], steps_per_orbit: usize) -> [[f64; N]; N] {
+    fn monodromy<const N: usize>(&self, idx: [usize; N]) -> [[f64; N]; N] {
         let mut m = [[0.0; N]; N];
         for (j, &c) in idx.iter().enumerate() {
             let mut x0 = [0.0; 6];
             x0[c] = 1.0;
-            let end = self.integrate(x0, 1.0, steps_per_orbit).last().unwrap().1;
+            let end = self.integrate(x0, 1.0, 1).last().unwrap().1;
             for (i, &r) in idx.iter().enumerate() {
                 m[i][j] = end[r];
             }
@@ -133,14 +165,14 @@ impl Linear {
     }
 
     /// Floquet multipliers of the pitch equation over one orbit (`τ = 2π`) as `(re, im)`.
-    pub fn pitch_floquet(&self, steps_per_orbit: usize) -> Vec<(f64, f64)> {
-        eigenvalues(&self.monodromy([0, 1], steps_per_orbit))
+    pub fn pitch_floquet(&self) -> Vec<(f64, f64)> {
+        eigenvalues(&self.monodromy([0, 1]))
     }
 
     /// Floquet multipliers of the coupled roll–yaw equations over one orbit (4 × 4 monodromy
     /// of `[φ, φ', ψ, ψ']`) as `(re, im)`.
-    pub fn roll_yaw_floquet(&self, steps_per_orbit: usize) -> Vec<(f64, f64)> {
-        eigenvalues(&self.monodromy([2, 3, 4, 5], steps_per_orbit))
+    pub fn roll_yaw_floquet(&self) -> Vec<(f64, f64)> {
+        eigenvalues(&self.monodromy([2, 3, 4, 5]))
     }
 }
 
@@ -242,8 +274,26 @@ mod tests {
         );
     }
 
+    /// Step control: a stiff pitch oscillator (20 cycles per orbit) sampled only 16 times per
+    /// orbit still follows `θ₀ cos(ωτ)` to 1e-7 of θ₀ after 10 orbits (200 periods).
+    #[test]
+    fn step_control_resolves_stiff_motion() {
+        let sys = Linear {
+            k: [0.5, 0.0, 0.2],
+            a_p: 400.0,
+            a_y: 0.0,
+            modulation: Modulation::Constant,
+        };
+        let path = sys.integrate([0.01, 0.0, 0.0, 0.0, 0.0, 0.0], 10.0, 16);
+        assert_eq!(path.len(), 161);
+        for (t, x) in &path {
+            let exact = 0.01 * (20.0 * t).cos();
+            assert!((x[0] - exact).abs() < 1e-9, "τ = {t}: {} vs {exact}", x[0]);
+        }
+    }
+
     /// Energy of constant-q pitch motion is conserved by RK4 over 100 orbits: relative drift
-    /// below 1e-6 at 2000 steps per orbit (RK4's error is O(h⁴)).
+    /// below 1e-6 (the step control holds the local error to 1e-11 of the state).
     #[test]
     fn pitch_energy_is_conserved() {
         let sys = Linear {
@@ -262,7 +312,7 @@ mod tests {
     }
 
     /// Roll–yaw energy is conserved by RK4 over 100 orbits at constant q (coupled, gyroscopic),
-    /// relative drift below 1e-6 at 2000 steps per orbit.
+    /// relative drift below 1e-6.
     #[test]
     fn roll_yaw_energy_is_conserved() {
         // Ix, Iy, Iz = 2, 3, 1.5 (k = 0.75, 1/6, 2/3) with a_y = 0.4.
@@ -299,7 +349,7 @@ mod tests {
         let c = 4.0 * k1 * (k3 + a_y);
         let disc = (b * b - 4.0 * c).sqrt();
         let omegas = [((b + disc) / 2.0).sqrt(), ((b - disc) / 2.0).sqrt()];
-        let l = sys.roll_yaw_floquet(4000);
+        let l = sys.roll_yaw_floquet();
         assert!((spectral_radius(&l) - 1.0).abs() < 1e-8);
         for w in omegas {
             let (re, im) = ((2.0 * PI * w).cos(), (2.0 * PI * w).sin());
@@ -318,7 +368,7 @@ mod tests {
             a_y: 0.0,
             modulation: Modulation::Constant,
         };
-        assert!(spectral_radius(&unstable.roll_yaw_floquet(4000)) > 1.01);
+        assert!(spectral_radius(&unstable.roll_yaw_floquet()) > 1.01);
         // A tabulated modulation equal to the day/night cosine gives the same multipliers.
         let day_night = Linear {
             modulation: Modulation::DayNight { ratio: 3.0 },
@@ -334,8 +384,8 @@ mod tests {
             ..sys.clone()
         };
         let (r1, r2) = (
-            spectral_radius(&day_night.roll_yaw_floquet(2000)),
-            spectral_radius(&table.roll_yaw_floquet(2000)),
+            spectral_radius(&day_night.roll_yaw_floquet()),
+            spectral_radius(&table.roll_yaw_floquet()),
         );
         assert!((r1 - r2).abs() < 1e-3, "{r1} vs {r2}");
     }
@@ -371,7 +421,7 @@ mod tests {
             a_y: 0.0,
             modulation: Modulation::Constant,
         };
-        for (re, im) in stable.pitch_floquet(4000) {
+        for (re, im) in stable.pitch_floquet() {
             assert!(((re * re + im * im).sqrt() - 1.0).abs() < 1e-8);
         }
         // 3k2 + a_p = 0.25: natural frequency 0.5 per orbit, the first parametric resonance.
@@ -382,7 +432,7 @@ mod tests {
             modulation: Modulation::DayNight { ratio: 3.0 },
         };
         let m = resonant
-            .pitch_floquet(4000)
+            .pitch_floquet()
             .iter()
             .map(|(re, im)| (re * re + im * im).sqrt())
             .fold(0.0, f64::max);
