@@ -1667,3 +1667,74 @@ fn stability_map_scan_and_response() {
         &["--cog-scan"],
     );
 }
+
+/// `dumping --array`: the box-wing's two wings turned in opposite senses about their span axis
+/// give equal and opposite roll torques at ±θ and nothing in pitch or yaw (the body is symmetric);
+/// turned together they give no torque at all. Bad specs name what is wrong.
+#[test]
+fn dumping_with_array_angles() {
+    let run = |arrays: &[&str]| {
+        let mut args = vec![
+            "dumping",
+            "meshes/box_wing.obj",
+            "--cog",
+            "0,0,0",
+            "--altitude-km",
+            "300",
+            "--steps",
+            "7",
+            "--array-limit",
+            "30",
+            "--format",
+            "json",
+        ];
+        for a in arrays {
+            args.extend(["--array", a]);
+        }
+        let o = fmfray(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str::<serde_json::Value>(&stdout(&o)).unwrap()
+    };
+    let diff = run(&[
+        "array@y>0:axis=0,1,0:point=0,0,0",
+        "array@y<0:axis=0,1,0:point=0,0,0:sense=-1",
+    ]);
+    let axes = diff["axes"].as_array().unwrap();
+    let (hi, lo) = (
+        axes[0]["max_torque_nm"].as_f64().unwrap(),
+        axes[0]["min_torque_nm"].as_f64().unwrap(),
+    );
+    assert!(hi > 1e-5 && (hi + lo).abs() < 1e-9 * hi, "roll {hi} / {lo}");
+    assert_eq!(axes[0]["max_at_deg"][0].as_f64().unwrap().abs(), 30.0);
+    for k in [1, 2] {
+        assert!(axes[k]["max_torque_nm"].as_f64().unwrap().abs() < 1e-12 * hi);
+    }
+    assert!(diff["control"].as_str().unwrap().contains("array angle"));
+    let together = run(&["array:axis=0,1,0:point=0,0,0"]);
+    for k in 0..3 {
+        let t = &together["axes"][k];
+        assert!(t["max_torque_nm"].as_f64().unwrap().abs() < 1e-12 * hi);
+        assert!(t["min_torque_nm"].as_f64().unwrap().abs() < 1e-12 * hi);
+    }
+    for (spec, needle) in [
+        ("solar:axis=0,1,0:point=0,0,0", "no material 'solar'"),
+        ("array@q>0:axis=0,1,0:point=0,0,0", "'q>0'"),
+        ("array:point=0,0,0", "axis= is missing"),
+        ("array@z>0:axis=0,1,0:point=0,0,0", "selects no panels"),
+        ("array:axis=0,1,0:point=0,0,0:sense=2", "sense is 1 or -1"),
+    ] {
+        fails(
+            &[
+                "dumping",
+                "meshes/box_wing.obj",
+                "--cog",
+                "0,0,0",
+                "--altitude-km",
+                "300",
+                "--array",
+                spec,
+            ],
+            &["--array", needle],
+        );
+    }
+}

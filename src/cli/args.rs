@@ -171,6 +171,15 @@ pub struct DumpingArgs {
     /// Spacecraft mass [kg], for the ΔV per year of the drag increment.
     #[arg(long, allow_hyphen_values = true)]
     pub mass: Option<f64>,
+    /// An articulated solar array as the control instead of the attitude, repeatable:
+    /// MATERIAL[@x>0|@x<0|@y>0|@y<0|@z>0|@z<0]:axis=AX,AY,AZ:point=PX,PY,PZ[:sense=-1]
+    /// (mesh frame; @… keeps the panels whose centroid is on that side; two wings with opposite
+    /// senses turn differentially), e.g. --array 'array@y>0:axis=0,1,0:point=0,0,0'.
+    #[arg(long = "array", value_name = "SPEC", allow_hyphen_values = true)]
+    pub arrays: Vec<String>,
+    /// Largest array angle θ [deg] for --array (θ runs over ±limit in --steps values).
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    pub array_limit: f64,
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,

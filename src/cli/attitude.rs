@@ -472,6 +472,99 @@ pub(super) fn response(a: args::ResponseArgs) -> Result<()> {
     emit(None, &csv)
 }
 
+/// Parses an `--array` spec against the loaded mesh.
+fn parse_drive(
+    spec: &str,
+    loaded: &config::LoadedMesh,
+) -> Result<crate::stability::dumping::Drive> {
+    let bad = |why: &str| {
+        Error::parameter(
+            "--array",
+            spec,
+            &format!("MATERIAL[@y>0]:axis=AX,AY,AZ:point=PX,PY,PZ[:sense=-1] (mesh frame): {why}"),
+        )
+    };
+    let mut parts = spec.split(':');
+    let head = parts.next().unwrap_or_default().trim();
+    let (material, side) = match head.split_once('@') {
+        Some((m, c)) => (m, Some(c)),
+        None => (head, None),
+    };
+    let id = loaded
+        .mesh
+        .material_names
+        .iter()
+        .position(|n| n == material)
+        .ok_or_else(|| {
+            bad(&format!(
+                "no material '{material}' in the mesh (it has {})",
+                loaded.mesh.material_names.join(", ")
+            ))
+        })?;
+    let side = match side {
+        None => None,
+        Some(c) => {
+            let b = c.as_bytes();
+            if b.len() != 3 || !b"xyz".contains(&b[0]) || !b"<>".contains(&b[1]) || b[2] != b'0' {
+                return Err(bad(&format!(
+                    "'{c}' is not one of x>0, x<0, y>0, y<0, z>0, z<0"
+                )));
+            }
+            Some(((b[0] - b'x') as usize, b[1] == b'>'))
+        }
+    };
+    let (mut axis, mut point, mut sense) = (None, None, 1.0);
+    for kv in parts {
+        let (k, v) = kv
+            .split_once('=')
+            .ok_or_else(|| bad(&format!("'{kv}' is not key=value")))?;
+        match k.trim() {
+            "axis" => axis = Some(three("--array axis", v, "AX,AY,AZ")?),
+            "point" => point = Some(three("--array point", v, "PX,PY,PZ")?),
+            "sense" => {
+                sense = match v.trim() {
+                    "1" | "+1" => 1.0,
+                    "-1" => -1.0,
+                    _ => return Err(bad("sense is 1 or -1")),
+                }
+            }
+            other => return Err(bad(&format!("unknown key '{other}'"))),
+        }
+    }
+    let axis = glam::DVec3::from_array(axis.ok_or_else(|| bad("axis= is missing"))?);
+    if axis.length() == 0.0 {
+        return Err(bad("the axis is zero"));
+    }
+    let point = glam::DVec3::from_array(point.ok_or_else(|| bad("point= is missing"))?);
+    let panels: Vec<usize> = loaded
+        .panels
+        .panels
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.material as usize == id)
+        .filter(|(_, p)| {
+            side.is_none_or(|(k, positive)| {
+                let c = crate::frames::body_to_mesh(p.centroid)[k];
+                if positive {
+                    c > 0.0
+                } else {
+                    c < 0.0
+                }
+            })
+        })
+        .map(|(i, _)| i)
+        .collect();
+    if panels.is_empty() {
+        return Err(bad("it selects no panels"));
+    }
+    Ok(crate::stability::dumping::Drive {
+        panels,
+        axis: crate::frames::mesh_to_body(axis.normalize()),
+        point: crate::frames::mesh_to_body(point),
+        sense,
+    })
+}
+
 pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
     use crate::stability::dumping::{capacity, delta_v_per_year};
     if a.body.env.altitude_km.is_none() {
@@ -504,28 +597,74 @@ pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
     let (ta, tb) = crate::stability::trim(&case, 10.0)?;
     let trim = (ta.unwrap_or(0.0), tb.unwrap_or(0.0));
     let period = 2.0 * std::f64::consts::PI / crate::stability::orbit_rate(env.inputs.altitude_km);
-    let caps = capacity(
-        &case,
-        trim,
-        a.offset_limit,
-        a.steps,
-        env.dynamic_pressure,
-        period,
-    )?;
+    let drives = a
+        .arrays
+        .iter()
+        .map(|spec| parse_drive(spec, &body.loaded))
+        .collect::<Result<Vec<_>>>()?;
+    let caps = if drives.is_empty() {
+        capacity(
+            &case,
+            trim,
+            a.offset_limit,
+            a.steps,
+            env.dynamic_pressure,
+            period,
+        )?
+    } else {
+        if !(a.array_limit.is_finite() && a.array_limit > 0.0 && a.array_limit <= 90.0) {
+            return Err(Error::parameter(
+                "--array-limit",
+                a.array_limit,
+                "an angle in (0, 90] degrees",
+            ));
+        }
+        crate::stability::dumping::array_capacity(
+            &body.loaded.panels,
+            &body.laws,
+            (a.body.shadow.parse::<ShadowKind>()?, &Default::default()),
+            choice.reference,
+            trim,
+            &drives,
+            (a.array_limit, a.steps),
+            (env.dynamic_pressure, period),
+        )?
+    };
+    let control = if drives.is_empty() {
+        format!("attitude offsets within ±{}°", a.offset_limit)
+    } else {
+        format!(
+            "array angle θ within ±{}° at the trim attitude ({} drive{}, {} panels)",
+            a.array_limit,
+            drives.len(),
+            if drives.len() == 1 { "" } else { "s" },
+            drives.iter().map(|d| d.panels.len()).sum::<usize>()
+        )
+    };
+    let at = |v: (f64, f64)| {
+        if drives.is_empty() {
+            format!("(α, β) = ({:.2}, {:.2})°", v.0, v.1)
+        } else {
+            format!("θ = {:.2}°", v.0)
+        }
+    };
     let names = ["roll (x)", "pitch (y)", "yaw (z)"];
     let text = if a.format == "json" {
         let dv: Vec<Option<f64>> = caps
             .iter()
             .map(|c| a.mass.map(|m| delta_v_per_year(c.drag_increment_n, m)))
             .collect();
-        let doc = serde_json::json!({"trim_deg": trim, "q_pa": env.dynamic_pressure, "period_s": period, "offset_limit_deg": a.offset_limit, "axes": caps, "delta_v_per_year_m_s": dv, "reference": choice.reference});
+        let doc = serde_json::json!({"trim_deg": trim, "q_pa": env.dynamic_pressure, "period_s": period, "control": control, "offset_limit_deg": a.offset_limit, "array_limit_deg": (!drives.is_empty()).then_some(a.array_limit), "axes": caps, "delta_v_per_year_m_s": dv, "reference": choice.reference});
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
     } else if a.format == "text" {
-        let mut s = format!("q = {:.4e} Pa at {} km, orbit period {:.1} s, trim (α, β) = ({:.3}, {:.3})°, offsets within ±{}°\n", env.dynamic_pressure, env.inputs.altitude_km, period, trim.0, trim.1, a.offset_limit);
+        let mut s = format!(
+            "q = {:.4e} Pa at {} km, orbit period {:.1} s, trim (α, β) = ({:.3}, {:.3})°, control: {control}\n",
+            env.dynamic_pressure, env.inputs.altitude_km, period, trim.0, trim.1
+        );
         for (c, n) in caps.iter().zip(names) {
             s += &format!(
-                "{n:<10} torque {:+.4e} N·m at (α, β) = ({:.2}, {:.2})°, {:+.4e} N·m at ({:.2}, {:.2})°; momentum per orbit {:.4e} N·m·s; drag increment {:+.4e} N",
-                c.max_torque_nm, c.max_at_deg.0, c.max_at_deg.1, c.min_torque_nm, c.min_at_deg.0, c.min_at_deg.1, c.momentum_per_orbit_nms, c.drag_increment_n
+                "{n:<10} torque {:+.4e} N·m at {}, {:+.4e} N·m at {}; momentum per orbit {:.4e} N·m·s; drag increment {:+.4e} N",
+                c.max_torque_nm, at(c.max_at_deg), c.min_torque_nm, at(c.min_at_deg), c.momentum_per_orbit_nms, c.drag_increment_n
             );
             if let Some(m) = a.mass {
                 s += &format!(

@@ -53,6 +53,25 @@ pub struct Panels {
     pub corners: Vec<[DVec3; 3]>,
 }
 
+impl Panels {
+    /// A copy with the panels `selected` turned by `angle` \[rad\] about the axis `axis` (unit,
+    /// body frame) through `point` \[m\] (body frame), right-handed (Rodrigues' formula): an
+    /// articulated solar array at a hinge angle. Areas are unchanged; normals and centroids follow.
+    pub fn rotated(&self, selected: &[usize], axis: DVec3, point: DVec3, angle: f64) -> Panels {
+        let mut out = self.clone();
+        let k = axis.normalize();
+        let (s, c) = angle.sin_cos();
+        let rot = |v: DVec3| v * c + k.cross(v) * s + k * k.dot(v) * (1.0 - c);
+        for &i in selected {
+            let t = self.corners[i].map(|v| point + rot(v - point));
+            out.corners[i] = t;
+            out.panels[i].centroid = (t[0] + t[1] + t[2]) / 3.0;
+            out.panels[i].normal = rot(self.panels[i].normal);
+        }
+        out
+    }
+}
+
 impl Mesh {
     /// The corners of triangle `i` \[m\], mesh frame.
     pub fn triangle(&self, i: usize) -> [DVec3; 3] {

@@ -7,9 +7,14 @@
 //! the day/night `1 + ε cos τ`, integrates to the same). The drag increment of holding the offset is
 //! `ΔF_D = q A_ref (C_D(α, β) − C_D(trim))`; at mass `m` it costs `ΔV = ΔF_D / m` per second.
 
+use crate::aero::Reference;
 use crate::database::Case;
 use crate::error::Result;
 use crate::frames::FlowAngles;
+use crate::gsi::PanelLaw;
+use crate::mesh::Panels;
+use crate::shadow::{ShadowKind, ShadowOptions};
+use glam::DVec3;
 
 /// Seconds in a Julian year.
 pub const YEAR_S: f64 = 365.25 * 86_400.0;
@@ -44,24 +49,44 @@ pub fn capacity(
     period_s: f64,
 ) -> Result<Vec<AxisCapacity>> {
     let (a0, b0) = trim_deg;
-    let r = &case.reference;
     let base = case.evaluate(FlowAngles::from_degrees(a0, b0))?;
-    let n = steps.max(2);
-    let offsets: Vec<f64> = (0..n)
-        .map(|i| -limit_deg + 2.0 * limit_deg * i as f64 / (n - 1) as f64)
-        .collect();
-    let mut samples = Vec::with_capacity(n * n);
+    let offsets = grid(limit_deg, steps);
+    let mut samples = Vec::with_capacity(offsets.len().pow(2));
     for &da in &offsets {
         for &db in &offsets {
             let c = case.evaluate(FlowAngles::from_degrees(a0 + da, b0 + db))?;
-            samples.push(((a0 + da, b0 + db), [c.cmx, c.cmy, c.cmz], c.cd));
+            samples.push(([a0 + da, b0 + db], [c.cmx, c.cmy, c.cmz], c.cd));
         }
     }
+    Ok(extremes(&samples, base.cd, &case.reference, q, period_s))
+}
+
+/// `steps` values evenly across `±limit`.
+fn grid(limit: f64, steps: usize) -> Vec<f64> {
+    let n = steps.max(2);
+    (0..n)
+        .map(|i| -limit + 2.0 * limit * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// A sample of a control sweep: the control values \[deg\] (`(α, β)`, or `(θ, 0)` for an array
+/// angle), `(C_l, C_m, C_n)` and `C_D`.
+pub type Sample = ([f64; 2], [f64; 3], f64);
+
+/// The extreme torques per axis over `samples`, with the momentum per orbit and the drag
+/// increment over `base_cd` at the larger one.
+pub fn extremes(
+    samples: &[Sample],
+    base_cd: f64,
+    r: &Reference,
+    q: f64,
+    period_s: f64,
+) -> Vec<AxisCapacity> {
     let torque = q * r.area * r.length;
-    Ok((0..3)
+    (0..3)
         .map(|axis| {
             let (mut hi, mut lo) = (&samples[0], &samples[0]);
-            for s in &samples {
+            for s in samples {
                 if s.1[axis] > hi.1[axis] {
                     hi = s;
                 }
@@ -77,14 +102,65 @@ pub fn capacity(
             AxisCapacity {
                 axis,
                 max_torque_nm: torque * hi.1[axis],
-                max_at_deg: hi.0,
+                max_at_deg: (hi.0[0], hi.0[1]),
                 min_torque_nm: torque * lo.1[axis],
-                min_at_deg: lo.0,
+                min_at_deg: (lo.0[0], lo.0[1]),
                 momentum_per_orbit_nms: (torque * best.1[axis]).abs() * period_s,
-                drag_increment_n: q * r.area * (best.2 - base.cd),
+                drag_increment_n: q * r.area * (best.2 - base_cd),
             }
         })
-        .collect())
+        .collect()
+}
+
+/// One articulated part: the panels it moves and its hinge (body frame).
+#[derive(Clone, Debug)]
+pub struct Drive {
+    /// Panel indices.
+    pub panels: Vec<usize>,
+    /// Hinge axis (unit), body frame.
+    pub axis: DVec3,
+    /// A point on the hinge axis \[m\], body frame.
+    pub point: DVec3,
+    /// +1 or −1: the part turns by `sense · θ` (opposite senses on two wings: differential).
+    pub sense: f64,
+}
+
+/// Capacity per axis over a solar-array angle θ ∈ ±`limit_deg` (`steps` values) at the trim
+/// attitude: each drive turns its panels by `sense·θ` about its hinge, the shadow method is rebuilt
+/// for the moved geometry, and the drag increment is over θ = 0.
+#[allow(clippy::too_many_arguments)]
+pub fn array_capacity(
+    panels: &Panels,
+    laws: &[PanelLaw],
+    shadow: (ShadowKind, &ShadowOptions),
+    reference: Reference,
+    trim_deg: (f64, f64),
+    drives: &[Drive],
+    (limit_deg, steps): (f64, usize),
+    (q, period_s): (f64, f64),
+) -> Result<Vec<AxisCapacity>> {
+    let angles = FlowAngles::from_degrees(trim_deg.0, trim_deg.1);
+    let at = |theta_deg: f64| -> Result<crate::aero::Coefficients> {
+        let mut moved = panels.clone();
+        for d in drives {
+            moved = moved.rotated(&d.panels, d.axis, d.point, d.sense * theta_deg.to_radians());
+        }
+        let method = shadow.0.build(&moved, shadow.1, None)?;
+        Case {
+            panels: &moved,
+            laws: laws.to_vec(),
+            shadow: method.as_ref(),
+            reference,
+        }
+        .evaluate(angles)
+    };
+    let base = at(0.0)?;
+    let mut samples = Vec::new();
+    for theta in grid(limit_deg, steps) {
+        let c = at(theta)?;
+        samples.push(([theta, 0.0], [c.cmx, c.cmy, c.cmz], c.cd));
+    }
+    Ok(extremes(&samples, base.cd, &reference, q, period_s))
 }
 
 /// ΔV per year \[m/s\] to hold altitude against a drag increment `df` \[N\] at mass `m` \[kg\].
@@ -138,5 +214,83 @@ mod tests {
         assert!((pitch.momentum_per_orbit_nms - q * cm * period).abs() < 1e-9);
         assert!((pitch.drag_increment_n - q * 2.0 * a.sin().powi(3)).abs() < 1e-12);
         assert!((delta_v_per_year(1e-6, 10.0) - 1e-7 * YEAR_S).abs() < 1e-9);
+    }
+
+    /// A 1 m² array on an arm, hinged about the mesh y axis (the arm), turned by θ from edge-on
+    /// in Newton flow along −x: by hand its normal is (sin θ, 0, cos θ) (mesh), γ = sin θ, the
+    /// force per q is `2 sin²θ A` against the normal, applied at the centroid (0, 2, 0) m; so the
+    /// roll torque is `q·2 sin²θ cos θ·2` and the yaw torque `q·2 sin³θ·2` (body axes, signs from
+    /// `r × F` with mesh→body), and ΔC_D = 2 sin³θ. The same numbers come from a plate built
+    /// already turned.
+    #[test]
+    fn array_angle_capacity_by_hand() {
+        let (m, _) = generate::flat_plate(1.0).unwrap();
+        let mut p = m.panels();
+        // Move the plate to y = 2 m (mesh), i.e. body y = −2.
+        for (c, panel) in p.corners.iter_mut().zip(p.panels.iter_mut()) {
+            for v in c.iter_mut() {
+                v.y -= 2.0;
+            }
+            panel.centroid.y -= 2.0;
+        }
+        let law = PanelLaw::new(
+            GsiModel::Newton,
+            &SurfaceParams::default(),
+            &FreeStream::from_speed_ratio(8.0, 1000.0, Species::O).unwrap(),
+        )
+        .unwrap();
+        let r = Reference {
+            area: 1.0,
+            length: 1.0,
+            point_body: [0.0; 3],
+        };
+        let drive = Drive {
+            panels: (0..p.panels.len()).collect(),
+            axis: crate::frames::mesh_to_body(DVec3::Y),
+            point: DVec3::ZERO,
+            sense: 1.0,
+        };
+        let (q, period) = (1e-4, 5400.0);
+        let opts = ShadowOptions::default();
+        let cap = array_capacity(
+            &p,
+            &[law],
+            (ShadowKind::None, &opts),
+            r,
+            (0.0, 0.0),
+            &[drive],
+            (20.0, 5),
+            (q, period),
+        )
+        .unwrap();
+        let t = 20f64.to_radians();
+        let roll = q * 2.0 * t.sin().powi(2) * t.cos() * 2.0;
+        let yaw = q * 2.0 * t.sin().powi(3) * 2.0;
+        assert!(
+            (cap[0].max_torque_nm.abs().max(cap[0].min_torque_nm.abs()) - roll).abs() < 1e-12,
+            "{:?}",
+            cap[0]
+        );
+        assert!(
+            (cap[2].max_torque_nm.abs().max(cap[2].min_torque_nm.abs()) - yaw).abs() < 1e-12,
+            "{:?}",
+            cap[2]
+        );
+        assert!((cap[0].drag_increment_n - q * 2.0 * t.sin().powi(3)).abs() < 1e-12);
+        assert!(cap[1].max_torque_nm.abs() < 1e-15 && cap[1].min_torque_nm.abs() < 1e-15);
+        // Rotating the panels equals building them turned (corners to 1e-15).
+        let turned = p.rotated(
+            &(0..p.panels.len()).collect::<Vec<_>>(),
+            crate::frames::mesh_to_body(DVec3::Y),
+            DVec3::ZERO,
+            t,
+        );
+        for (a, b) in turned.panels.iter().zip(&p.panels) {
+            assert!((a.area - b.area).abs() < 1e-15);
+            let n_mesh = crate::frames::body_to_mesh(a.normal);
+            let expect = crate::frames::body_to_mesh(b.normal).z.signum()
+                * DVec3::new(t.sin(), 0.0, t.cos());
+            assert!((n_mesh - expect).length() < 1e-12, "{n_mesh} vs {expect}");
+        }
     }
 }
