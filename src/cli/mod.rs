@@ -214,7 +214,9 @@ fn sweep(a: SweepArgs) -> Result<()> {
         let rows = match &backend {
             #[cfg(feature = "gpu")]
             Backend::Gpu(ctx) => {
-                let (rows, t) = crate::gpu::sweep(ctx, &case, &grid, None)?;
+                let (rows, t) = crate::gpu::sweep_with_progress(ctx, &case, &grid, None, &|d| {
+                    progress.tick(k * n + d)
+                })?;
                 stages[0] += t.upload;
                 stages[1] += t.dispatch;
                 stages[2] += t.readback;

@@ -610,6 +610,17 @@ pub fn sweep(
     grid: &AngleGrid,
     max_chunk_panels: Option<usize>,
 ) -> Result<(Vec<Row>, GpuTiming)> {
+    sweep_with_progress(ctx, case, grid, max_chunk_panels, &|_| {})
+}
+
+/// [`sweep`], calling `progress` with the number of attitudes whose shadow data are ready.
+pub fn sweep_with_progress(
+    ctx: &GpuContext,
+    case: &Case<'_>,
+    grid: &AngleGrid,
+    max_chunk_panels: Option<usize>,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<(Vec<Row>, GpuTiming)> {
     let engine = PanelForcesGpu::new(
         ctx,
         case.panels,
@@ -622,7 +633,12 @@ pub fn sweep(
         .iter()
         .map(|&(a, b)| FlowAngles::from_degrees(a, b).flow_dir_body())
         .collect();
-    let (sums, timing) = engine.sums(&dirs, &|k| case.shadow.lit(case.panels, dirs[k]))?;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let (sums, timing) = engine.sums(&dirs, &|k| {
+        let lit = case.shadow.lit(case.panels, dirs[k]);
+        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+        lit
+    })?;
     Ok((rows_from_sums(grid, &sums, &case.reference), timing))
 }
 
