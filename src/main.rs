@@ -4,6 +4,14 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    // Mesa's Vulkan device-select layer prints "error: XDG_RUNTIME_DIR is invalid" on headless
+    // machines without that variable (containers, CI); it only reorders adapters, which fmfray
+    // chooses itself, so switch it off there. Set before any thread starts.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
     let cli = fmfray::cli::args::Cli::parse();
     match fmfray::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
