@@ -385,18 +385,9 @@ pub struct SweepArgs {
     /// Sideslip angles [deg]: start:end:step or a,b,c.
     #[arg(long, default_value = "0", allow_hyphen_values = true)]
     pub beta: String,
-    /// Shadow method: none (back-face rule only), panel (thesis binary test), raycast (BVH,
-    /// lit fraction and lit centroid), map (shadow map on the GPU, or its CPU twin).
-    #[arg(long, default_value = "none")]
-    pub shadow: String,
-    /// Rays per forward-facing panel for --shadow raycast (a perfect square: 1, 4, 9, 16, …)
-    /// [default: about 10⁶/N, a square between 4 and 64].
-    #[arg(long)]
-    pub shadow_samples: Option<usize>,
-    /// Shadow-map resolution in pixels per side for --shadow map [default: adaptive, so that the
-    /// median forward-facing panel covers ~16 pixels].
-    #[arg(long)]
-    pub map_res: Option<u32>,
+    /// Shadow method and its settings.
+    #[command(flatten)]
+    pub shadows: ShadowOpts,
     /// Output format: csv or json.
     #[arg(long, default_value = "csv")]
     pub format: String,
@@ -484,6 +475,23 @@ pub struct TpmcArgs {
     pub quiet: bool,
 }
 
+/// The shadow method of the panel method (shared by `sweep`, `panels` and `render`).
+#[derive(Args, Debug, Clone)]
+pub struct ShadowOpts {
+    /// Shadow method: none (back-face rule only), panel (thesis binary test), raycast (BVH,
+    /// lit fraction and lit centroid), map (shadow map on the GPU, or its CPU twin).
+    #[arg(long, default_value = "none")]
+    pub shadow: String,
+    /// Rays per forward-facing panel for --shadow raycast (a perfect square: 1, 4, 9, 16, …)
+    /// [default: about 10⁶/N, a square between 4 and 64].
+    #[arg(long)]
+    pub shadow_samples: Option<usize>,
+    /// Shadow-map resolution in pixels per side for --shadow map [default: adaptive, so that the
+    /// median forward-facing panel covers ~16 pixels].
+    #[arg(long)]
+    pub map_res: Option<u32>,
+}
+
 /// One attitude of one body (shared by `panels` and `render`).
 #[derive(Args, Debug, Clone)]
 pub struct AttitudeOpts {
@@ -502,15 +510,9 @@ pub struct AttitudeOpts {
     /// Sideslip [deg].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub beta: f64,
-    /// Shadow method: none, panel, raycast, map.
-    #[arg(long, default_value = "none")]
-    pub shadow: String,
-    /// Rays per forward-facing panel for --shadow raycast (a perfect square).
-    #[arg(long)]
-    pub shadow_samples: Option<usize>,
-    /// Shadow-map resolution for --shadow map.
-    #[arg(long)]
-    pub map_res: Option<u32>,
+    /// Shadow method and its settings.
+    #[command(flatten)]
+    pub shadows: ShadowOpts,
     /// No input echo on stderr (warnings and errors still print).
     #[arg(long, short)]
     pub quiet: bool,

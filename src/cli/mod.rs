@@ -9,7 +9,7 @@ pub mod env;
 mod tpmc;
 pub mod visual;
 
-use crate::database::{parse_angles, AngleGrid};
+use crate::database::AngleGrid;
 use crate::error::{Error, Result};
 use crate::mesh::generate;
 use crate::output::{to_csv, write_atomic};
@@ -152,16 +152,20 @@ impl Drop for Progress {
     }
 }
 
+/// `--format` of a database command: csv or json.
+pub(crate) fn check_database_format(format: &str) -> Result<()> {
+    if matches!(format, "csv" | "json") {
+        Ok(())
+    } else {
+        Err(Error::parameter("--format", format, "csv or json"))
+    }
+}
+
 fn sweep(a: SweepArgs) -> Result<()> {
     let t0 = Instant::now();
-    let grid = AngleGrid {
-        alpha_deg: parse_angles("--alpha", &a.alpha)?,
-        beta_deg: parse_angles("--beta", &a.beta)?,
-    };
-    if !matches!(a.format.as_str(), "csv" | "json") {
-        return Err(Error::parameter("--format", &a.format, "csv or json"));
-    }
-    let shadow_kind: ShadowKind = a.shadow.parse()?;
+    let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
+    check_database_format(&a.format)?;
+    let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
     let loaded = a.mesh.load()?;
     let t_load = t0.elapsed();
     let (flows, environment, accommodation_note) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
@@ -169,8 +173,8 @@ fn sweep(a: SweepArgs) -> Result<()> {
     let choice = a.reference.resolve(&loaded)?;
     let backend = choose_backend(&a.backend, a.quiet)?;
     let shadow_opts = crate::shadow::ShadowOptions {
-        samples: a.shadow_samples,
-        map_res: a.map_res,
+        samples: a.shadows.shadow_samples,
+        map_res: a.shadows.map_res,
     };
     let raster: Option<Box<dyn crate::shadow::shadow_map::Rasteriser>> =
         match (&backend, shadow_kind) {

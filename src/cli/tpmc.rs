@@ -2,8 +2,8 @@
 //! and the side-by-side comparison with the panel method.
 
 use super::args::TpmcArgs;
-use super::{echo_inputs, emit, env, Echo, Progress};
-use crate::database::{parse_angles, AngleGrid, Case, Row};
+use super::{check_database_format, echo_inputs, emit, env, Echo, Progress};
+use crate::database::{AngleGrid, Case, Row};
 use crate::error::{Error, Result};
 use crate::frames::FlowAngles;
 use crate::output::{format_number, to_csv_with, write_atomic};
@@ -30,13 +30,8 @@ pub const TPMC_COLUMNS: [&str; 12] = [
 
 pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let t0 = Instant::now();
-    let grid = AngleGrid {
-        alpha_deg: parse_angles("--alpha", &a.alpha)?,
-        beta_deg: parse_angles("--beta", &a.beta)?,
-    };
-    if !matches!(a.format.as_str(), "csv" | "json") {
-        return Err(Error::parameter("--format", &a.format, "csv or json"));
-    }
+    let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
+    check_database_format(&a.format)?;
     if a.panel_out.is_some() && grid.attitudes().len() != 1 {
         return Err(Error::parameter(
             "--panel-out",

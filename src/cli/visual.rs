@@ -26,11 +26,11 @@ pub(super) struct AttitudeFields {
 pub(super) fn attitude_fields(o: &AttitudeOpts, command: &str) -> Result<AttitudeFields> {
     let loaded = o.mesh.load()?;
     let (flows, environment, accommodation_note) = env::flows(&o.flow, &o.env, &loaded.mesh)?;
-    let shadow = o.shadow.parse::<ShadowKind>()?.build(
+    let shadow = o.shadows.shadow.parse::<ShadowKind>()?.build(
         &loaded.panels,
         &crate::shadow::ShadowOptions {
-            samples: o.shadow_samples,
-            map_res: o.map_res,
+            samples: o.shadows.shadow_samples,
+            map_res: o.shadows.map_res,
         },
         None,
     )?;

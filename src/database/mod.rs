@@ -70,6 +70,14 @@ pub struct AngleGrid {
 }
 
 impl AngleGrid {
+    /// The grid of `--alpha` and `--beta` texts (`start:end:step` or `a,b,c`, degrees).
+    pub fn parse(alpha: &str, beta: &str) -> Result<Self> {
+        Ok(Self {
+            alpha_deg: parse_angles("--alpha", alpha)?,
+            beta_deg: parse_angles("--beta", beta)?,
+        })
+    }
+
     /// Every `(α, β)` pair \[deg\], β-major.
     pub fn attitudes(&self) -> Vec<(f64, f64)> {
         self.beta_deg
