@@ -47,7 +47,8 @@ pub enum Command {
     Plot(PlotArgs),
     /// Picture of the mesh coloured by a panel field, with a colour bar (.png).
     Render(Box<RenderArgs>),
-    /// Run a case file (TOML): every option of sweep, panels, plot, render and tpmc from a file.
+    /// Run a case file (TOML): every option of sweep, tpmc, panels, render, stability, dumping and
+    /// plot from a file.
     Run(RunArgs),
     /// Time every shadow method on meshes and compare them with a high-resolution reference
     /// (a markdown table on stdout).

@@ -1,9 +1,9 @@
 //! `fmfray run CASE.toml`: a case file holds every option of `sweep`, `tpmc`, `panels`,
-//! `render` and `plot`, so a run is reproducible from one file.
+//! `render`, `stability`, `dumping` and `plot`, so a run is reproducible from one file.
 //!
-//! Top-level keys are shared by every mesh command (`sweep`, `tpmc`, `panels`, `render`); a table
-//! per command (`[sweep]`, `[tpmc]`, `[panels]`, `[render]`, `[plot]`) adds or overrides keys
-//! for that command and makes it run, in that order. Keys are the long option names (`model`,
+//! Top-level keys are shared by every mesh command (all but `plot`) that has such an option; a
+//! table per command (`[sweep]`, `[tpmc]`, `[panels]`, `[render]`, `[stability]`, `[dumping]`,
+//! `[plot]`) adds or overrides keys for that command and makes it run, in that order. Keys are the long option names (`model`,
 //! `speed-ratio` or `speed_ratio`, …): `true` gives a flag, arrays repeat the option (`material`)
 //! or, for `alpha`/`beta`, list the angles. The case expands to ordinary command lines parsed by
 //! the same clap definitions as the command line, so every option works and none is
@@ -16,7 +16,15 @@ use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// The commands a case may hold, in the order they run.
-pub const SECTIONS: [&str; 5] = ["sweep", "tpmc", "panels", "render", "plot"];
+pub const SECTIONS: [&str; 7] = [
+    "sweep",
+    "tpmc",
+    "panels",
+    "render",
+    "stability",
+    "dumping",
+    "plot",
+];
 
 /// Keys naming output (or `[plot]` input) files, resolved against the output folder.
 const OUTPUT_KEYS: [&str; 4] = ["out", "plot", "panel-out", "database"];
@@ -86,7 +94,12 @@ pub fn expand(case_path: &Path, table: &toml::Table, out_dir: &Path) -> Result<V
         }
     }
     for (k, _) in &shared {
-        if k != "mesh" && !SECTIONS[..4].iter().any(|c| long_options(c).contains(k)) {
+        if k != "mesh"
+            && !SECTIONS
+                .iter()
+                .filter(|c| **c != "plot")
+                .any(|c| long_options(c).contains(k))
+        {
             return Err(case_error(
                 case_path,
                 format!(
@@ -214,7 +227,10 @@ pub(super) fn run_case(a: RunArgs) -> Result<()> {
     let out_dir = a.out_dir.clone().unwrap_or_else(|| PathBuf::from("."));
     let mut lines = expand(&a.case, &table, &out_dir)?;
     if a.quiet {
-        for l in lines.iter_mut().filter(|l| l[1] != "plot") {
+        for l in lines
+            .iter_mut()
+            .filter(|l| long_options(&l[1]).iter().any(|o| o == "quiet"))
+        {
             if !l.iter().any(|x| x == "--quiet") {
                 l.push("--quiet".into());
             }
