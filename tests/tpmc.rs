@@ -340,6 +340,58 @@ fn box_wing_multiple_reflections() {
     assert!(t45.row.coefficients.cs - p45.cs > 10.0 * t45.error.cs);
 }
 
+/// The deployed-panel CubeSat head-on (Sentman, α_E = 1): near the hinges the body's side walls
+/// block the thermal molecules that would reach the panels from inboard directions, which the
+/// hyperthermal shadow test cannot see. TPMC's C_D is several percent below the panel method at
+/// s = 8, even with one hit per molecule, and the gap closes like 1/s: under 0.4 % (+3σ) at
+/// s = 100.
+#[test]
+fn cubesat_thermal_shadowing_of_deployed_panels() {
+    let (m, _) = generate::cubesat_3u_panels().unwrap();
+    let panels = m.panels();
+    let r = reference(0.07, 0.3405);
+    for (s, lo, hi) in [(8.0, 0.03, 0.08), (100.0, -0.004, 0.004)] {
+        let law = common::sentman_full(s, 0.3);
+        let shadow = fmfray::shadow::raycast::RayCastShadow::new(&panels, 64).unwrap();
+        let case = fmfray::database::Case {
+            panels: &panels,
+            laws: vec![law; 2],
+            shadow: &shadow,
+            reference: r,
+        };
+        let p = case
+            .evaluate(fmfray::frames::FlowAngles::from_degrees(0.0, 0.0))
+            .unwrap();
+        let t = run(&m, law, r, 0.0, 0.0, &TpmcOptions::default());
+        let one = run(
+            &m,
+            law,
+            r,
+            0.0,
+            0.0,
+            &TpmcOptions {
+                max_bounces: 1,
+                ..Default::default()
+            },
+        );
+        let deficit = 1.0 - t.row.coefficients.cd / p.cd;
+        eprintln!(
+            "cubesat s={s}: panel {:.5}, TPMC {:.5} ± {:.5} (one hit {:.5}), deficit {:.2} %",
+            p.cd,
+            t.row.coefficients.cd,
+            t.error.cd,
+            one.row.coefficients.cd,
+            100.0 * deficit
+        );
+        assert!(t.error.cd < 0.003 * p.cd);
+        assert!(
+            deficit > lo - 3.0 * t.error.cd / p.cd && deficit < hi + 3.0 * t.error.cd / p.cd,
+            "s = {s}: deficit {deficit}"
+        );
+        assert!((one.row.coefficients.cd - t.row.coefficients.cd).abs() < 0.005 * p.cd);
+    }
+}
+
 /// Results are bit-identical for any thread count (counter-based RNG, fixed batches), and the
 /// per-panel loads add up to the total force.
 #[test]
