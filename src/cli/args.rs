@@ -35,8 +35,8 @@ pub enum Command {
     /// Time response of the linearised pitch and roll–yaw equations (CSV on stdout, Floquet
     /// multipliers on stderr).
     Response(ResponseArgs),
-    /// Momentum-dumping capacity: torque per axis from attitude offsets, momentum per orbit,
-    /// and the drag it costs (REFERENCE.md §9.1).
+    /// Momentum-dumping capacity: torque per axis from attitude offsets or solar-array angles,
+    /// momentum per orbit, and the drag it costs (REFERENCE.md §9.1).
     Dumping(Box<DumpingArgs>),
     /// Test-particle Monte Carlo with multiple reflections: the sweep's CSV plus 1-σ errors,
     /// optionally side by side with the panel method (`--compare`).
