@@ -214,7 +214,9 @@ impl<'a> Tpmc<'a> {
             let mut rng = Rng::new(opts.seed, att, i as u64);
             // Face by flux.
             let mut pick = rng.uniform() * total;
-            let mut f = faces[5];
+            // Rounding can leave `pick` past the last weight: fall back to the last face with
+            // inflow (never to a face without, whose velocity distribution is empty).
+            let mut f = *faces.iter().rev().find(|f| f.3 > 0.0).unwrap_or(&faces[0]);
             for face in &faces {
                 if pick < face.3 {
                     f = *face;

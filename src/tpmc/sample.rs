@@ -57,11 +57,21 @@ impl Rng {
 /// with normal speed ratio `x` towards it: pdf `∝ z exp(−(z − x)²)` on `z > 0` (the flux-
 /// weighted half-range distribution; Parham & Barba 2014 explain why the `z` weight matters).
 ///
-/// Exact rejection sampling. For `x < 0` the proposal is the Rayleigh `z e^{−z²}`, accepted with
-/// `e^{−2|x|z}`. For `x ≥ 0` it is `(x + |w|) e^{−w²}`, `w = z − x > −x`, a two-part mixture
+/// Exact rejection sampling. For `−1 ≤ x < 0` the proposal is the Rayleigh `z e^{−z²}`, accepted
+/// with `e^{−2|x|z}`; for `x < −1` it is `Gamma(2, 2|x|)`, accepted with `e^{−z²}`. For `x ≥ 0` it is `(x + |w|) e^{−w²}`, `w = z − x > −x`, a two-part mixture
 /// (a truncated normal of weight `x (√π/2)(1 + erf x)` and a two-sided Rayleigh of weight
 /// `1 − e^{−x²}/2`) that bounds the target, accepted with `z/(x + |w|)`; acceptance ≥ ½.
 pub fn inflow_normal(x: f64, rng: &mut Rng) -> f64 {
+    if x < -1.0 {
+        // Far upstream-moving gas: pdf ∝ z e^{−2|x|z} e^{−z²}; propose z ~ Gamma(2, 2|x|) and
+        // accept with e^{−z²} (acceptance → 1 as |x| grows, 0.4 at |x| = 1).
+        loop {
+            let z = -(rng.uniform().ln() + rng.uniform().ln()) / (-2.0 * x);
+            if rng.uniform() < (-z * z).exp() {
+                return z;
+            }
+        }
+    }
     if x < 0.0 {
         loop {
             let z = (-rng.uniform().ln()).sqrt();
@@ -134,7 +144,7 @@ mod tests {
     #[test]
     fn inflow_normal_moments() {
         let n = 200_000;
-        for &x in &[-2.0, -0.7, 0.0, 0.3, 1.0, 2.5, 8.0] {
+        for &x in &[-20.0, -2.0, -1.0, -0.7, 0.0, 0.3, 1.0, 2.5, 8.0] {
             let mut rng = Rng::new(7, 1, (x * 1000.0) as i64 as u64);
             let (mut s1, mut s2, mut s4) = (0.0, 0.0, 0.0);
             for _ in 0..n {
