@@ -602,6 +602,19 @@ pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
         .iter()
         .map(|spec| parse_drive(spec, &body.loaded))
         .collect::<Result<Vec<_>>>()?;
+    let progress = super::Progress::new(
+        if drives.is_empty() {
+            a.steps * a.steps
+        } else {
+            a.steps
+        },
+        if drives.is_empty() {
+            "attitudes"
+        } else {
+            "array angles"
+        },
+        false,
+    );
     let caps = if drives.is_empty() {
         capacity(
             &case,
@@ -610,6 +623,7 @@ pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
             a.steps,
             env.dynamic_pressure,
             period,
+            &|d| progress.tick(d),
         )?
     } else {
         if !(a.array_limit.is_finite() && a.array_limit > 0.0 && a.array_limit <= 90.0) {
@@ -628,8 +642,10 @@ pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
             &drives,
             (a.array_limit, a.steps),
             (env.dynamic_pressure, period),
+            &|d| progress.tick(d),
         )?
     };
+    drop(progress);
     let control = if drives.is_empty() {
         format!("attitude offsets within ±{}°", a.offset_limit)
     } else {

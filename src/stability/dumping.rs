@@ -47,17 +47,26 @@ pub fn capacity(
     steps: usize,
     q: f64,
     period_s: f64,
+    progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<AxisCapacity>> {
     let (a0, b0) = trim_deg;
     let base = case.evaluate(FlowAngles::from_degrees(a0, b0))?;
     let offsets = grid(limit_deg, steps);
-    let mut samples = Vec::with_capacity(offsets.len().pow(2));
-    for &da in &offsets {
-        for &db in &offsets {
-            let c = case.evaluate(FlowAngles::from_degrees(a0 + da, b0 + db))?;
-            samples.push(([a0 + da, b0 + db], [c.cmx, c.cmy, c.cmz], c.cd));
-        }
-    }
+    // The offsets as one α/β grid, evaluated in parallel by the database sweep.
+    let rows = case.sweep(
+        &crate::database::AngleGrid {
+            alpha_deg: offsets.iter().map(|d| a0 + d).collect(),
+            beta_deg: offsets.iter().map(|d| b0 + d).collect(),
+        },
+        progress,
+    )?;
+    let samples: Vec<Sample> = rows
+        .iter()
+        .map(|r| {
+            let c = &r.coefficients;
+            ([r.alpha_deg, r.beta_deg], [c.cmx, c.cmy, c.cmz], c.cd)
+        })
+        .collect();
     Ok(extremes(&samples, base.cd, &case.reference, q, period_s))
 }
 
@@ -138,6 +147,7 @@ pub fn array_capacity(
     drives: &[Drive],
     (limit_deg, steps): (f64, usize),
     (q, period_s): (f64, f64),
+    progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<AxisCapacity>> {
     let angles = FlowAngles::from_degrees(trim_deg.0, trim_deg.1);
     let at = |theta_deg: f64| -> Result<crate::aero::Coefficients> {
@@ -156,9 +166,10 @@ pub fn array_capacity(
     };
     let base = at(0.0)?;
     let mut samples = Vec::new();
-    for theta in grid(limit_deg, steps) {
+    for (k, theta) in grid(limit_deg, steps).into_iter().enumerate() {
         let c = at(theta)?;
         samples.push(([theta, 0.0], [c.cmx, c.cmy, c.cmz], c.cd));
+        progress(k + 1);
     }
     Ok(extremes(&samples, base.cd, &reference, q, period_s))
 }
@@ -202,7 +213,7 @@ mod tests {
             reference: r,
         };
         let (q, period) = (5e-4, 5400.0);
-        let cap = capacity(&case, (0.0, 0.0), 10.0, 5, q, period).unwrap();
+        let cap = capacity(&case, (0.0, 0.0), 10.0, 5, q, period, &|_| {}).unwrap();
         let a = 10f64.to_radians();
         // Pitch torque about y_b at α = ±10°: moment arm 1 m along x, force component along z.
         let cm = 2.0 * a.sin().powi(2);
@@ -261,6 +272,7 @@ mod tests {
             &[drive],
             (20.0, 5),
             (q, period),
+            &|_| {},
         )
         .unwrap();
         let t = 20f64.to_radians();
