@@ -432,7 +432,7 @@ fn deterministic_across_threads_and_panel_loads_sum() {
         to_array(&a[0].row.coefficients)
     );
     let angles = fmfray::frames::FlowAngles::from_degrees(0.0, 10.0);
-    let loads = t.panel_loads(angles, &r, &opts).unwrap();
+    let (_, loads) = t.run_with_loads(&grid, &r, &opts, &|_| {}).unwrap();
     let sum: DVec3 = loads.force_over_q.iter().copied().sum();
     let hits: u64 = loads.hits.iter().sum();
     let c = fmfray::aero::PanelSums {

@@ -167,6 +167,14 @@ pub struct PanelField {
     pub force_per_area: DVec3,
 }
 
+/// `(c_p, c_τ)` of a force per area over `q` on a wall of outward normal `n`: `c_p = −f·n` (into
+/// the wall), `c_τ = |f − (f·n) n|` (shared by the panel method's and TPMC's per-panel fields).
+#[inline]
+pub fn pressure_and_shear(normal: DVec3, force_per_area: DVec3) -> (f64, f64) {
+    let fnormal = force_per_area.dot(normal);
+    (-fnormal, (force_per_area - fnormal * normal).length())
+}
+
 /// Per-panel fields for gas direction `flow_dir_body`, with the same laws, lit data and traction
 /// as [`integrate`] (so the area-weighted sum of `force_per_area` is its force).
 pub fn panel_fields(
@@ -180,19 +188,20 @@ pub fn panel_fields(
         .enumerate()
         .map(|(i, p)| {
             let frac = lit.map_or(1.0, |l| l[i].fraction);
-            let law = &laws[p.material as usize];
-            let (gamma, traction) = panel_traction(p.normal, flow_dir_body, law);
-            let (cp, ctau) = law.coefficients(gamma.clamp(-1.0, 1.0));
+            let (gamma, traction) =
+                panel_traction(p.normal, flow_dir_body, &laws[p.material as usize]);
+            let force_per_area = if frac > 0.0 {
+                frac * traction
+            } else {
+                DVec3::ZERO
+            };
+            let (cp, ctau) = pressure_and_shear(p.normal, force_per_area);
             PanelField {
-                cp: frac * cp,
-                ctau: frac * ctau,
+                cp,
+                ctau,
                 lit: frac,
                 incidence_deg: gamma.clamp(-1.0, 1.0).acos().to_degrees(),
-                force_per_area: if frac > 0.0 {
-                    frac * traction
-                } else {
-                    DVec3::ZERO
-                },
+                force_per_area,
             }
         })
         .collect()

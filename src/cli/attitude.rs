@@ -218,7 +218,7 @@ fn run_response(
             markers: false,
             vlines: vec![],
         };
-        write_chart(p, &chart, CHART)?;
+        crate::plot::write_image(p, "plot", &chart, CHART)?;
     }
     let json = serde_json::json!({
         "pitch_floquet": pitch, "roll_yaw_floquet": roll_yaw,
@@ -230,16 +230,6 @@ fn run_response(
 /// Line charts are 1000 × 650 px; the two-panel stability map 1400 × 700.
 const CHART: (u32, u32) = (1000, 650);
 const MAP: (u32, u32) = (1400, 700);
-
-fn write_chart(
-    path: &std::path::Path,
-    chart: &impl crate::plot::Drawing,
-    (w, h): (u32, u32),
-) -> Result<()> {
-    use crate::plot::{draw_image, ImageFormat};
-    let format = ImageFormat::of(path, "plot", &[ImageFormat::Png, ImageFormat::Svg])?;
-    crate::output::write_atomic(path, &draw_image(format, w, h, chart)?)
-}
 
 pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
     use crate::stability::{
@@ -333,7 +323,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
                 .map(|x| vec![(x, format!("neutral point x = {x:.4} m"))])
                 .unwrap_or_default(),
         };
-        write_chart(p, &chart, CHART)?;
+        crate::plot::write_image(p, "plot", &chart, CHART)?;
     }
     if let Some(p) = &a.map {
         let title = format!(
@@ -346,7 +336,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
             point: (k[0], k[2]),
             cells: 200,
         };
-        write_chart(p, &chart, MAP)?;
+        crate::plot::write_image(p, "--map", &chart, MAP)?;
     }
     let response = match &a.response {
         Some(path) => {

@@ -94,7 +94,16 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let n_att = grid.attitudes().len();
     let progress = Progress::new(n_att * opts.batches, "batches", a.quiet);
     let t_run = Instant::now();
-    let mut rows = engine.run(&grid, &reference, &opts, &|d| progress.tick(d))?;
+    let (mut rows, loads) = if a.panel_out.is_some() {
+        let (rows, loads) =
+            engine.run_with_loads(&grid, &reference, &opts, &|d| progress.tick(d))?;
+        (rows, Some(loads))
+    } else {
+        (
+            engine.run(&grid, &reference, &opts, &|d| progress.tick(d))?,
+            None,
+        )
+    };
     drop(progress);
     let elapsed = t_run.elapsed().as_secs_f64();
     // The panel method at the same attitudes: the comparison, and the projected lit area that
@@ -187,12 +196,11 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
             (1200, 900),
         )?;
     }
-    if let Some(path) = &a.panel_out {
+    if let (Some(path), Some(loads)) = (&a.panel_out, &loads) {
         let (al, be) = grid.attitudes()[0];
         let angles = FlowAngles::from_degrees(al, be);
-        let loads = engine.panel_loads(angles, &reference, &opts)?;
-        // TPMC's loads as panel fields: c_p = −F·n/(qA), c_τ = |F − (F·n)n|/(qA); lit fraction
-        // and incidence from the panel method's geometry (--shadow).
+        // TPMC's loads as panel fields; lit fraction and incidence from the panel method's
+        // geometry (--shadow).
         let u = angles.flow_dir_body();
         let lit = shadow.lit(&loaded.panels, u)?;
         let geometry =
@@ -205,10 +213,10 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
             .enumerate()
             .map(|(i, (p, g))| {
                 let f = loads.force_over_q[i] / p.area;
-                let fn_ = f.dot(p.normal);
+                let (cp, ctau) = crate::aero::pressure_and_shear(p.normal, f);
                 crate::aero::PanelField {
-                    cp: -fn_,
-                    ctau: (f - fn_ * p.normal).length(),
+                    cp,
+                    ctau,
                     force_per_area: f,
                     ..*g
                 }

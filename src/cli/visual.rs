@@ -10,7 +10,7 @@ use crate::frames::FlowAngles;
 use crate::output::vtk::{panel_vtk, VtkFormat};
 use crate::output::write_atomic;
 use crate::plot::render::{render as render_picture, Camera};
-use crate::plot::{database_plot, read_database, ImageFormat, PlotRow};
+use crate::plot::{read_database, write_image, DatabasePlot, ImageFormat, PlotRow};
 use crate::shadow::ShadowKind;
 use std::path::Path;
 
@@ -155,9 +155,10 @@ pub(super) fn write_plot(
     out: &Path,
     size: (u32, u32),
 ) -> Result<()> {
-    let format = ImageFormat::of(out, "--plot/--out", &[ImageFormat::Png, ImageFormat::Svg])?;
-    let bytes = database_plot(rows, title, format, size)?;
-    write_atomic(out, &bytes)
+    if rows.is_empty() {
+        return Err(Error::Output("nothing to plot: no rows".into()));
+    }
+    write_image(out, "--plot/--out", &DatabasePlot { rows, title }, size)
 }
 
 pub(super) fn plot(a: PlotArgs) -> Result<()> {

@@ -171,11 +171,13 @@ impl Drawing for StabilityMap<'_> {
             let mut rects = Vec::new();
             for j in 0..n {
                 let k3 = -1.0 + (j as f64 + 0.5) * d;
+                let row: Vec<Region> = (0..n)
+                    .map(|i| region(-1.0 + (i as f64 + 0.5) * d, k3, a_p, a_y))
+                    .collect();
                 let mut i = 0;
                 while i < n {
-                    let r = region(-1.0 + (i as f64 + 0.5) * d, k3, a_p, a_y);
-                    let start = i;
-                    while i < n && region(-1.0 + (i as f64 + 0.5) * d, k3, a_p, a_y) == r {
+                    let (r, start) = (row[i], i);
+                    while i < n && row[i] == r {
                         i += 1;
                     }
                     let (_, (cr, cg, cb), _) = REGION_STYLE

@@ -237,23 +237,25 @@ pub fn read_database(path: &Path) -> Result<Vec<PlotRow>> {
     Ok(rows)
 }
 
-/// The database plot: C_D, C_L, C_S and C_m over α, one curve per β, 2 × 2 panels with labelled
-/// axes and a legend; error bars where the rows have errors.
-pub fn database_plot(
-    rows: &[PlotRow],
-    title: &str,
-    format: ImageFormat,
-    size: (u32, u32),
-) -> Result<Vec<u8>> {
-    if rows.is_empty() {
-        return Err(Error::Output("nothing to plot: no rows".into()));
-    }
-    draw_image(format, size.0, size.1, &DatabasePlot { rows, title })
+/// Draws `drawing` at `size` and writes it to `path` whole or not at all, as PNG or SVG by the
+/// path's extension (`option` names the flag in the error for any other).
+pub fn write_image(
+    path: &Path,
+    option: &str,
+    drawing: &impl Drawing,
+    (width, height): (u32, u32),
+) -> Result<()> {
+    let format = ImageFormat::of(path, option, &[ImageFormat::Png, ImageFormat::Svg])?;
+    crate::output::write_atomic(path, &draw_image(format, width, height, drawing)?)
 }
 
-struct DatabasePlot<'a> {
-    rows: &'a [PlotRow],
-    title: &'a str,
+/// The database plot: C_D, C_L, C_S and C_m over α, one curve per β, 2 × 2 panels with labelled
+/// axes and a legend; error bars where the rows have errors.
+pub struct DatabasePlot<'a> {
+    /// The rows (at least one).
+    pub rows: &'a [PlotRow],
+    /// Title above the panels.
+    pub title: &'a str,
 }
 
 impl Drawing for DatabasePlot<'_> {

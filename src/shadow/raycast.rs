@@ -29,9 +29,9 @@ pub fn default_samples(n_panels: usize) -> usize {
     m * m
 }
 
-/// The parry3d BVH of every panel (body frame, f32; triangle `i` is panel `i`) and the length
-/// of the panels' bounding-box diagonal \[m\]. Shared by this shadow method and TPMC.
-pub fn body_bvh(panels: &Panels) -> Result<(TriMesh, f64)> {
+/// The parry3d BVH of every panel (body frame, f32; triangle `i` is panel `i`) and the panels'
+/// bounding box `[lo, hi]` \[m\], body frame. Shared by this shadow method and TPMC.
+pub fn body_bvh(panels: &Panels) -> Result<(TriMesh, [DVec3; 2])> {
     let mut vertices = Vec::with_capacity(panels.corners.len() * 3);
     let mut indices = Vec::with_capacity(panels.corners.len());
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
@@ -46,7 +46,7 @@ pub fn body_bvh(panels: &Panels) -> Result<(TriMesh, f64)> {
     }
     let bvh = TriMesh::new(vertices, indices)
         .map_err(|e| Error::Output(format!("building the ray-cast BVH: {e:?}")))?;
-    Ok((bvh, (hi - lo).length()))
+    Ok((bvh, [lo, hi]))
 }
 
 /// BVH ray casting.
@@ -83,7 +83,8 @@ impl RayCastShadow {
             }
         }
         debug_assert_eq!(pattern.len(), samples);
-        let (bvh, diag) = body_bvh(panels)?;
+        let (bvh, [lo, hi]) = body_bvh(panels)?;
+        let diag = (hi - lo).length();
         Ok(Self {
             bvh,
             samples: pattern,

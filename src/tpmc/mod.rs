@@ -151,12 +151,8 @@ impl<'a> Tpmc<'a> {
             .map(Kernel::from_law)
             .collect::<Result<Vec<_>>>()?;
         let s = laws[0].s;
-        let (bvh, diag) = crate::shadow::raycast::body_bvh(panels)?;
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for c in panels.corners.iter().flatten() {
-            lo = lo.min(*c);
-            hi = hi.max(*c);
-        }
+        let (bvh, [mut lo, mut hi]) = crate::shadow::raycast::body_bvh(panels)?;
+        let diag = (hi - lo).length();
         let margin = 1e-3 * diag.max(1e-9);
         lo -= DVec3::splat(margin);
         hi += DVec3::splat(margin);
@@ -321,6 +317,30 @@ impl<'a> Tpmc<'a> {
         opts: &TpmcOptions,
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<Vec<TpmcRow>> {
+        Ok(self.run_inner(grid, reference, opts, progress, false)?.0)
+    }
+
+    /// [`Tpmc::run`], also returning the per-panel loads of the grid's first attitude, from the
+    /// same particles (each hit is recorded as it is traced).
+    pub fn run_with_loads(
+        &self,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<(Vec<TpmcRow>, PanelLoads)> {
+        let (rows, loads) = self.run_inner(grid, reference, opts, progress, true)?;
+        Ok((rows, loads.expect("recorded")))
+    }
+
+    fn run_inner(
+        &self,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        progress: &(dyn Fn(usize) + Sync),
+        record_first: bool,
+    ) -> Result<(Vec<TpmcRow>, Option<PanelLoads>)> {
         Self::check(opts)?;
         let attitudes = grid.attitudes();
         let b = opts.batches;
@@ -330,18 +350,36 @@ impl<'a> Tpmc<'a> {
         let tasks: Vec<(usize, usize)> = (0..attitudes.len())
             .flat_map(|a| (0..b).map(move |j| (a, j)))
             .collect();
-        let accs: Vec<Acc> = tasks
+        let traced: Vec<(Acc, Vec<(u32, DVec3)>)> = tasks
             .par_iter()
             .map(|&(a, j)| {
                 let (al, be) = attitudes[a];
                 let u = FlowAngles::from_degrees(al, be).flow_dir_body();
                 let range = (j * n / b)..((j + 1) * n / b);
-                let acc = self.trace(u, a as u64, range, opts, ref_point, None);
+                let mut hits = Vec::new();
+                let record = (record_first && a == 0).then_some(&mut hits);
+                let acc = self.trace(u, a as u64, range, opts, ref_point, record);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                acc
+                (acc, hits)
             })
             .collect();
-        Ok(attitudes
+        // Loads of the first attitude, summed in batch order (thread-count independent).
+        let loads = record_first.then(|| {
+            let u = FlowAngles::from_degrees(attitudes[0].0, attitudes[0].1).flow_dir_body();
+            let scale = self.faces(u).iter().map(|f| f.3).sum::<f64>() / n as f64;
+            let np = self.panels.panels.len();
+            let mut out = PanelLoads {
+                force_over_q: vec![DVec3::ZERO; np],
+                hits: vec![0; np],
+            };
+            for (id, dv) in traced[..b].iter().flat_map(|t| &t.1) {
+                out.force_over_q[*id as usize] += *dv * scale;
+                out.hits[*id as usize] += 1;
+            }
+            out
+        });
+        let accs: Vec<Acc> = traced.into_iter().map(|t| t.0).collect();
+        let rows = attitudes
             .iter()
             .enumerate()
             .map(|(a, &(al, be))| {
@@ -391,48 +429,8 @@ impl<'a> Tpmc<'a> {
                     stats,
                 }
             })
-            .collect())
-    }
-
-    /// Per-panel loads at one attitude (the same particles as [`Tpmc::run`] with this attitude
-    /// as the grid's first).
-    pub fn panel_loads(
-        &self,
-        angles: FlowAngles,
-        reference: &Reference,
-        opts: &TpmcOptions,
-    ) -> Result<PanelLoads> {
-        Self::check(opts)?;
-        let (b, n) = (opts.batches, opts.particles);
-        let u = angles.flow_dir_body();
-        let ref_point = DVec3::from_array(reference.point_body);
-        let records: Vec<Vec<(u32, DVec3)>> = (0..b)
-            .into_par_iter()
-            .map(|j| {
-                let mut r = Vec::new();
-                self.trace(
-                    u,
-                    0,
-                    (j * n / b)..((j + 1) * n / b),
-                    opts,
-                    ref_point,
-                    Some(&mut r),
-                );
-                r
-            })
             .collect();
-        let w: f64 = self.faces(u).iter().map(|f| f.3).sum();
-        let scale = w / n as f64;
-        let np = self.panels.panels.len();
-        let mut out = PanelLoads {
-            force_over_q: vec![DVec3::ZERO; np],
-            hits: vec![0; np],
-        };
-        for (id, dv) in records.iter().flatten() {
-            out.force_over_q[*id as usize] += *dv * scale;
-            out.hits[*id as usize] += 1;
-        }
-        Ok(out)
+        Ok((rows, loads))
     }
 }
 
