@@ -1035,25 +1035,35 @@ fn tpmc_command() {
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("db.csv");
     let panels = dir.path().join("panels.csv");
-    let o = fmfray(&[
-        "tpmc",
-        "meshes/v_groove_90.obj",
-        "--model",
-        "maxwell",
-        "--accommodation",
-        "0",
-        "--speed-ratio",
-        "10000",
-        "--aref",
-        "2.8284271247461903",
-        "--particles",
-        "100000",
-        "--compare",
-        "--out",
-        db.to_str().unwrap(),
-        "--panel-out",
-        panels.to_str().unwrap(),
-    ]);
+    // The V-groove, specular and hyperthermal, 100k particles, writing per-panel loads to `out`.
+    let groove = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "tpmc",
+            "meshes/v_groove_90.obj",
+            "--model",
+            "maxwell",
+            "--accommodation",
+            "0",
+            "--speed-ratio",
+            "10000",
+            "--particles",
+            "100000",
+            "--panel-out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        fmfray(&args)
+    };
+    let o = groove(
+        &panels,
+        &[
+            "--aref",
+            "2.8284271247461903",
+            "--compare",
+            "--out",
+            db.to_str().unwrap(),
+        ],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let table = stdout(&o);
     assert!(table.contains("| C_D panel | C_D TPMC | Δ/σ |"), "{table}");
@@ -1090,21 +1100,7 @@ fn tpmc_command() {
     );
     // The same loads as VTK cell data for ParaView.
     let vtk = dir.path().join("groove.vtk");
-    let o = fmfray(&[
-        "tpmc",
-        "meshes/v_groove_90.obj",
-        "--model",
-        "maxwell",
-        "--accommodation",
-        "0",
-        "--speed-ratio",
-        "10000",
-        "--particles",
-        "100000",
-        "-q",
-        "--panel-out",
-        vtk.to_str().unwrap(),
-    ]);
+    let o = groove(&vtk, &["-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v = parse_legacy_vtk(&std::fs::read_to_string(&vtk).unwrap());
     let (cp, hits) = (&v.arrays["cp"], &v.arrays["tpmc_hits"]);
