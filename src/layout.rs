@@ -320,3 +320,254 @@ const _: () = assert!(
     "MapTri must match shaders/shadow_map.wgsl"
 );
 const _: () = assert!(size_of::<MapCounts>() == 32);
+
+// ---------------------------------------------------------------------------------------------
+// Ray tracing (`shaders/raytrace.wgsl`, twin `kernels/raytrace.rs`, host build `bvh.rs`).
+// ---------------------------------------------------------------------------------------------
+
+/// Invocations per workgroup of the ray-tracing kernels.
+pub const RAY_WORKGROUP: u32 = 64;
+/// Traversal stack depth of the ray-tracing kernels; the host build keeps every leaf shallower.
+pub const BVH_STACK: usize = 64;
+/// [`GpuScatter::kind`]: Maxwell (diffuse fraction at `T_w`, rest specular).
+pub const SCATTER_MAXWELL: u32 = 0;
+/// [`GpuScatter::kind`]: diffuse at `T_r` (Sentman, DRIA).
+pub const SCATTER_DIFFUSE_TR: u32 = 1;
+/// [`GpuScatter::kind`]: Cercignani–Lampis–Lord.
+pub const SCATTER_CLL: u32 = 2;
+
+/// One BVH node (depth-first order; the left child of an interior node is the next node).
+/// Bounds are in the BVH frame (body frame minus [`crate::bvh::Bvh::origin`]) \[m\].
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct GpuBvhNode {
+    /// Lower corner \[m\].
+    pub lo: [f32; 3],
+    /// Interior: index of the right child; leaf: first triangle.
+    pub a: u32,
+    /// Upper corner \[m\].
+    pub hi: [f32; 3],
+    /// `count << 2 | axis`: triangles in a leaf (0 for an interior node) and the split axis.
+    pub b: u32,
+}
+
+/// One triangle of the BVH (in BVH order) with the panel it stands for. Corners in the BVH
+/// frame \[m\], in the panel's winding.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct GpuTri {
+    /// Corner 0.
+    pub v0: [f32; 3],
+    /// Panel index.
+    pub panel: u32,
+    /// Corner 1.
+    pub v1: [f32; 3],
+    /// Padding.
+    pub _pad1: u32,
+    /// Corner 2.
+    pub v2: [f32; 3],
+    /// Padding.
+    pub _pad2: u32,
+}
+
+/// Per-panel data of the ray kernels (panel order).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct GpuRayPanel {
+    /// Outward unit normal, body frame.
+    pub normal: [f32; 3],
+    /// Material id.
+    pub material: u32,
+    /// Coincident reversed twin (back face of a two-sided sheet), or `u32::MAX`.
+    pub twin: u32,
+    /// Index of this panel's triangle in the BVH's triangle array.
+    pub tri: u32,
+    /// Padding.
+    pub _pad: [u32; 2],
+}
+
+/// Ray-cast shadow dispatch parameters (uniform).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
+pub struct RayShadowParams {
+    /// Panels.
+    pub n_panels: u32,
+    /// Samples per side `m` (`m²` rays per panel).
+    pub m: u32,
+    /// Attitudes in this batch.
+    pub n_attitudes: u32,
+    /// Invocations along x (grid stride over panels).
+    pub stride: u32,
+    /// Ray start off the surface along the normal \[m\].
+    pub offset_normal: f32,
+    /// Ray start upstream \[m\].
+    pub offset: f32,
+    /// Longest ray \[m\].
+    pub max_t: f32,
+    /// Padding.
+    pub _pad: f32,
+}
+
+/// Ray-cast shadow result of one panel at one attitude. The lit centroid is
+/// `c0 + (sum1/(3m·lit)) e1 + (sum2/(3m·lit)) e2`: the samples' barycentrics are `(3i+1)/(3m)` or
+/// `(3i+2)/(3m)`, so their numerators add exactly in integers.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq, Eq)]
+pub struct RayShadowOut {
+    /// Unoccluded samples; `u32::MAX` when the panel was not traced (faces away in f32).
+    pub lit: u32,
+    /// Σ of the first barycentric numerators of the lit samples.
+    pub sum1: u32,
+    /// Σ of the second.
+    pub sum2: u32,
+    /// Padding.
+    pub _pad: u32,
+}
+
+/// Scattering kernel of one material for GPU TPMC (see [`crate::tpmc::Kernel`]).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct GpuScatter {
+    /// `SCATTER_MAXWELL`, `SCATTER_DIFFUSE_TR` or `SCATTER_CLL`.
+    pub kind: u32,
+    /// Maxwell: diffuse fraction; diffuse-T_r: α_E; CLL: α_n.
+    pub p0: f32,
+    /// Maxwell: `c_wall`; diffuse-T_r: `T_w/T∞`; CLL: σ_t.
+    pub p1: f32,
+    /// Diffuse-T_r: `s`; CLL: `c_wall`.
+    pub p2: f32,
+    /// Diffuse-T_r: energy factor `2f`.
+    pub p3: f32,
+    /// Diffuse-T_r: first-hit thermal speed `sqrt(T_r/T∞)/s`.
+    pub p4: f32,
+    /// Padding.
+    pub _pad: [f32; 2],
+}
+
+/// GPU TPMC dispatch parameters (uniform).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod)]
+pub struct TpmcParams {
+    /// Control box lower corner, BVH frame \[m\].
+    pub lo: [f32; 3],
+    /// Particles per attitude.
+    pub n_particles: u32,
+    /// Control box upper corner, BVH frame \[m\].
+    pub hi: [f32; 3],
+    /// Batches per attitude.
+    pub n_batches: u32,
+    /// Moment reference point, BVH frame \[m\].
+    pub ref_point: [f32; 3],
+    /// Particles per invocation.
+    pub chunk: u32,
+    /// Random seed, low and high 32 bits.
+    pub seed: [u32; 2],
+    /// Hits after which a molecule is dropped.
+    pub max_bounces: u32,
+    /// Invocations per batch (`ceil(longest batch / chunk)`).
+    pub per_batch: u32,
+    /// `1/s`.
+    pub inv_s: f32,
+    /// Offset of a re-emitted molecule off the wall \[m\].
+    pub eps: f32,
+    /// Longest flight \[m\].
+    pub max_t: f32,
+    /// Attitudes in this dispatch.
+    pub n_attitudes: u32,
+}
+
+/// One attitude of GPU TPMC: gas direction, RNG stream and the six injection faces
+/// (`−x, +x, −y, +y, −z, +z`), all computed in f64 on the host.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct TpmcAttitude {
+    /// Gas direction (unit, body frame).
+    pub flow_dir: [f32; 3],
+    /// RNG stream (the attitude's index in the grid).
+    pub stream: u32,
+    /// Cumulative flux fraction of faces `0..=k` (the last with inflow is exactly 1).
+    pub cum: [f32; 8],
+    /// Normal speed ratio `x = s u·n_in` of each face.
+    pub x: [f32; 8],
+    /// Mixture weight `x (√π/2) erfc(−x)` of the inflow sampler (x ≥ 0).
+    pub w1: [f32; 8],
+    /// Mixture weight `1 − e^{−x²}/2`.
+    pub w2: [f32; 8],
+    /// `e^{−x²}`.
+    pub ex: [f32; 8],
+}
+
+/// Sums of one GPU TPMC invocation (its particles, all in one batch), in units of `V` (the
+/// host scales by the flux per particle and adds them in f64).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct TpmcSums {
+    /// `Σ Δv` over hits.
+    pub force: [f32; 3],
+    /// Particles traced.
+    pub particles: u32,
+    /// `Σ (r − r_ref) × Δv` \[m\].
+    pub moment: [f32; 3],
+    /// Ray casts.
+    pub rays: u32,
+    /// Wall hits.
+    pub hits: u32,
+    /// Particles that hit at least once.
+    pub hit_particles: u32,
+    /// Particles that hit more than once.
+    pub multi_hit_particles: u32,
+    /// Particles dropped at `max_bounces`.
+    pub truncated: u32,
+    /// Back-side hits with no twin.
+    pub backside_hits: u32,
+    /// Padding.
+    pub _pad: [u32; 3],
+}
+
+/// One query ray of `cast_rays` (BVH frame).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct GpuRay {
+    /// Origin \[m\].
+    pub org: [f32; 3],
+    /// Longest distance \[m\].
+    pub t_max: f32,
+    /// Direction (unit).
+    pub dir: [f32; 3],
+    /// 1: any hit (stop at the first found); 0: closest hit.
+    pub any: u32,
+}
+
+/// The answer to one [`GpuRay`]: triangle index in BVH order (`u32::MAX`: none) and distance.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+pub struct GpuHit {
+    /// Triangle (BVH order) or `u32::MAX`.
+    pub tri: u32,
+    /// Distance \[m\].
+    pub t: f32,
+}
+
+/// WGSL byte sizes of the ray-tracing structs (checked against naga in `tests/shaders_valid.rs`).
+pub const RAY_SIZES: [(&str, usize); 11] = [
+    ("GpuRay", 32),
+    ("GpuHit", 8),
+    ("GpuBvhNode", 32),
+    ("GpuTri", 48),
+    ("GpuRayPanel", 32),
+    ("RayShadowParams", 32),
+    ("RayShadowOut", 16),
+    ("GpuScatter", 32),
+    ("TpmcParams", 80),
+    ("TpmcAttitude", 176),
+    ("TpmcSums", 64),
+];
+const _: () = assert!(size_of::<GpuBvhNode>() == 32);
+const _: () = assert!(size_of::<GpuTri>() == 48);
+const _: () = assert!(size_of::<GpuRayPanel>() == 32);
+const _: () = assert!(size_of::<RayShadowParams>() == 32);
+const _: () = assert!(size_of::<RayShadowOut>() == 16);
+const _: () = assert!(size_of::<GpuScatter>() == 32);
+const _: () = assert!(size_of::<TpmcParams>() == 80);
+const _: () = assert!(size_of::<TpmcAttitude>() == 176);
+const _: () = assert!(size_of::<TpmcSums>() == 64);

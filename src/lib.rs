@@ -40,6 +40,7 @@
 //! ```
 
 pub mod aero;
+pub mod bvh;
 pub mod cli;
 pub mod database;
 pub mod environment;
@@ -53,6 +54,7 @@ pub mod layout;
 pub mod mesh;
 pub mod output;
 pub mod plot;
+pub mod rays;
 pub mod shadow;
 pub mod stability;
 pub mod tpmc;

@@ -168,3 +168,146 @@ fn twin_one_plus_erf_accuracy() {
     }
     assert!(worst < 6e-7, "|Z − (1 + erf)| = {worst}");
 }
+
+/// The ray-tracing structs of `shaders/raytrace.wgsl` have the sizes and (for the fields the
+/// host fills) the offsets of `src/layout.rs`.
+#[test]
+fn raytrace_layouts_match_rust() {
+    use fmfray::layout::*;
+    use std::mem::offset_of;
+    let src = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("shaders/raytrace.wgsl"),
+    )
+    .unwrap();
+    let (module, _) = validate(&src, "raytrace.wgsl");
+    let l = wgsl_layouts(&module);
+    for (name, size) in RAY_SIZES {
+        let (span, _) = l
+            .get(name)
+            .unwrap_or_else(|| panic!("{name} missing in raytrace.wgsl"));
+        assert_eq!(
+            *span as usize, size,
+            "{name}: WGSL {span} B vs Rust {size} B"
+        );
+    }
+    let rust: Vec<(&str, Vec<(&str, usize)>)> = vec![
+        (
+            "GpuBvhNode",
+            vec![
+                ("lo", offset_of!(GpuBvhNode, lo)),
+                ("a", offset_of!(GpuBvhNode, a)),
+                ("hi", offset_of!(GpuBvhNode, hi)),
+                ("b", offset_of!(GpuBvhNode, b)),
+            ],
+        ),
+        (
+            "GpuTri",
+            vec![
+                ("v0", offset_of!(GpuTri, v0)),
+                ("panel", offset_of!(GpuTri, panel)),
+                ("v1", offset_of!(GpuTri, v1)),
+                ("v2", offset_of!(GpuTri, v2)),
+            ],
+        ),
+        (
+            "GpuRayPanel",
+            vec![
+                ("normal", offset_of!(GpuRayPanel, normal)),
+                ("material", offset_of!(GpuRayPanel, material)),
+                ("twin", offset_of!(GpuRayPanel, twin)),
+                ("tri", offset_of!(GpuRayPanel, tri)),
+            ],
+        ),
+        (
+            "RayShadowParams",
+            vec![
+                ("n_panels", offset_of!(RayShadowParams, n_panels)),
+                ("m", offset_of!(RayShadowParams, m)),
+                ("n_attitudes", offset_of!(RayShadowParams, n_attitudes)),
+                ("stride", offset_of!(RayShadowParams, stride)),
+                ("offset_normal", offset_of!(RayShadowParams, offset_normal)),
+                ("offset", offset_of!(RayShadowParams, offset)),
+                ("max_t", offset_of!(RayShadowParams, max_t)),
+            ],
+        ),
+        (
+            "RayShadowOut",
+            vec![
+                ("lit", offset_of!(RayShadowOut, lit)),
+                ("sum1", offset_of!(RayShadowOut, sum1)),
+                ("sum2", offset_of!(RayShadowOut, sum2)),
+            ],
+        ),
+        (
+            "GpuScatter",
+            vec![
+                ("kind", offset_of!(GpuScatter, kind)),
+                ("p0", offset_of!(GpuScatter, p0)),
+                ("p1", offset_of!(GpuScatter, p1)),
+                ("p2", offset_of!(GpuScatter, p2)),
+                ("p3", offset_of!(GpuScatter, p3)),
+                ("p4", offset_of!(GpuScatter, p4)),
+            ],
+        ),
+        (
+            "TpmcParams",
+            vec![
+                ("lo", offset_of!(TpmcParams, lo)),
+                ("n_particles", offset_of!(TpmcParams, n_particles)),
+                ("hi", offset_of!(TpmcParams, hi)),
+                ("n_batches", offset_of!(TpmcParams, n_batches)),
+                ("ref_point", offset_of!(TpmcParams, ref_point)),
+                ("chunk", offset_of!(TpmcParams, chunk)),
+                ("seed", offset_of!(TpmcParams, seed)),
+                ("max_bounces", offset_of!(TpmcParams, max_bounces)),
+                ("per_batch", offset_of!(TpmcParams, per_batch)),
+                ("inv_s", offset_of!(TpmcParams, inv_s)),
+                ("eps", offset_of!(TpmcParams, eps)),
+                ("max_t", offset_of!(TpmcParams, max_t)),
+                ("n_attitudes", offset_of!(TpmcParams, n_attitudes)),
+            ],
+        ),
+        (
+            "TpmcAttitude",
+            vec![
+                ("flow_dir", offset_of!(TpmcAttitude, flow_dir)),
+                ("stream", offset_of!(TpmcAttitude, stream)),
+                ("cum", offset_of!(TpmcAttitude, cum)),
+                ("x", offset_of!(TpmcAttitude, x)),
+                ("w1", offset_of!(TpmcAttitude, w1)),
+                ("w2", offset_of!(TpmcAttitude, w2)),
+                ("ex", offset_of!(TpmcAttitude, ex)),
+            ],
+        ),
+        (
+            "TpmcSums",
+            vec![
+                ("force", offset_of!(TpmcSums, force)),
+                ("particles", offset_of!(TpmcSums, particles)),
+                ("moment", offset_of!(TpmcSums, moment)),
+                ("rays", offset_of!(TpmcSums, rays)),
+                ("hits", offset_of!(TpmcSums, hits)),
+                ("hit_particles", offset_of!(TpmcSums, hit_particles)),
+                (
+                    "multi_hit_particles",
+                    offset_of!(TpmcSums, multi_hit_particles),
+                ),
+                ("truncated", offset_of!(TpmcSums, truncated)),
+                ("backside_hits", offset_of!(TpmcSums, backside_hits)),
+            ],
+        ),
+    ];
+    for (name, fields) in rust {
+        let (_, members) = &l[name];
+        for (field, off) in fields {
+            let (_, w) = members
+                .iter()
+                .find(|(m, _)| m == field)
+                .unwrap_or_else(|| panic!("{name}.{field} missing in WGSL"));
+            assert_eq!(
+                *w as usize, off,
+                "{name}.{field}: WGSL offset {w} vs Rust {off}"
+            );
+        }
+    }
+}

@@ -21,6 +21,30 @@ fn maxwell(s: f64, tau: f64, diffuse: f64) -> PanelLaw {
 }
 
 fn run(mesh: &Mesh, law: PanelLaw, r: Reference, a: f64, b: f64, opts: &TpmcOptions) -> TpmcRow {
+    run_all(mesh, law, r, a, b, opts).remove(0).1
+}
+
+/// The GPU context shared by this file's tests (`None`: skipped, reason printed once).
+#[cfg(feature = "gpu")]
+fn gpu() -> Option<std::sync::Arc<fmfray::gpu::GpuContext>> {
+    static CTX: std::sync::OnceLock<Option<std::sync::Arc<fmfray::gpu::GpuContext>>> =
+        std::sync::OnceLock::new();
+    CTX.get_or_init(|| common::gpu_or_skip("tpmc on the GPU").map(std::sync::Arc::new))
+        .clone()
+}
+
+/// One attitude on every engine: the CPU path (parry3d, SplitMix64; first), the ray engine's
+/// twin and, when an adapter exists, the GPU (Philox4x32, f32). Each device result is asserted
+/// within 3 combined σ of the CPU's on every coefficient (+ 1e-3 of C_D where σ vanishes by
+/// symmetry), with the same particle count, and a GPU rerun is bit-identical.
+fn run_all(
+    mesh: &Mesh,
+    law: PanelLaw,
+    r: Reference,
+    a: f64,
+    b: f64,
+    opts: &TpmcOptions,
+) -> Vec<(&'static str, TpmcRow)> {
     let panels = mesh.panels();
     let laws = vec![law; mesh.material_names.len()];
     let t = Tpmc::new(&panels, &laws).unwrap();
@@ -28,7 +52,69 @@ fn run(mesh: &Mesh, law: PanelLaw, r: Reference, a: f64, b: f64, opts: &TpmcOpti
         alpha_deg: vec![a],
         beta_deg: vec![b],
     };
-    t.run(&grid, &r, opts, &|_| {}).unwrap().remove(0)
+    let cpu = t.run(&grid, &r, opts, &|_| {}).unwrap().remove(0);
+    let bvh = std::sync::Arc::new(t.bvh().unwrap());
+    let twin = fmfray::rays::TwinRays::new(bvh.clone());
+    #[cfg_attr(
+        not(feature = "gpu"),
+        expect(unused_mut, reason = "the GPU row is pushed")
+    )]
+    let mut out = vec![
+        ("cpu", cpu),
+        (
+            "twin",
+            t.run_on(&bvh, &twin, &grid, &r, opts, &|_| {})
+                .unwrap()
+                .remove(0),
+        ),
+    ];
+    #[cfg(feature = "gpu")]
+    if let Some(ctx) = gpu() {
+        let dev = fmfray::gpu::RaysGpu::new(ctx, &bvh).unwrap();
+        let g = t
+            .run_on(&bvh, &dev, &grid, &r, opts, &|_| {})
+            .unwrap()
+            .remove(0);
+        let again = t
+            .run_on(&bvh, &dev, &grid, &r, opts, &|_| {})
+            .unwrap()
+            .remove(0);
+        assert_eq!(
+            to_array(&g.row.coefficients),
+            to_array(&again.row.coefficients),
+            "GPU rerun differs"
+        );
+        out.push(("gpu", g));
+    }
+    let (c, ce) = (
+        to_array(&out[0].1.row.coefficients),
+        to_array(&out[0].1.error),
+    );
+    for (name, row) in &out[1..] {
+        let (d, de) = (to_array(&row.row.coefficients), to_array(&row.error));
+        assert_eq!(row.stats.particles, out[0].1.stats.particles);
+        for k in 0..9 {
+            let sigma = (ce[k] * ce[k] + de[k] * de[k]).sqrt();
+            assert!(
+                (d[k] - c[k]).abs() <= 3.0 * sigma + 1e-3 * c[0].abs(),
+                "{} α={a} β={b}: {name} coefficient {k} {} ± {} vs cpu {} ± {}",
+                mesh.source.display(),
+                d[k],
+                de[k],
+                c[k],
+                ce[k]
+            );
+        }
+        eprintln!(
+            "  {name}: C_D {:.6} ± {:.6} (cpu {:.6} ± {:.6}, Δ/σ {:+.2})",
+            d[0],
+            de[0],
+            c[0],
+            ce[0],
+            (d[0] - c[0]) / (ce[0] * ce[0] + de[0] * de[0]).sqrt()
+        );
+    }
+    out
 }
 
 /// One convex case: TPMC C_D within 3σ of the panel method on the same mesh (exact for convex
@@ -37,7 +123,18 @@ fn run(mesh: &Mesh, law: PanelLaw, r: Reference, a: f64, b: f64, opts: &TpmcOpti
 fn convex(name: &str, mesh: &Mesh, law: PanelLaw, r: Reference, a: f64, exact: Option<f64>) {
     let panels = mesh.panels();
     let panel = coefficients(mesh, &panels, law, r, a, 0.0);
-    let t = run(mesh, law, r, a, 0.0, &TpmcOptions::default());
+    let all = run_all(mesh, law, r, a, 0.0, &TpmcOptions::default());
+    if let Some(e) = exact {
+        for (engine, row) in &all[1..] {
+            let (cd, sd) = (row.row.coefficients.cd, row.error.cd);
+            assert!(
+                (cd - e).abs() <= 3.0 * sd + (panel.cd - e).abs(),
+                "{name}: {engine} TPMC {cd} ± {sd} vs exact {e} (panel {})",
+                panel.cd
+            );
+        }
+    }
+    let t = &all[0].1;
     let (cd, sd) = (t.row.coefficients.cd, t.error.cd);
     eprintln!(
         "{name}: panel {:.6}  tpmc {cd:.6} ± {sd:.6} ({:.3} %)  z = {:.2}{}",

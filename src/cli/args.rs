@@ -448,6 +448,12 @@ pub struct TpmcArgs {
     /// Batches for the batch-means 1-σ errors.
     #[arg(long, default_value_t = 64)]
     pub batches: usize,
+    /// Where the particles fly: cpu (parry3d BVH, f64 positions, the reference), gpu (the
+    /// `tpmc` kernel of shaders/raytrace.wgsl on any adapter, f32, Philox4x32 streams; fails
+    /// without one), auto (a hardware GPU when one exists, else the CPU; --panel-out keeps the
+    /// CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
     /// Print the panel method and TPMC side by side (a markdown table on stdout; the database
     /// then goes only to --out).
     #[arg(long)]

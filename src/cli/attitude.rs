@@ -36,10 +36,11 @@ impl Body {
             o.lref,
             Some(cog),
         )?;
-        let shadow =
-            o.shadow
-                .parse::<ShadowKind>()?
-                .build(&loaded.panels, &Default::default(), None)?;
+        let shadow = o.shadow.parse::<ShadowKind>()?.build(
+            &loaded.panels,
+            &Default::default(),
+            Default::default(),
+        )?;
         let laws = flows.remove(0).1.laws;
         Ok(Self {
             loaded,

@@ -176,15 +176,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
         samples: a.shadows.shadow_samples,
         map_res: a.shadows.map_res,
     };
-    let raster: Option<Box<dyn crate::shadow::shadow_map::Rasteriser>> =
-        match (&backend, shadow_kind) {
-            #[cfg(feature = "gpu")]
-            (Backend::Gpu(ctx), ShadowKind::Map) => {
-                Some(Box::new(crate::gpu::ShadowMapGpu::new(ctx.clone())?))
-            }
-            _ => None,
-        };
-    let shadow = shadow_kind.build(&loaded.panels, &shadow_opts, raster)?;
+    let shadow = shadow_kind.build(&loaded.panels, &shadow_opts, accel(&backend, shadow_kind)?)?;
     let reference = choice.reference;
     let echo = Echo {
         command: "sweep",
@@ -405,6 +397,33 @@ pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
             eprintln!("fmfray: warning: Kn = {kn:.3} < 10 at {} km for L_ref = {} m: the flow is not free-molecular, and panel-method results are not valid there", env.inputs.altitude_km, reference.length);
         }
     }
+}
+
+/// The shadow methods' device for `backend`: the GPU rasteriser for `map` and the GPU BVH for
+/// `raycast` when the backend is a GPU, the CPU paths otherwise.
+pub(crate) fn accel(backend: &Backend, kind: ShadowKind) -> Result<crate::shadow::Accel<'static>> {
+    #[cfg(feature = "gpu")]
+    if let Backend::Gpu(ctx) = backend {
+        return Ok(match kind {
+            ShadowKind::Map => crate::shadow::Accel {
+                raster: Some(Box::new(crate::gpu::ShadowMapGpu::new(ctx.clone())?)),
+                rays: None,
+            },
+            ShadowKind::Raycast => {
+                let ctx = ctx.clone();
+                let open = move |bvh: std::sync::Arc<crate::bvh::Bvh>| -> Result<Box<dyn crate::rays::RayDevice>> {
+                    Ok(Box::new(crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?))
+                };
+                crate::shadow::Accel {
+                    raster: None,
+                    rays: Some(Box::new(open)),
+                }
+            }
+            _ => Default::default(),
+        });
+    }
+    let _ = (backend, kind);
+    Ok(Default::default())
 }
 
 /// The compute backend of a run.

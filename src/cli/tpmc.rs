@@ -71,7 +71,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let choice = a.reference.resolve(&loaded)?;
     let reference = choice.reference;
     let engine = Tpmc::new(&loaded.panels, &flow.laws)?;
-    let shadow = shadow_kind.build(&loaded.panels, &Default::default(), None)?;
+    let shadow = shadow_kind.build(&loaded.panels, &Default::default(), Default::default())?;
     let echo = Echo {
         command: "tpmc",
         mesh: &a.mesh.mesh,
@@ -91,18 +91,49 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
             opts.particles, opts.seed, opts.max_bounces, opts.batches, lo.to_array(), hi.to_array()
         );
     }
+    // Per-panel loads are recorded on the CPU path only: `auto` keeps the CPU for them.
+    let backend = if a.panel_out.is_some() && a.backend == "auto" {
+        super::Backend::Cpu
+    } else {
+        super::choose_backend(&a.backend, a.quiet)?
+    };
     let n_att = grid.attitudes().len();
     let progress = Progress::new(n_att * opts.batches, "batches", a.quiet);
     let t_run = Instant::now();
-    let (mut rows, loads) = if a.panel_out.is_some() {
-        let (rows, loads) =
-            engine.run_with_loads(&grid, &reference, &opts, &|d| progress.tick(d))?;
-        (rows, Some(loads))
-    } else {
-        (
+    #[cfg_attr(
+        not(feature = "gpu"),
+        expect(unused_mut, reason = "only the GPU backend renames it")
+    )]
+    let mut engine_name = "cpu: parry3d".to_string();
+    let (mut rows, loads) = match &backend {
+        #[cfg(feature = "gpu")]
+        super::Backend::Gpu(ctx) => {
+            if a.panel_out.is_some() {
+                return Err(Error::parameter(
+                    "--panel-out",
+                    "--backend gpu",
+                    "--backend cpu or auto (per-panel TPMC loads are recorded on the CPU path)",
+                ));
+            }
+            let bvh = engine.bvh()?;
+            let device = crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?;
+            engine_name = crate::rays::RayDevice::name(&device);
+            (
+                engine.run_on(&bvh, &device, &grid, &reference, &opts, &|d| {
+                    progress.tick(d)
+                })?,
+                None,
+            )
+        }
+        super::Backend::Cpu if a.panel_out.is_some() => {
+            let (rows, loads) =
+                engine.run_with_loads(&grid, &reference, &opts, &|d| progress.tick(d))?;
+            (rows, Some(loads))
+        }
+        super::Backend::Cpu => (
             engine.run(&grid, &reference, &opts, &|d| progress.tick(d))?,
             None,
-        )
+        ),
     };
     drop(progress);
     let elapsed = t_run.elapsed().as_secs_f64();
@@ -125,7 +156,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     if !a.quiet {
         let threads = rayon::current_num_threads();
         eprintln!(
-            "tpmc: {n_att} attitudes × {} particles: {} ray casts in {elapsed:.2} s = {:.2} M casts/s ({:.2} M/s per thread, {threads} threads); {:.3} hits per particle, {:.2} % of hitting molecules hit more than once",
+            "tpmc ({engine_name}): {n_att} attitudes × {} particles: {} ray casts in {elapsed:.2} s = {:.2} M casts/s ({:.2} M/s per CPU thread, {threads} threads); {:.3} hits per particle, {:.2} % of hitting molecules hit more than once",
             opts.particles,
             total.rays,
             total.rays as f64 / elapsed / 1e6,
@@ -162,7 +193,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         let doc = serde_json::json!({
             "fmfray_version": env!("CARGO_PKG_VERSION"),
             "command": "tpmc",
-            "inputs": super::inputs_json(&echo, a.case_file.as_deref(), serde_json::json!({ "tpmc": opts })),
+            "inputs": super::inputs_json(&echo, a.case_file.as_deref(), serde_json::json!({ "tpmc": opts, "backend": engine_name })),
             "mesh": loaded.report,
             "rows": rows,
             "panel_method": panel_rows,

@@ -32,7 +32,7 @@ pub(super) fn attitude_fields(o: &AttitudeOpts, command: &str) -> Result<Attitud
             samples: o.shadows.shadow_samples,
             map_res: o.shadows.map_res,
         },
-        None,
+        Default::default(),
     )?;
     let choice =
         crate::database::default_reference(&loaded.mesh, &loaded.panels, None, None, None)?;

@@ -21,6 +21,9 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 use wgpu::util::DeviceExt;
 
+pub mod rays;
+pub use rays::RaysGpu;
+
 /// The wgpu version this module is written against (for callers that inspect adapters).
 pub use wgpu;
 

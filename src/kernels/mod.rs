@@ -8,10 +8,13 @@
 //! | `shaders/panel_forces.wgsl` | `panel_forces` | [`panel_forces::panel_forces`] | present |
 //! | `shaders/panel_forces.wgsl` | `reduce_sums` | [`panel_forces::reduce_sums`] | present |
 //! | `shaders/shadow_map.wgsl` | `shadow_map` (3 passes) | [`shadow_map::shadow_map`] | present |
+//! | `shaders/raytrace.wgsl` | `ray_shadow` | [`raytrace::ray_shadow`] | present |
+//! | `shaders/raytrace.wgsl` | `tpmc` | [`raytrace::tpmc`] | present |
 #![expect(
     clippy::needless_range_loop,
     reason = "keeps the twins easy to compare with the shaders"
 )]
 
 pub mod panel_forces;
+pub mod raytrace;
 pub mod shadow_map;

@@ -82,25 +82,50 @@ pub struct ShadowOptions {
     pub map_res: Option<u32>,
 }
 
+/// Opens a [`crate::rays::RayDevice`] on a BVH (the GPU's, for `--backend gpu`).
+pub type RayDeviceFactory<'a> =
+    Box<dyn Fn(std::sync::Arc<crate::bvh::Bvh>) -> Result<Box<dyn crate::rays::RayDevice>> + 'a>;
+
+/// Where the shadow methods run when not on the CPU reference paths.
+#[derive(Default)]
+pub struct Accel<'a> {
+    /// The shadow map's rasteriser (default: the CPU twin).
+    pub raster: Option<Box<dyn shadow_map::Rasteriser>>,
+    /// The ray engine for `raycast` (default: parry3d on the CPU).
+    pub rays: Option<RayDeviceFactory<'a>>,
+}
+
 impl ShadowKind {
-    /// Builds the method for a mesh's panels. The map uses `raster` (the GPU when given, else
-    /// the CPU twin).
+    /// Builds the method for a mesh's panels. The map uses `accel.raster` (the GPU when given,
+    /// else the CPU twin); `raycast` uses `accel.rays` (the GPU BVH when given, else parry3d).
     pub fn build(
         self,
         panels: &Panels,
         opts: &ShadowOptions,
-        raster: Option<Box<dyn shadow_map::Rasteriser>>,
+        accel: Accel<'_>,
     ) -> Result<Box<dyn ShadowMethod>> {
+        let samples = || {
+            opts.samples
+                .unwrap_or_else(|| raycast::default_samples(panels.panels.len()))
+        };
         Ok(match self {
             ShadowKind::None => Box::new(BackFaceOnly),
             ShadowKind::Panel => Box::new(panel::PanelTest),
-            ShadowKind::Raycast => Box::new(raycast::RayCastShadow::new(
-                panels,
-                opts.samples
-                    .unwrap_or_else(|| raycast::default_samples(panels.panels.len())),
-            )?),
+            ShadowKind::Raycast => match accel.rays {
+                Some(open) => {
+                    let bvh = crate::bvh::Bvh::build(panels, &crate::tpmc::twins(panels))?;
+                    Box::new(raycast::DeviceRayCast::new(
+                        panels,
+                        samples(),
+                        open(std::sync::Arc::new(bvh))?,
+                    )?)
+                }
+                None => Box::new(raycast::RayCastShadow::new(panels, samples())?),
+            },
             ShadowKind::Map => Box::new(shadow_map::ShadowMap::new(
-                raster.unwrap_or_else(|| Box::new(shadow_map::CpuRaster)),
+                accel
+                    .raster
+                    .unwrap_or_else(|| Box::new(shadow_map::CpuRaster)),
                 opts.map_res,
             )?),
         })

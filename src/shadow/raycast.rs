@@ -157,3 +157,119 @@ impl ShadowMethod for RayCastShadow {
         Ok(Some(out))
     }
 }
+
+/// `--shadow raycast` on the ray engine ([`crate::rays`]): the same stratified samples, offsets
+/// and ray length as [`RayCastShadow`], traced by `shaders/raytrace.wgsl` (GPU) or its twin on
+/// the GPU BVH with the watertight test. The lit centroid is rebuilt in f64 from the exact
+/// integer sums of the lit samples' barycentric numerators, so it is the mean of the same points.
+pub struct DeviceRayCast {
+    device: Box<dyn crate::rays::RayDevice>,
+    params: crate::layout::RayShadowParams,
+    name: &'static str,
+}
+
+impl DeviceRayCast {
+    /// `samples` rays per forward-facing panel (a perfect square) on `device`, which holds the
+    /// BVH of the same panels.
+    pub fn new(
+        panels: &Panels,
+        samples: usize,
+        device: Box<dyn crate::rays::RayDevice>,
+    ) -> Result<Self> {
+        let m = (samples as f64).sqrt().round() as usize;
+        if m == 0 || m * m != samples || m > 64 {
+            return Err(Error::parameter(
+                "--shadow-samples",
+                samples,
+                "a perfect square from 1 to 4096 (1, 4, 9, 16, 25, …)",
+            ));
+        }
+        let (lo, hi) = panels.corners.iter().flatten().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
+        );
+        let diag = (hi - lo).length().max(1e-9);
+        Ok(Self {
+            device,
+            params: crate::layout::RayShadowParams {
+                n_panels: panels.panels.len() as u32,
+                m: m as u32,
+                n_attitudes: 1,
+                stride: panels.panels.len() as u32,
+                offset_normal: (1e-5 * diag) as f32,
+                offset: (1e-6 * diag) as f32,
+                max_t: (4.0 * diag) as f32,
+                _pad: 0.0,
+            },
+            name: "raycast",
+        })
+    }
+
+    /// Samples per panel.
+    pub fn samples(&self) -> usize {
+        (self.params.m * self.params.m) as usize
+    }
+
+    /// Who traces the rays.
+    pub fn device_name(&self) -> String {
+        self.device.name()
+    }
+
+    /// The raw kernel results for each gas direction (attitude-major), for parity tests.
+    pub fn raw(&self, dirs: &[DVec3]) -> Result<Vec<crate::layout::RayShadowOut>> {
+        let d: Vec<[f32; 4]> = dirs
+            .iter()
+            .map(|u| [u.x as f32, u.y as f32, u.z as f32, 0.0])
+            .collect();
+        self.device.ray_shadow(&self.params, &d)
+    }
+
+    /// Lit data of every panel from the kernel's results at gas direction `u`.
+    pub fn lit_from_raw(
+        &self,
+        panels: &Panels,
+        u: DVec3,
+        raw: &[crate::layout::RayShadowOut],
+    ) -> Vec<LitPanel> {
+        let m = self.params.m as f64;
+        let k = self.samples() as u32;
+        panels
+            .panels
+            .iter()
+            .zip(&panels.corners)
+            .zip(raw)
+            .map(|((p, c), o)| {
+                let whole = |fraction| LitPanel {
+                    fraction,
+                    centroid: p.centroid,
+                };
+                // The f64 back-face rule decides, as on the CPU path; the kernel traced every
+                // panel that f32 could not rule out.
+                if -u.dot(p.normal) <= 0.0 || o.lit == u32::MAX || o.lit == k {
+                    whole(1.0)
+                } else if o.lit == 0 {
+                    whole(0.0)
+                } else {
+                    let w = 1.0 / (3.0 * m * f64::from(o.lit));
+                    LitPanel {
+                        fraction: f64::from(o.lit) / f64::from(k),
+                        centroid: c[0]
+                            + (f64::from(o.sum1) * w) * (c[1] - c[0])
+                            + (f64::from(o.sum2) * w) * (c[2] - c[0]),
+                    }
+                }
+            })
+            .collect()
+    }
+}
+
+impl ShadowMethod for DeviceRayCast {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+
+    fn lit(&self, panels: &Panels, u: DVec3) -> Result<Option<Vec<LitPanel>>> {
+        let raw = self.raw(&[u])?;
+        Ok(Some(self.lit_from_raw(panels, u, &raw)))
+    }
+}

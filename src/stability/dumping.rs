@@ -155,7 +155,7 @@ pub fn array_capacity(
         for d in drives {
             moved = moved.rotated(&d.panels, d.axis, d.point, d.sense * theta_deg.to_radians());
         }
-        let method = shadow.0.build(&moved, shadow.1, None)?;
+        let method = shadow.0.build(&moved, shadow.1, Default::default())?;
         Case {
             panels: &moved,
             laws: laws.to_vec(),

@@ -379,7 +379,175 @@ impl<'a> Tpmc<'a> {
             out
         });
         let accs: Vec<Acc> = traced.into_iter().map(|t| t.0).collect();
-        let rows = attitudes
+        let rows = self.rows(&attitudes, &accs, opts, reference);
+        Ok((rows, loads))
+    }
+
+    /// The scattering kernels as the ray kernels read them (one per material).
+    pub fn gpu_scatter(&self) -> Vec<crate::layout::GpuScatter> {
+        use crate::layout::*;
+        self.kernels
+            .iter()
+            .map(|k| {
+                let f = |x: f64| x as f32;
+                let (kind, p) = match *k {
+                    Kernel::Maxwell { diffuse, c_wall } => {
+                        (SCATTER_MAXWELL, [f(diffuse), f(c_wall), 0.0, 0.0, 0.0])
+                    }
+                    Kernel::DiffuseTr {
+                        alpha,
+                        tau_w,
+                        s,
+                        energy_factor,
+                        c_first,
+                    } => (
+                        SCATTER_DIFFUSE_TR,
+                        [f(alpha), f(tau_w), f(s), f(energy_factor), f(c_first)],
+                    ),
+                    Kernel::Cll {
+                        alpha_n,
+                        sigma_t,
+                        c_wall,
+                    } => (SCATTER_CLL, [f(alpha_n), f(sigma_t), f(c_wall), 0.0, 0.0]),
+                };
+                GpuScatter {
+                    kind,
+                    p0: p[0],
+                    p1: p[1],
+                    p2: p[2],
+                    p3: p[3],
+                    p4: p[4],
+                    _pad: [0.0; 2],
+                }
+            })
+            .collect()
+    }
+
+    /// The injection faces of gas direction `u` as the `tpmc` kernel reads them (f64 here,
+    /// rounded once): cumulative flux fractions, normal speed ratios and sampler weights.
+    pub fn gpu_attitude(&self, u: DVec3, stream: u32) -> crate::layout::TpmcAttitude {
+        let faces = self.faces(u);
+        let total: f64 = faces.iter().map(|f| f.3).sum();
+        let last = faces.iter().rposition(|f| f.3 > 0.0).unwrap_or(5);
+        let mut a = crate::layout::TpmcAttitude {
+            flow_dir: u.as_vec3().to_array(),
+            stream,
+            ..Default::default()
+        };
+        let mut cum = 0.0;
+        for (f, &(k, at_hi, _, w)) in faces.iter().enumerate() {
+            cum += w;
+            a.cum[f] = if f >= last { 1.0 } else { (cum / total) as f32 };
+            let x = self.s * u[k] * if at_hi { -1.0 } else { 1.0 };
+            let e = (-x * x).exp();
+            a.x[f] = x as f32;
+            a.w1[f] = (x * 0.5 * crate::gsi::flux::SQRT_PI * libm::erfc(-x)) as f32;
+            a.w2[f] = (1.0 - 0.5 * e) as f32;
+            a.ex[f] = e as f32;
+        }
+        a
+    }
+
+    /// The GPU BVH of the same panels and twins, for [`Tpmc::run_on`].
+    pub fn bvh(&self) -> Result<crate::bvh::Bvh> {
+        crate::bvh::Bvh::build(self.panels, &self.twin)
+    }
+
+    /// Particles per invocation of the `tpmc` kernel.
+    pub const DEVICE_CHUNK: u32 = 32;
+
+    /// [`Tpmc::run`] on the ray engine: the `tpmc` kernel of `shaders/raytrace.wgsl` (GPU or its
+    /// twin) on `bvh` (built from the same panels). Its generator is Philox4x32 keyed by
+    /// (seed, attitude, particle), so results differ from the CPU path's SplitMix64 streams
+    /// within their errors, and repeat bit for bit on the same device.
+    pub fn run_on(
+        &self,
+        bvh: &crate::bvh::Bvh,
+        device: &dyn crate::rays::RayDevice,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<TpmcRow>> {
+        Self::check(opts)?;
+        if opts.particles > u32::MAX as usize / 2 {
+            return Err(Error::parameter(
+                "--particles",
+                opts.particles,
+                "at most 2147483647 per attitude on the ray engine",
+            ));
+        }
+        let attitudes = grid.attitudes();
+        let (b, n) = (opts.batches, opts.particles);
+        let starts: Vec<u32> = (0..=b).map(|j| (j * n / b) as u32).collect();
+        let longest = starts.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
+        let chunk = Self::DEVICE_CHUNK;
+        let per_batch = longest.div_ceil(chunk).max(1);
+        let f3 = |v: DVec3| (v - bvh.origin).as_vec3().to_array();
+        let params = crate::layout::TpmcParams {
+            lo: f3(self.lo),
+            n_particles: n as u32,
+            hi: f3(self.hi),
+            n_batches: b as u32,
+            ref_point: f3(DVec3::from_array(reference.point_body)),
+            chunk,
+            seed: [opts.seed as u32, (opts.seed >> 32) as u32],
+            max_bounces: opts.max_bounces,
+            per_batch,
+            inv_s: (1.0 / self.s) as f32,
+            eps: self.eps as f32,
+            max_t: self.max_toi,
+            n_attitudes: 0,
+        };
+        let scatter = self.gpu_scatter();
+        let gpu_atts: Vec<crate::layout::TpmcAttitude> = attitudes
+            .iter()
+            .enumerate()
+            .map(|(a, &(al, be))| {
+                self.gpu_attitude(FlowAngles::from_degrees(al, be).flow_dir_body(), a as u32)
+            })
+            .collect();
+        // Enough attitudes per submission to fill a large GPU, few enough to show progress.
+        let per_sub = ((1 << 20) / (per_batch as usize * b)).clamp(1, 64);
+        let per_att = per_batch as usize * b;
+        let mut accs = Vec::with_capacity(attitudes.len() * b);
+        for (c, slots) in gpu_atts.chunks(per_sub).enumerate() {
+            let sums = device.tpmc(&params, slots, &starts, &scatter)?;
+            for att in sums.chunks(per_att) {
+                for batch in att.chunks(per_batch as usize) {
+                    let mut acc = Acc::default();
+                    for s in batch {
+                        acc.force += DVec3::from_array(s.force.map(f64::from));
+                        acc.moment += DVec3::from_array(s.moment.map(f64::from));
+                        acc.stats += TpmcStats {
+                            particles: s.particles.into(),
+                            rays: s.rays.into(),
+                            hits: s.hits.into(),
+                            hit_particles: s.hit_particles.into(),
+                            multi_hit_particles: s.multi_hit_particles.into(),
+                            truncated: s.truncated.into(),
+                            backside_hits: s.backside_hits.into(),
+                        };
+                    }
+                    accs.push(acc);
+                }
+            }
+            progress(((c * per_sub + slots.len()) * b).min(attitudes.len() * b));
+        }
+        Ok(self.rows(&attitudes, &accs, opts, reference))
+    }
+
+    /// Mean coefficients and batch-means errors of every attitude from its per-batch sums
+    /// (`accs[a · batches + j]`), shared by the CPU and device paths.
+    fn rows(
+        &self,
+        attitudes: &[(f64, f64)],
+        accs: &[Acc],
+        opts: &TpmcOptions,
+        reference: &Reference,
+    ) -> Vec<TpmcRow> {
+        let (b, n) = (opts.batches, opts.particles);
+        attitudes
             .iter()
             .enumerate()
             .map(|(a, &(al, be))| {
@@ -429,8 +597,7 @@ impl<'a> Tpmc<'a> {
                     stats,
                 }
             })
-            .collect();
-        Ok((rows, loads))
+            .collect()
     }
 }
 
@@ -456,7 +623,7 @@ fn from_array(a: [f64; 9]) -> Coefficients {
 
 /// For each panel, a coincident panel with the same corners and the opposite normal (the back
 /// face of a two-sided sheet), or `u32::MAX`.
-fn twins(panels: &Panels) -> Vec<u32> {
+pub fn twins(panels: &Panels) -> Vec<u32> {
     let key = |c: &[DVec3; 3]| {
         let mut k = c.map(|v| v.to_array().map(f64::to_bits));
         k.sort_unstable();

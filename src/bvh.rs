@@ -1,0 +1,281 @@
+//! The BVH of the ray-tracing kernels (`shaders/raytrace.wgsl` and its twin
+//! [`crate::kernels::raytrace`]), built once per mesh on the host.
+//!
+//! Binned surface-area heuristic (16 bins on the longest centroid axis, traversal cost 1 against
+//! 1 per triangle; MacDonald & Booth 1990, Wald 2007), leaves of at most [`MAX_LEAF`] triangles,
+//! depth below [`BVH_STACK`] so the kernels' fixed stack never overflows. A range whose centroids
+//! coincide (stacked duplicate faces) is split at its index median, so no input makes the build
+//! quadratic. Nodes are stored depth first (the left child follows its parent).
+//!
+//! Coordinates are f32 relative to [`Bvh::origin`] (the centre of the mesh's bounding box,
+//! subtracted in f64), so the rounding of every corner is at most half an ulp of the mesh's
+//! half-size. Each node box is widened by a few ulps of its coordinates, so the f32 slab test
+//! can only over-report a box, never miss one.
+
+use crate::error::{Error, Result};
+use crate::layout::{GpuBvhNode, GpuRayPanel, GpuTri, BVH_STACK};
+use crate::mesh::Panels;
+use glam::{DVec3, Vec3};
+
+/// Most triangles in a leaf that the heuristic may keep; larger ranges are always split.
+pub const MAX_LEAF: usize = 8;
+const BINS: usize = 16;
+
+/// A BVH ready for upload: nodes, triangles in BVH order, and per-panel data.
+#[derive(Clone, Debug)]
+pub struct Bvh {
+    /// Nodes, depth first; node 0 is the root.
+    pub nodes: Vec<GpuBvhNode>,
+    /// Triangles in leaf order, each naming its panel.
+    pub tris: Vec<GpuTri>,
+    /// Per panel (panel order): normal, material, twin and its triangle's index in `tris`.
+    pub panels: Vec<GpuRayPanel>,
+    /// Body-frame point subtracted from every coordinate \[m\].
+    pub origin: DVec3,
+    /// Bounding box of the mesh, body frame \[m\].
+    pub bounds: [DVec3; 2],
+    /// Depth of the deepest leaf (root = 0).
+    pub depth: usize,
+}
+
+#[derive(Clone, Copy)]
+struct Aabb {
+    lo: Vec3,
+    hi: Vec3,
+}
+
+impl Aabb {
+    const EMPTY: Self = Self {
+        lo: Vec3::splat(f32::INFINITY),
+        hi: Vec3::splat(f32::NEG_INFINITY),
+    };
+    fn grow(&mut self, p: Vec3) {
+        self.lo = self.lo.min(p);
+        self.hi = self.hi.max(p);
+    }
+    fn join(&mut self, o: &Aabb) {
+        self.lo = self.lo.min(o.lo);
+        self.hi = self.hi.max(o.hi);
+    }
+    fn half_area(&self) -> f32 {
+        let e = (self.hi - self.lo).max(Vec3::ZERO);
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+}
+
+impl Bvh {
+    /// Builds the BVH of `panels` (triangle `i` is panel `i`), with `twins` the coincident
+    /// reversed panel of each (`u32::MAX`: none).
+    pub fn build(panels: &Panels, twins: &[u32]) -> Result<Self> {
+        let n = panels.corners.len();
+        if n == 0 {
+            return Err(Error::parameter("mesh", "empty", "at least one triangle"));
+        }
+        if n >= u32::MAX as usize / 4 {
+            return Err(Error::parameter(
+                "mesh",
+                format!("{n} triangles"),
+                "fewer than 2³⁰ triangles for the GPU BVH; use --backend cpu",
+            ));
+        }
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for c in &panels.corners {
+            for v in c {
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
+        }
+        let origin = 0.5 * (lo + hi);
+        let corners: Vec<[Vec3; 3]> = panels
+            .corners
+            .iter()
+            .map(|c| c.map(|v| (v - origin).as_vec3()))
+            .collect();
+        let boxes: Vec<Aabb> = corners
+            .iter()
+            .map(|c| {
+                let mut b = Aabb::EMPTY;
+                c.iter().for_each(|&v| b.grow(v));
+                b
+            })
+            .collect();
+        let centroids: Vec<Vec3> = boxes.iter().map(|b| 0.5 * (b.lo + b.hi)).collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut builder = Builder {
+            boxes: &boxes,
+            centroids: &centroids,
+            nodes: Vec::with_capacity(2 * n / 2 + 1),
+            depth: 0,
+        };
+        builder.node(&mut order, 0, 0);
+        let depth = builder.depth;
+        let nodes = builder.nodes;
+        let mut tri_of_panel = vec![0u32; n];
+        let tris: Vec<GpuTri> = order
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                tri_of_panel[i as usize] = k as u32;
+                let c = &corners[i as usize];
+                GpuTri {
+                    v0: c[0].to_array(),
+                    panel: i,
+                    v1: c[1].to_array(),
+                    _pad1: 0,
+                    v2: c[2].to_array(),
+                    _pad2: 0,
+                }
+            })
+            .collect();
+        let gpu_panels = panels
+            .panels
+            .iter()
+            .enumerate()
+            .map(|(i, p)| GpuRayPanel {
+                normal: p.normal.as_vec3().to_array(),
+                material: p.material,
+                twin: twins.get(i).copied().unwrap_or(u32::MAX),
+                tri: tri_of_panel[i],
+                _pad: [0; 2],
+            })
+            .collect();
+        Ok(Self {
+            nodes,
+            tris,
+            panels: gpu_panels,
+            origin,
+            bounds: [lo, hi],
+            depth,
+        })
+    }
+
+    /// Bytes of the three arrays as uploaded.
+    pub fn bytes(&self) -> [u64; 3] {
+        [
+            size_of_val(&self.nodes[..]) as u64,
+            size_of_val(&self.tris[..]) as u64,
+            size_of_val(&self.panels[..]) as u64,
+        ]
+    }
+}
+
+struct Builder<'a> {
+    boxes: &'a [Aabb],
+    centroids: &'a [Vec3],
+    nodes: Vec<GpuBvhNode>,
+    depth: usize,
+}
+
+impl Builder<'_> {
+    /// Emits the node of `ids` (which starts at triangle `first` in the final order) and its
+    /// subtree; returns its index.
+    fn node(&mut self, ids: &mut [u32], first: usize, depth: usize) -> u32 {
+        let index = self.nodes.len() as u32;
+        let mut bounds = Aabb::EMPTY;
+        let mut cbounds = Aabb::EMPTY;
+        for &i in ids.iter() {
+            bounds.join(&self.boxes[i as usize]);
+            cbounds.grow(self.centroids[i as usize]);
+        }
+        // Widen by a few ulps of the coordinates: the f32 slab test may then over-report a box,
+        // never miss one.
+        let pad = (bounds.lo.abs().max(bounds.hi.abs()) * 4.0 * f32::EPSILON)
+            + Vec3::splat(f32::MIN_POSITIVE);
+        self.nodes.push(GpuBvhNode {
+            lo: (bounds.lo - pad).to_array(),
+            a: first as u32,
+            hi: (bounds.hi + pad).to_array(),
+            b: (ids.len() as u32) << 2,
+        });
+        let leaf = |s: &mut Self| {
+            s.depth = s.depth.max(depth);
+            index
+        };
+        let n = ids.len();
+        if n <= 2 || depth + 1 >= BVH_STACK - 1 {
+            return leaf(self);
+        }
+        let (axis, split) = self.split(ids, &bounds, &cbounds);
+        let mid = match split {
+            Some(mid) => mid,
+            None if n <= MAX_LEAF => return leaf(self),
+            None => {
+                // Coincident centroids or no better split: halve the range by index.
+                n / 2
+            }
+        };
+        let (l, r) = ids.split_at_mut(mid);
+        self.node(l, first, depth + 1);
+        let right = self.node(r, first + mid, depth + 1);
+        let node = &mut self.nodes[index as usize];
+        node.a = right;
+        node.b = axis as u32;
+        index
+    }
+
+    /// Binned SAH on the longest centroid axis: partitions `ids` in place and returns the axis
+    /// and the size of the left part, or `None` when a leaf is cheaper (or nothing separates).
+    fn split(&self, ids: &mut [u32], bounds: &Aabb, cb: &Aabb) -> (usize, Option<usize>) {
+        let ext = cb.hi - cb.lo;
+        let axis = if ext.x >= ext.y && ext.x >= ext.z {
+            0
+        } else if ext.y >= ext.z {
+            1
+        } else {
+            2
+        };
+        let (c0, w) = (cb.lo[axis], ext[axis]);
+        if w.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return (axis, None);
+        }
+        let scale = BINS as f32 / w;
+        let bin_of = |i: u32| -> usize {
+            (((self.centroids[i as usize][axis] - c0) * scale) as usize).min(BINS - 1)
+        };
+        let mut bins = [(Aabb::EMPTY, 0usize); BINS];
+        for &i in ids.iter() {
+            let b = &mut bins[bin_of(i)];
+            b.0.join(&self.boxes[i as usize]);
+            b.1 += 1;
+        }
+        // Sweep from the right for the right-hand areas, then from the left.
+        let mut right = [(0.0f32, 0usize); BINS];
+        let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
+        for k in (1..BINS).rev() {
+            acc.join(&bins[k].0);
+            cnt += bins[k].1;
+            right[k] = (acc.half_area(), cnt);
+        }
+        let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
+        let mut best = (f32::INFINITY, 0usize);
+        for k in 0..BINS - 1 {
+            acc.join(&bins[k].0);
+            cnt += bins[k].1;
+            let (ra, rc) = right[k + 1];
+            if cnt == 0 || rc == 0 {
+                continue;
+            }
+            let cost = acc.half_area() * cnt as f32 + ra * rc as f32;
+            if cost < best.0 {
+                best = (cost, k);
+            }
+        }
+        let n = ids.len();
+        let leaf_cost = bounds.half_area() * n as f32;
+        let split_cost = bounds.half_area() + best.0;
+        if !best.0.is_finite() || (n <= MAX_LEAF && split_cost >= leaf_cost) {
+            return (axis, None);
+        }
+        let mut mid = 0;
+        for j in 0..n {
+            if bin_of(ids[j]) <= best.1 {
+                ids.swap(j, mid);
+                mid += 1;
+            }
+        }
+        if mid == 0 || mid == n {
+            return (axis, None);
+        }
+        (axis, Some(mid))
+    }
+}

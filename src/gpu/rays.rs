@@ -1,0 +1,309 @@
+//! `shaders/raytrace.wgsl` on a wgpu device: the BVH uploaded once, `ray_shadow` and `tpmc`
+//! dispatched in batches of attitudes, results read back whole (the host adds them in f64).
+
+use super::{read_buffer, GpuContext};
+use crate::bvh::Bvh;
+use crate::error::{Error, Result};
+use crate::layout::*;
+use crate::rays::RayDevice;
+use std::sync::Arc;
+use wgpu::util::DeviceExt;
+
+/// The WGSL source of the ray-tracing kernels.
+pub const RAYTRACE_WGSL: &str = include_str!("../../shaders/raytrace.wgsl");
+
+/// Largest result buffer of one dispatch \[bytes\] (besides the device's binding limit).
+const MAX_OUT_BYTES: u64 = 256 << 20;
+/// Most workgroups along one dispatch dimension (WebGPU's default limit).
+const MAX_GROUPS: u32 = 65_535;
+
+/// The ray kernels bound to one uploaded BVH.
+pub struct RaysGpu {
+    ctx: Arc<GpuContext>,
+    /// Each entry point with its BVH bind group (group 0).
+    shadow: (wgpu::ComputePipeline, wgpu::BindGroup),
+    tpmc: (wgpu::ComputePipeline, wgpu::BindGroup),
+    cast: (wgpu::ComputePipeline, wgpu::BindGroup),
+}
+
+impl RaysGpu {
+    /// Compiles the kernels and uploads `bvh`; a mesh whose arrays exceed one storage binding
+    /// is a clear error.
+    pub fn new(ctx: Arc<GpuContext>, bvh: &Bvh) -> Result<Self> {
+        let d = &ctx.device;
+        let limit = ctx.max_binding();
+        let bytes = bvh.bytes();
+        if bytes.iter().any(|&b| b > limit) {
+            return Err(Error::Gpu(format!(
+                "the BVH of {} triangles needs {:.0} MB in one storage binding but {} allows {} MB; use --backend cpu",
+                bvh.tris.len(),
+                bytes.iter().copied().max().unwrap_or(0) as f64 / 1e6,
+                ctx.info.name,
+                limit >> 20
+            )));
+        }
+        let module = ctx.scoped("compiling shaders/raytrace.wgsl", || {
+            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("fmf.raytrace"),
+                source: wgpu::ShaderSource::Wgsl(RAYTRACE_WGSL.into()),
+            })
+        })?;
+        let pipeline = |entry: &str| {
+            ctx.scoped(&format!("creating pipeline {entry}"), || {
+                d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(&format!("fmf.{entry}")),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            })
+        };
+        let shadow_pipe = pipeline("ray_shadow")?;
+        let tpmc_pipe = pipeline("tpmc")?;
+        let cast_pipe = pipeline("cast_rays")?;
+        let (shadow_bvh, tpmc_bvh, cast_bvh) = ctx.scoped(
+            &format!(
+                "uploading the BVH ({} nodes, {} triangles, {:.1} MB)",
+                bvh.nodes.len(),
+                bvh.tris.len(),
+                bytes.iter().sum::<u64>() as f64 / 1e6
+            ),
+            || {
+                let buf = |label, contents: &[u8]| {
+                    d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some(label),
+                        contents,
+                        usage: wgpu::BufferUsages::STORAGE,
+                    })
+                };
+                let nodes = buf("fmf.bvh_nodes", bytemuck::cast_slice(&bvh.nodes));
+                let tris = buf("fmf.bvh_tris", bytemuck::cast_slice(&bvh.tris));
+                let panels = buf("fmf.ray_panels", bytemuck::cast_slice(&bvh.panels));
+                // `cast_rays` reads no panel data, so its layout has no binding 2.
+                let group = |pipe: &wgpu::ComputePipeline, with_panels: bool| {
+                    let all = [(0, &nodes), (1, &tris), (2, &panels)];
+                    let entries: Vec<wgpu::BindGroupEntry> = all[..if with_panels { 3 } else { 2 }]
+                        .iter()
+                        .map(|&(i, b)| wgpu::BindGroupEntry {
+                            binding: i,
+                            resource: b.as_entire_binding(),
+                        })
+                        .collect();
+                    d.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("fmf.bvh"),
+                        layout: &pipe.get_bind_group_layout(0),
+                        entries: &entries,
+                    })
+                };
+                (
+                    group(&shadow_pipe, true),
+                    group(&tpmc_pipe, true),
+                    group(&cast_pipe, false),
+                )
+            },
+        )?;
+        ctx.queue.submit([]);
+        ctx.wait()?;
+        Ok(Self {
+            ctx,
+            shadow: (shadow_pipe, shadow_bvh),
+            tpmc: (tpmc_pipe, tpmc_bvh),
+            cast: (cast_pipe, cast_bvh),
+        })
+    }
+
+    /// Runs `pipe` with the BVH at group 0 and `(binding, buffer)`s at group 1 over `groups`
+    /// workgroups, then copies `out` back.
+    fn dispatch<T: bytemuck::Pod>(
+        &self,
+        what: &str,
+        (pipe, bvh): &(wgpu::ComputePipeline, wgpu::BindGroup),
+        inputs: &[(u32, &[u8], bool)],
+        out_binding: u32,
+        out_len: usize,
+        groups: [u32; 2],
+    ) -> Result<Vec<T>> {
+        let ctx = &self.ctx;
+        let d = &ctx.device;
+        let out_bytes = (out_len.max(1) * size_of::<T>()) as u64;
+        let staging = ctx.scoped(what, || {
+            let bufs: Vec<(u32, wgpu::Buffer)> = inputs
+                .iter()
+                .map(|&(i, bytes, uniform)| {
+                    (
+                        i,
+                        d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                            label: Some("fmf.ray_input"),
+                            contents: bytes,
+                            usage: if uniform {
+                                wgpu::BufferUsages::UNIFORM
+                            } else {
+                                wgpu::BufferUsages::STORAGE
+                            },
+                        }),
+                    )
+                })
+                .collect();
+            let out = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("fmf.ray_out"),
+                size: out_bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let staging = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("fmf.ray_readback"),
+                size: out_bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let mut entries: Vec<wgpu::BindGroupEntry> = bufs
+                .iter()
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: *i,
+                    resource: b.as_entire_binding(),
+                })
+                .collect();
+            entries.push(wgpu::BindGroupEntry {
+                binding: out_binding,
+                resource: out.as_entire_binding(),
+            });
+            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("fmf.ray_args"),
+                layout: &pipe.get_bind_group_layout(1),
+                entries: &entries,
+            });
+            let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("fmf.raytrace"),
+            });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("fmf.raytrace"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(pipe);
+                pass.set_bind_group(0, bvh, &[]);
+                pass.set_bind_group(1, &bg, &[]);
+                pass.dispatch_workgroups(groups[0], groups[1], 1);
+            }
+            enc.copy_buffer_to_buffer(&out, 0, &staging, 0, out_bytes);
+            ctx.queue.submit([enc.finish()]);
+            staging
+        })?;
+        ctx.wait()?;
+        let mut v: Vec<T> = read_buffer(ctx, &staging)?;
+        v.truncate(out_len);
+        Ok(v)
+    }
+
+    /// Attitudes per dispatch for results of `per_att` bytes each.
+    fn batch_len(&self, per_att: u64) -> usize {
+        let cap = self.ctx.max_binding().min(MAX_OUT_BYTES);
+        ((cap / per_att.max(1)) as usize).clamp(1, MAX_GROUPS as usize)
+    }
+}
+
+impl RayDevice for RaysGpu {
+    fn name(&self) -> String {
+        format!("gpu: {}", self.ctx.info.name)
+    }
+
+    fn ray_shadow(&self, p: &RayShadowParams, flow_dirs: &[[f32; 4]]) -> Result<Vec<RayShadowOut>> {
+        let n = p.n_panels as usize;
+        let gx = (p.n_panels.div_ceil(RAY_WORKGROUP)).clamp(1, MAX_GROUPS);
+        let per_att = (n * size_of::<RayShadowOut>()) as u64;
+        if per_att > self.ctx.max_binding() {
+            return Err(Error::Gpu(format!(
+                "ray-cast shadows of {n} panels need {} MB per attitude, more than one storage binding of {}; use --backend cpu",
+                per_att >> 20,
+                self.ctx.info.name
+            )));
+        }
+        let mut out = Vec::with_capacity(n * flow_dirs.len());
+        for dirs in flow_dirs.chunks(self.batch_len(per_att)) {
+            let q = RayShadowParams {
+                n_attitudes: dirs.len() as u32,
+                stride: gx * RAY_WORKGROUP,
+                ..*p
+            };
+            out.extend(self.dispatch::<RayShadowOut>(
+                "running ray_shadow",
+                &self.shadow,
+                &[
+                    (0, bytemuck::bytes_of(&q), true),
+                    (1, bytemuck::cast_slice(dirs), false),
+                ],
+                2,
+                n * dirs.len(),
+                [gx, dirs.len() as u32],
+            )?);
+        }
+        Ok(out)
+    }
+
+    fn cast(&self, rays: &[GpuRay]) -> Result<Vec<GpuHit>> {
+        let per = (self.ctx.max_binding().min(MAX_OUT_BYTES) / size_of::<GpuRay>() as u64) as usize;
+        let mut out = Vec::with_capacity(rays.len());
+        for part in rays.chunks(per.max(1)) {
+            let groups = (part.len() as u32).div_ceil(RAY_WORKGROUP);
+            let (gx, gy) = (groups.min(MAX_GROUPS), groups.div_ceil(MAX_GROUPS));
+            let header = [part.len() as u32, gx * RAY_WORKGROUP, 0, 0];
+            out.extend(self.dispatch::<GpuHit>(
+                "running cast_rays",
+                &self.cast,
+                &[
+                    (8, bytemuck::cast_slice(&header), true),
+                    (9, bytemuck::cast_slice(part), false),
+                ],
+                10,
+                part.len(),
+                [gx, gy],
+            )?);
+        }
+        Ok(out)
+    }
+
+    fn tpmc(
+        &self,
+        p: &TpmcParams,
+        atts: &[TpmcAttitude],
+        batch_start: &[u32],
+        scatter: &[GpuScatter],
+    ) -> Result<Vec<TpmcSums>> {
+        let per_att = (p.per_batch * p.n_batches) as usize;
+        let gx = (per_att as u32).div_ceil(RAY_WORKGROUP);
+        if gx > MAX_GROUPS {
+            return Err(Error::parameter(
+                "--particles",
+                p.n_particles,
+                &format!(
+                    "at most {} per attitude on the GPU",
+                    u64::from(MAX_GROUPS) * u64::from(RAY_WORKGROUP) * u64::from(p.chunk)
+                ),
+            ));
+        }
+        let per_bytes = (per_att * size_of::<TpmcSums>()) as u64;
+        let mut out = Vec::with_capacity(per_att * atts.len());
+        for slots in atts.chunks(self.batch_len(per_bytes)) {
+            let q = TpmcParams {
+                n_attitudes: slots.len() as u32,
+                ..*p
+            };
+            out.extend(self.dispatch::<TpmcSums>(
+                "running tpmc",
+                &self.tpmc,
+                &[
+                    (3, bytemuck::bytes_of(&q), true),
+                    (4, bytemuck::cast_slice(slots), false),
+                    (5, bytemuck::cast_slice(batch_start), false),
+                    (6, bytemuck::cast_slice(scatter), false),
+                ],
+                7,
+                per_att * slots.len(),
+                [gx, slots.len() as u32],
+            )?);
+        }
+        Ok(out)
+    }
+}
