@@ -271,3 +271,166 @@ fn gpu_hits_match_twin() {
         );
     }
 }
+
+/// Compares the ray engine's `raycast` with parry3d's on `panels` at `attitudes` (α, β in
+/// degrees): returns (samples whose verdict differs, samples traced, worst |ΔC| / C_D,
+/// samples parry3d finds shadowed).
+fn shadow_parity(
+    panels: &Panels,
+    n_materials: usize,
+    device: Box<dyn RayDevice>,
+    attitudes: &[(f64, f64)],
+) -> (u64, u64, f64, u64) {
+    use fmfray::frames::FlowAngles;
+    use fmfray::shadow::raycast::{default_samples, DeviceRayCast, RayCastShadow};
+    use fmfray::shadow::ShadowMethod;
+    let k = default_samples(panels.panels.len());
+    let parry = RayCastShadow::new(panels, k).unwrap();
+    let ours = DeviceRayCast::new(panels, k, device).unwrap();
+    let law = common::sentman_full(8.0, 0.3);
+    let r = common::reference(1.0, 1.0);
+    let eval = |shadow: &dyn ShadowMethod, angles| {
+        fmfray::database::Case {
+            panels,
+            laws: vec![law; n_materials],
+            shadow,
+            reference: r,
+        }
+        .evaluate(angles)
+        .unwrap()
+    };
+    let (mut differ, mut traced, mut worst, mut dark) = (0u64, 0u64, 0.0f64, 0u64);
+    for &(a, b) in attitudes {
+        let angles = FlowAngles::from_degrees(a, b);
+        let u = angles.flow_dir_body();
+        let lp = parry.lit(panels, u).unwrap().unwrap();
+        let lo = ours.lit(panels, u).unwrap().unwrap();
+        for ((p, x), y) in panels.panels.iter().zip(&lp).zip(&lo) {
+            if -u.dot(p.normal) <= 0.0 {
+                assert_eq!(y.fraction, 1.0);
+                continue;
+            }
+            traced += k as u64;
+            let (nx, ny) = (
+                (x.fraction * k as f64).round() as i64,
+                (y.fraction * k as f64).round() as i64,
+            );
+            differ += nx.abs_diff(ny);
+            dark += k as u64 - nx as u64;
+            if nx == ny && nx > 0 {
+                assert!(
+                    (x.centroid - y.centroid).length() <= 1e-9 * (1.0 + p.centroid.length()),
+                    "lit centroids differ with the same samples lit"
+                );
+            }
+        }
+        let cp = eval(&parry, angles);
+        let co = eval(&ours, angles);
+        let (x, y) = (fmfray::tpmc::to_array(&cp), fmfray::tpmc::to_array(&co));
+        for j in 0..9 {
+            worst = worst.max((x[j] - y[j]).abs() / cp.cd.abs());
+        }
+    }
+    (differ, traced, worst, dark)
+}
+
+const SHADOW_ATTITUDES: [(f64, f64); 6] = [
+    (0.0, 0.0),
+    (10.0, 0.0),
+    (-20.0, 30.0),
+    (35.0, -50.0),
+    (60.0, 75.0),
+    (5.0, 135.0),
+];
+
+fn every_shipped_mesh() -> Vec<(String, Panels, usize)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes");
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+        .collect();
+    names.sort();
+    names
+        .into_iter()
+        .map(|p| {
+            let (m, _) = fmfray::mesh::load(&p, &Default::default()).unwrap();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, m.panels(), m.material_names.len())
+        })
+        .collect()
+}
+
+fn assert_shadow_parity(what: &str, device_for: &dyn Fn(Arc<Bvh>) -> Box<dyn RayDevice>) {
+    for (name, panels, nm) in every_shipped_mesh() {
+        let bvh = Arc::new(Bvh::build(&panels, &fmfray::tpmc::twins(&panels)).unwrap());
+        let (differ, traced, worst, dark) =
+            shadow_parity(&panels, nm, device_for(bvh), &SHADOW_ATTITUDES);
+        eprintln!("{what} {name}: {differ} of {traced} samples differ ({dark} shadowed), worst ΔC {worst:.1e} C_D");
+        if ["box_wing.obj", "cubesat_3u_panels.obj", "v_groove_90.obj"].contains(&name.as_str()) {
+            assert!(
+                dark as f64 > 0.01 * traced as f64,
+                "{name}: only {dark} samples shadowed"
+            );
+        }
+        assert!(
+            differ as f64 <= 1e-4 * traced as f64,
+            "{what} {name}: {differ} of {traced} samples differ from parry3d"
+        );
+        assert!(
+            worst <= 1e-5,
+            "{what} {name}: coefficients differ by {worst:e} of C_D"
+        );
+    }
+}
+
+/// `raycast` on the ray engine's twin equals parry3d's on every shipped mesh: per-sample
+/// verdicts except ties (≤ 1e-4 of the samples), coefficients within 1e-5 of C_D.
+#[test]
+fn shadow_twin_matches_parry_on_shipped_meshes() {
+    assert_shadow_parity("twin", &|b| Box::new(TwinRays::new(b)));
+}
+
+/// The same on the GPU.
+#[cfg(feature = "gpu")]
+#[test]
+fn shadow_gpu_matches_parry_on_shipped_meshes() {
+    let Some(ctx) = common::gpu_or_skip("shadow_gpu_matches_parry_on_shipped_meshes") else {
+        return;
+    };
+    let ctx = Arc::new(ctx);
+    assert_shadow_parity("gpu", &|b| {
+        Box::new(fmfray::gpu::RaysGpu::new(ctx.clone(), &b).unwrap())
+    });
+}
+
+/// A 1,000,188-triangle box-wing (non-convex: the bus shadows the arrays and back): the GPU's
+/// `raycast` equals parry3d's to the same bounds.
+#[cfg(feature = "gpu")]
+#[test]
+fn shadow_gpu_matches_parry_on_million_triangles() {
+    let Some(ctx) = common::gpu_or_skip("shadow_gpu_matches_parry_on_million_triangles") else {
+        return;
+    };
+    let (m, _) = generate::box_wing_refined(189).unwrap();
+    let panels = m.panels();
+    assert!(panels.panels.len() >= 1_000_000);
+    let bvh = Arc::new(Bvh::build(&panels, &fmfray::tpmc::twins(&panels)).unwrap());
+    let dev = Box::new(fmfray::gpu::RaysGpu::new(Arc::new(ctx), &bvh).unwrap());
+    let (differ, traced, worst, dark) = shadow_parity(
+        &panels,
+        m.material_names.len(),
+        dev,
+        &[(-20.0, 30.0), (35.0, -70.0)],
+    );
+    eprintln!("gpu 1M box-wing: {differ} of {traced} samples differ ({dark} shadowed), worst ΔC {worst:.1e} C_D");
+    assert!(
+        dark as f64 > 0.01 * traced as f64,
+        "only {dark} samples shadowed"
+    );
+    assert!(
+        differ as f64 <= 1e-4 * traced as f64,
+        "{differ} of {traced} differ"
+    );
+    assert!(worst <= 1e-5, "coefficients differ by {worst:e} of C_D");
+}
