@@ -368,10 +368,7 @@ fn assert_shadow_parity(what: &str, device_for: &dyn Fn(Arc<Bvh>) -> Box<dyn Ray
             shadow_parity(&panels, nm, device_for(bvh), &SHADOW_ATTITUDES);
         eprintln!("{what} {name}: {differ} of {traced} samples differ ({dark} shadowed), worst ΔC {worst:.1e} C_D");
         if ["box_wing.obj", "cubesat_3u_panels.obj", "v_groove_90.obj"].contains(&name.as_str()) {
-            assert!(
-                dark as f64 > 0.01 * traced as f64,
-                "{name}: only {dark} samples shadowed"
-            );
+            assert!(dark >= 100, "{name}: only {dark} samples shadowed");
         }
         assert!(
             differ as f64 <= 1e-4 * traced as f64,
