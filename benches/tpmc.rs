@@ -2,6 +2,14 @@
 //! diffuse re-emission at s = 8, full accommodation) on generated box-wing meshes of ~10k, ~100k
 //! and ~1M triangles and on the shipped box_wing.obj. Criterion's throughput line reads
 //! "elem/s" = ray casts per second (all threads); divide by the thread count for per core.
+//!
+//! `tpmc_cost`: CPU-seconds × σ²(C_D) of the default injection (tight BVH boxes, stratified
+//! entry) against the bounding-box injection of the code before it (`--injection box`), on
+//! box_wing.obj at α = 0, β = 45° and cubesat_3u_panels.obj head-on (stderr table; CPU-seconds
+//! = wall time × worker threads).
+//!
+//! `tpmc_device`: the same particles on the ray engine's f32 twin and, when an adapter exists,
+//! on the GPU (`shaders/raytrace.wgsl`), rays per second.
 #![expect(missing_docs, reason = "criterion_group! generates undocumented items")]
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -9,7 +17,7 @@ use fmfray::aero::Reference;
 use fmfray::database::AngleGrid;
 use fmfray::gsi::{FreeStream, GsiModel, PanelLaw, Species, SurfaceParams};
 use fmfray::mesh::generate;
-use fmfray::tpmc::{Tpmc, TpmcOptions};
+use fmfray::tpmc::{Injection, Tpmc, TpmcOptions};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -64,5 +72,161 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn load(name: &str) -> fmfray::mesh::Mesh {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("meshes")
+        .join(name);
+    fmfray::mesh::load(&path, &Default::default()).unwrap().0
+}
+
+fn sentman() -> PanelLaw {
+    PanelLaw::new(
+        GsiModel::Sentman,
+        &SurfaceParams {
+            wall_temperature: 300.0,
+            ..Default::default()
+        },
+        &FreeStream::from_speed_ratio(8.0, 1000.0, Species::O).unwrap(),
+    )
+    .unwrap()
+}
+
+fn cost(c: &mut Criterion) {
+    let reference = Reference {
+        area: 1.0,
+        length: 1.0,
+        point_body: [0.0; 3],
+    };
+    let threads = rayon::current_num_threads() as f64;
+    let mut g = c.benchmark_group("tpmc_cost");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(3));
+    eprintln!(
+        "| mesh | attitude | injection | particles | C_D ± σ | CPU-s | CPU-s × σ² | factor |"
+    );
+    eprintln!("|---|---|---|---|---|---|---|---|");
+    for (name, a, b) in [
+        ("box_wing.obj", 0.0, 45.0),
+        ("cubesat_3u_panels.obj", 0.0, 0.0),
+    ] {
+        let m = load(name);
+        let p = m.panels();
+        let laws = vec![sentman(); m.material_names.len()];
+        let t = Tpmc::new(&p, &laws).unwrap();
+        let grid = AngleGrid {
+            alpha_deg: vec![a],
+            beta_deg: vec![b],
+        };
+        let mut base = None;
+        for injection in [Injection::Box, Injection::Tight] {
+            let opts = TpmcOptions {
+                particles: 1_000_000,
+                injection,
+                ..Default::default()
+            };
+            // Median of three wall times.
+            let mut times = Vec::new();
+            let mut row = None;
+            for _ in 0..3 {
+                let t0 = std::time::Instant::now();
+                row = Some(t.run(&grid, &reference, &opts, &|_| {}).unwrap().remove(0));
+                times.push(t0.elapsed().as_secs_f64());
+            }
+            times.sort_by(f64::total_cmp);
+            let (row, cpu) = (row.unwrap(), times[1] * threads);
+            let cost = cpu * row.error.cd.powi(2);
+            let base_cost = *base.get_or_insert(cost);
+            eprintln!(
+                "| {name} | α {a}°, β {b}° | {injection:?} | {} | {:.5} ± {:.5} | {cpu:.3} | {cost:.3e} | {:.1}× |",
+                opts.particles,
+                row.row.coefficients.cd,
+                row.error.cd,
+                base_cost / cost
+            );
+            let small = TpmcOptions {
+                particles: 200_000,
+                ..opts
+            };
+            g.bench_with_input(
+                BenchmarkId::new(format!("{injection:?}"), name),
+                &t,
+                |bch, t| bch.iter(|| black_box(t.run(&grid, &reference, &small, &|_| {}).unwrap())),
+            );
+        }
+    }
+    g.finish();
+}
+
+fn device(c: &mut Criterion) {
+    let reference = Reference {
+        area: 1.0,
+        length: 1.0,
+        point_body: [0.0; 3],
+    };
+    let grid = AngleGrid {
+        alpha_deg: vec![20.0],
+        beta_deg: vec![30.0],
+    };
+    let opts = TpmcOptions {
+        particles: 200_000,
+        ..Default::default()
+    };
+    #[cfg(feature = "gpu")]
+    let gpu = fmfray::gpu::GpuContext::new()
+        .map(std::sync::Arc::new)
+        .map_err(|e| eprintln!("tpmc_device: no GPU rows ({e})"))
+        .ok();
+    let mut g = c.benchmark_group("tpmc_device");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(3));
+    let mut meshes = vec![("box_wing.obj".to_string(), load("box_wing.obj"))];
+    for cells in [60, 189] {
+        let (m, _) = generate::box_wing_refined(cells).unwrap();
+        meshes.push((format!("{}k", m.triangles.len() / 1000), m));
+    }
+    for (name, m) in &meshes {
+        let p = m.panels();
+        let laws = vec![sentman(); m.material_names.len()];
+        let t = Tpmc::new(&p, &laws).unwrap();
+        let bvh = std::sync::Arc::new(t.bvh().unwrap());
+        let mut devices: Vec<(String, Box<dyn fmfray::rays::RayDevice>)> = vec![(
+            "twin".into(),
+            Box::new(fmfray::rays::TwinRays::new(bvh.clone())),
+        )];
+        #[cfg(feature = "gpu")]
+        if let Some(ctx) = &gpu {
+            devices.push((
+                "gpu".into(),
+                Box::new(fmfray::gpu::RaysGpu::new(ctx.clone(), &bvh).unwrap()),
+            ));
+        }
+        for (dname, dev) in &devices {
+            let row = t
+                .run_on(&bvh, dev.as_ref(), &grid, &reference, &opts, &|_| {})
+                .unwrap()
+                .remove(0);
+            eprintln!(
+                "tpmc_device {name} on {}: {} rays, C_D {:.5} ± {:.5}",
+                dev.name(),
+                row.stats.rays,
+                row.row.coefficients.cd,
+                row.error.cd
+            );
+            g.throughput(Throughput::Elements(row.stats.rays));
+            g.bench_function(BenchmarkId::new(dname.as_str(), name), |b| {
+                b.iter(|| {
+                    black_box(
+                        t.run_on(&bvh, dev.as_ref(), &grid, &reference, &opts, &|_| {})
+                            .unwrap(),
+                    )
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, cost, device);
 criterion_main!(benches);

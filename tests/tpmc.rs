@@ -566,3 +566,60 @@ fn bad_inputs_are_refused() {
         .to_string();
     assert!(e.contains("--particles"), "{e}");
 }
+
+/// The batch-means σ of the default injection (tight boxes, stratified entry) is honest: over
+/// 24 seeds on the box-wing at β = 45°, the scatter of C_D about the seeds' mean matches the
+/// reported σ (χ²/dof within [0.4, 1.8], a 99.9 % band for 23 degrees of freedom), and the
+/// mean agrees with the bounding-box injection's within 3 combined σ.
+#[test]
+fn tight_injection_errors_are_honest() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/box_wing.obj");
+    let (m, _) = fmfray::mesh::load(&path, &Default::default()).unwrap();
+    let panels = m.panels();
+    let laws = vec![common::sentman_full(8.0, 0.3); m.material_names.len()];
+    let t = Tpmc::new(&panels, &laws).unwrap();
+    let grid = AngleGrid {
+        alpha_deg: vec![0.0],
+        beta_deg: vec![45.0],
+    };
+    let r = reference(1.0, 1.0);
+    let runs: Vec<TpmcRow> = (1..=24u64)
+        .map(|seed| {
+            let o = TpmcOptions {
+                seed,
+                particles: 100_000,
+                ..Default::default()
+            };
+            t.run(&grid, &r, &o, &|_| {}).unwrap().remove(0)
+        })
+        .collect();
+    let n = runs.len() as f64;
+    let mean = runs.iter().map(|x| x.row.coefficients.cd).sum::<f64>() / n;
+    let chi2 = runs
+        .iter()
+        .map(|x| ((x.row.coefficients.cd - mean) / x.error.cd).powi(2))
+        .sum::<f64>()
+        / (n - 1.0);
+    eprintln!("box-wing β=45°: 24 seeds, mean C_D {mean:.5}, χ²/dof {chi2:.2}");
+    assert!((0.4..=1.8).contains(&chi2), "χ²/dof = {chi2}");
+    let boxed = t
+        .run(
+            &grid,
+            &r,
+            &TpmcOptions {
+                injection: fmfray::tpmc::Injection::Box,
+                particles: 2_000_000,
+                ..Default::default()
+            },
+            &|_| {},
+        )
+        .unwrap()
+        .remove(0);
+    let sigma_mean = (runs.iter().map(|x| x.error.cd.powi(2)).sum::<f64>() / n / n).sqrt();
+    let s = (sigma_mean.powi(2) + boxed.error.cd.powi(2)).sqrt();
+    assert!(
+        (mean - boxed.row.coefficients.cd).abs() <= 3.0 * s,
+        "bvh {mean} vs box {} ± {s}",
+        boxed.row.coefficients.cd
+    );
+}

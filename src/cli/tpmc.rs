@@ -56,6 +56,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         seed: a.seed,
         max_bounces: a.max_bounces,
         batches: a.batches,
+        injection: a.injection.parse()?,
     };
     let shadow_kind: ShadowKind = a.shadow.parse()?;
     let loaded = a.mesh.load()?;

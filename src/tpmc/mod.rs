@@ -51,6 +51,47 @@ pub struct TpmcOptions {
     pub max_bounces: u32,
     /// Batches for the batch-means error (fixed, so results do not depend on threads).
     pub batches: usize,
+    /// Where molecules enter (CPU path; the ray engine's kernel uses [`Injection::Box`]).
+    pub injection: Injection,
+}
+
+/// The injection surface of TPMC.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Injection {
+    /// The control box: the mesh's bounding box, 1e-3 of its diagonal larger.
+    Box,
+    /// Up to [`MAX_INJECTION_BOXES`] tight boxes (each as much larger), a cut of the
+    /// injection tree chosen per attitude to minimise the inflow, so molecules enter only where
+    /// the body is; entry points stratified over each batch.
+    #[default]
+    Tight,
+}
+
+impl std::str::FromStr for Injection {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "box" => Ok(Injection::Box),
+            "tight" => Ok(Injection::Tight),
+            _ => Err(Error::parameter("--injection", s, "box or tight")),
+        }
+    }
+}
+
+/// Most injection boxes of [`Injection::Tight`].
+pub const MAX_INJECTION_BOXES: usize = 16;
+
+/// The injection surface of one attitude: boxes (body frame \[m\]) and their faces with the
+/// inward number flux of each, `A_f h(u·n_f)` \[m²\] in units of `n V`.
+#[derive(Clone, Debug)]
+pub struct Inflow {
+    /// `(lo, hi)` of each box.
+    pub boxes: Vec<(DVec3, DVec3)>,
+    /// `(box, axis, at_hi, flux weight)` of every face with inflow.
+    faces: Vec<(usize, usize, bool, f64)>,
+    /// `W = Σ` of the weights: the flux that the particles stand for.
+    pub total: f64,
 }
 
 impl Default for TpmcOptions {
@@ -60,6 +101,7 @@ impl Default for TpmcOptions {
             seed: 1,
             max_bounces: 100,
             batches: 64,
+            injection: Injection::default(),
         }
     }
 }
@@ -131,6 +173,8 @@ pub struct Tpmc<'a> {
     hi: DVec3,
     eps: f64,
     max_toi: f32,
+    /// The injection tree of [`Injection::Tight`] ([`injection_tree`]).
+    nodes: Vec<InjectionNode>,
 }
 
 #[derive(Default)]
@@ -156,16 +200,19 @@ impl<'a> Tpmc<'a> {
         let margin = 1e-3 * diag.max(1e-9);
         lo -= DVec3::splat(margin);
         hi += DVec3::splat(margin);
+        let twin = twins(panels);
+        let nodes = injection_tree(panels, margin);
         Ok(Self {
             panels,
             bvh,
-            twin: twins(panels),
+            twin,
             kernels,
             s,
             lo,
             hi,
             eps: 1e-5 * diag.max(1e-9),
             max_toi: (2.0 * (hi - lo).length()) as f32,
+            nodes,
         })
     }
 
@@ -174,66 +221,173 @@ impl<'a> Tpmc<'a> {
         (self.lo, self.hi)
     }
 
-    /// The six injection faces for gas direction `u`: `(axis, at_hi, area, flux weight A h)`.
+    /// The six injection faces of the control box for gas direction `u`:
+    /// `(axis, at_hi, area, flux weight A h)`.
     fn faces(&self, u: DVec3) -> [(usize, bool, f64, f64); 6] {
-        let ext = self.hi - self.lo;
-        let mut out = [(0, false, 0.0, 0.0); 6];
-        for k in 0..3 {
-            let area = ext[(k + 1) % 3] * ext[(k + 2) % 3];
-            for (j, at_hi) in [false, true].into_iter().enumerate() {
-                // Inward normal: +e_k on the low face, −e_k on the high face.
-                let gamma = if at_hi { -u[k] } else { u[k] };
-                let w = area * FaceFlux::new(gamma, self.s).h;
-                out[2 * k + j] = (k, at_hi, area, w);
+        box_faces(self.lo, self.hi, u, self.s)
+    }
+
+    /// The injection surface of gas direction `u`. [`Injection::Tight`] takes the cut of the
+    /// upper BVH (a set of at most [`MAX_INJECTION_BOXES`] nodes that covers every triangle)
+    /// with the least total inflow, exactly, by dynamic programming over the tree.
+    pub fn inflow(&self, u: DVec3, injection: Injection) -> Inflow {
+        let flux = |lo, hi| {
+            box_faces(lo, hi, u, self.s)
+                .iter()
+                .map(|f| f.3)
+                .sum::<f64>()
+        };
+        let chosen: Vec<(DVec3, DVec3)> = match injection {
+            Injection::Box => vec![(self.lo, self.hi)],
+            Injection::Tight => {
+                const K: usize = MAX_INJECTION_BOXES;
+                // best[i][k]: least inflow covering node i's triangles with ≤ k + 1 boxes, and
+                // how many of them go to the left child (0: node i itself).
+                let n = self.nodes.len();
+                let mut best = vec![[(f64::INFINITY, 0usize); K]; n];
+                for i in (0..n).rev() {
+                    let (lo, hi, children) = self.nodes[i];
+                    best[i][0] = (flux(lo, hi), 0);
+                    if let Some((l, r)) = children {
+                        for k in 1..K {
+                            for kl in 1..=k {
+                                let w = best[l][kl - 1].0 + best[r][k - kl].0;
+                                if w < best[i][k].0 {
+                                    best[i][k] = (w, kl);
+                                }
+                            }
+                        }
+                    }
+                    // "At most k + 1 boxes": never worse than with fewer.
+                    for k in 1..K {
+                        if best[i][k - 1].0 <= best[i][k].0 {
+                            best[i][k] = best[i][k - 1];
+                        }
+                    }
+                }
+                // Fewest boxes within 0.1 % of the least inflow, then unfold the choices.
+                let least = best[0][K - 1].0;
+                let k0 = (0..K)
+                    .find(|&k| best[0][k].0 <= least * 1.001)
+                    .unwrap_or(K - 1);
+                let mut out = Vec::new();
+                let mut stack = vec![(0usize, k0)];
+                while let Some((i, k)) = stack.pop() {
+                    let (w, kl) = best[i][k];
+                    let (lo, hi, children) = self.nodes[i];
+                    match children {
+                        Some((l, r)) if kl > 0 && w < best[i][0].0 => {
+                            stack.push((l, kl - 1));
+                            stack.push((r, k - kl));
+                        }
+                        _ => out.push((lo, hi)),
+                    }
+                }
+                out
+            }
+        };
+        let mut faces = Vec::with_capacity(6 * chosen.len());
+        for (b, &(lo, hi)) in chosen.iter().enumerate() {
+            for (k, at_hi, _, w) in box_faces(lo, hi, u, self.s) {
+                faces.push((b, k, at_hi, w));
             }
         }
-        out
+        let total = faces.iter().map(|f| f.3).sum();
+        faces.retain(|f| f.3 > 0.0);
+        Inflow {
+            boxes: chosen,
+            faces,
+            total,
+        }
     }
 
     /// Traces particles `range` of attitude `att` (gas direction `u`); with `record`, pushes
     /// `(panel, Δv)` of every hit.
+    #[expect(clippy::too_many_arguments, reason = "one batch of one attitude")]
     fn trace(
         &self,
         u: DVec3,
+        inflow: &Inflow,
         att: u64,
         range: std::ops::Range<usize>,
         opts: &TpmcOptions,
         ref_point: DVec3,
         mut record: Option<&mut Vec<(u32, DVec3)>>,
     ) -> Acc {
-        let faces = self.faces(u);
-        let total: f64 = faces.iter().map(|f| f.3).sum();
+        let faces = &inflow.faces;
         let inv_s = 1.0 / self.s;
         let mut acc = Acc::default();
         let shape = CompositeShapeRef(&self.bvh);
+        let stratified = opts.injection == Injection::Tight;
+        let (first, count) = (range.start, range.len().max(1) as f64);
+        // The batch's random shift of the second face axis (Cranley–Patterson rotation of a
+        // van der Corput sequence), from a stream of its own keyed by the batch's first index.
+        let shift = Rng::new(opts.seed ^ 0x5bd1_e995_0000_0001, att, first as u64).uniform();
         for i in range {
             let mut rng = Rng::new(opts.seed, att, i as u64);
-            // Face by flux.
-            let mut pick = rng.uniform() * total;
-            // Rounding can leave `pick` past the last weight: fall back to the last face with
-            // inflow (never to a face without, whose velocity distribution is empty).
-            let mut f = *faces.iter().rev().find(|f| f.3 > 0.0).unwrap_or(&faces[0]);
-            for face in &faces {
+            acc.stats.particles += 1;
+            // Face by flux. With `Tight` the draw is stratified over the batch: particle j of the
+            // batch's M draws in [j/M, (j+1)/M), so each batch spreads its molecules over the
+            // faces and along each face's first axis in proportion to the inflow, and the second
+            // axis takes the j-th van der Corput point shifted by the batch's uniform (randomised
+            // quasi-Monte Carlo: every particle's entry point is still uniform on its face, so
+            // the estimate is unbiased, and batches stay independent, so the batch-means error
+            // stays valid).
+            let mut pick = if stratified {
+                ((i - first) as f64 + rng.uniform()) / count * inflow.total
+            } else {
+                rng.uniform() * inflow.total
+            };
+            // Rounding can leave `pick` past the last weight: fall back to the last face (every
+            // face kept has inflow, so its velocity distribution is never empty).
+            let Some(mut f) = faces.last().copied() else {
+                continue;
+            };
+            for face in faces {
                 if pick < face.3 {
                     f = *face;
                     break;
                 }
                 pick -= face.3;
             }
-            let (k, at_hi, _, _) = f;
+            let (b, k, at_hi, w) = f;
+            let (lo, hi) = inflow.boxes[b];
             let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
             let n_in = if at_hi { -1.0 } else { 1.0 };
             let mut pos = DVec3::ZERO;
-            pos[k] = if at_hi { self.hi[k] } else { self.lo[k] };
-            pos[k1] = self.lo[k1] + rng.uniform() * (self.hi[k1] - self.lo[k1]);
-            pos[k2] = self.lo[k2] + rng.uniform() * (self.hi[k2] - self.lo[k2]);
+            pos[k] = if at_hi { hi[k] } else { lo[k] };
+            let along = if stratified {
+                (pick / w).clamp(0.0, 1.0)
+            } else {
+                rng.uniform()
+            };
+            pos[k1] = lo[k1] + along * (hi[k1] - lo[k1]);
+            let across = if stratified {
+                (van_der_corput((i - first) as u64) + shift).fract()
+            } else {
+                rng.uniform()
+            };
+            pos[k2] = lo[k2] + across * (hi[k2] - lo[k2]);
             let z = sample::inflow_normal(self.s * u[k] * n_in, &mut rng);
             let (g1, g2) = rng.gauss_half_pair();
             let mut v = DVec3::ZERO;
             v[k] = n_in * z * inv_s;
             v[k1] = u[k1] + g1 * inv_s;
             v[k2] = u[k2] + g2 * inv_s;
-            acc.stats.particles += 1;
+            // A molecule whose straight past crosses another box entered the union of boxes
+            // there first: it is that box's sample, so it counts here as a particle that
+            // brings nothing (the estimate stays exact; with one box this never happens).
+            if inflow.boxes.len() > 1 {
+                let inv = DVec3::ONE / -v;
+                if inflow
+                    .boxes
+                    .iter()
+                    .enumerate()
+                    .any(|(c, &(l, h))| c != b && ray_meets_box(pos, inv, l, h))
+                {
+                    continue;
+                }
+            }
             let mut hits = 0u32;
             loop {
                 let speed = v.length();
@@ -350,6 +504,15 @@ impl<'a> Tpmc<'a> {
         let tasks: Vec<(usize, usize)> = (0..attitudes.len())
             .flat_map(|a| (0..b).map(move |j| (a, j)))
             .collect();
+        let inflows: Vec<Inflow> = attitudes
+            .par_iter()
+            .map(|&(al, be)| {
+                self.inflow(
+                    FlowAngles::from_degrees(al, be).flow_dir_body(),
+                    opts.injection,
+                )
+            })
+            .collect();
         let traced: Vec<(Acc, Vec<(u32, DVec3)>)> = tasks
             .par_iter()
             .map(|&(a, j)| {
@@ -358,15 +521,14 @@ impl<'a> Tpmc<'a> {
                 let range = (j * n / b)..((j + 1) * n / b);
                 let mut hits = Vec::new();
                 let record = (record_first && a == 0).then_some(&mut hits);
-                let acc = self.trace(u, a as u64, range, opts, ref_point, record);
+                let acc = self.trace(u, &inflows[a], a as u64, range, opts, ref_point, record);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                 (acc, hits)
             })
             .collect();
         // Loads of the first attitude, summed in batch order (thread-count independent).
         let loads = record_first.then(|| {
-            let u = FlowAngles::from_degrees(attitudes[0].0, attitudes[0].1).flow_dir_body();
-            let scale = self.faces(u).iter().map(|f| f.3).sum::<f64>() / n as f64;
+            let scale = inflows[0].total / n as f64;
             let np = self.panels.panels.len();
             let mut out = PanelLoads {
                 force_over_q: vec![DVec3::ZERO; np],
@@ -379,7 +541,17 @@ impl<'a> Tpmc<'a> {
             out
         });
         let accs: Vec<Acc> = traced.into_iter().map(|t| t.0).collect();
-        let rows = self.rows(&attitudes, &accs, opts, reference);
+        let weights: Vec<f64> = attitudes
+            .iter()
+            .map(|&(al, be)| {
+                self.inflow(
+                    FlowAngles::from_degrees(al, be).flow_dir_body(),
+                    opts.injection,
+                )
+                .total
+            })
+            .collect();
+        let rows = self.rows(&attitudes, &weights, &accs, opts, reference);
         Ok((rows, loads))
     }
 
@@ -534,7 +706,14 @@ impl<'a> Tpmc<'a> {
             }
             progress(((c * per_sub + slots.len()) * b).min(attitudes.len() * b));
         }
-        Ok(self.rows(&attitudes, &accs, opts, reference))
+        let weights: Vec<f64> = attitudes
+            .iter()
+            .map(|&(al, be)| {
+                let u = FlowAngles::from_degrees(al, be).flow_dir_body();
+                self.faces(u).iter().map(|f| f.3).sum()
+            })
+            .collect();
+        Ok(self.rows(&attitudes, &weights, &accs, opts, reference))
     }
 
     /// Mean coefficients and batch-means errors of every attitude from its per-batch sums
@@ -542,6 +721,7 @@ impl<'a> Tpmc<'a> {
     fn rows(
         &self,
         attitudes: &[(f64, f64)],
+        weights: &[f64],
         accs: &[Acc],
         opts: &TpmcOptions,
         reference: &Reference,
@@ -552,8 +732,7 @@ impl<'a> Tpmc<'a> {
             .enumerate()
             .map(|(a, &(al, be))| {
                 let angles = FlowAngles::from_degrees(al, be);
-                let u = angles.flow_dir_body();
-                let w: f64 = self.faces(u).iter().map(|f| f.3).sum();
+                let w = weights[a];
                 let batch = &accs[a * b..(a + 1) * b];
                 let mut stats = TpmcStats::default();
                 let mut total = Acc::default();
@@ -599,6 +778,152 @@ impl<'a> Tpmc<'a> {
             })
             .collect()
     }
+}
+
+/// The six faces of box `[lo, hi]` (body frame) for gas direction `u` at speed ratio `s`:
+/// `(axis, at_hi, area, inward flux A h(u·n_in))` (REFERENCE.md §2).
+fn box_faces(lo: DVec3, hi: DVec3, u: DVec3, s: f64) -> [(usize, bool, f64, f64); 6] {
+    let ext = hi - lo;
+    let mut out = [(0, false, 0.0, 0.0); 6];
+    for k in 0..3 {
+        let area = ext[(k + 1) % 3] * ext[(k + 2) % 3];
+        for (j, at_hi) in [false, true].into_iter().enumerate() {
+            // Inward normal: +e_k on the low face, −e_k on the high face.
+            let gamma = if at_hi { -u[k] } else { u[k] };
+            out[2 * k + j] = (k, at_hi, area, area * FaceFlux::new(gamma, s).h);
+        }
+    }
+    out
+}
+
+/// The base-2 radical inverse of `j` in \[0, 1): 0, ½, ¼, ¾, ⅛, …
+#[inline]
+fn van_der_corput(j: u64) -> f64 {
+    (j.reverse_bits() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Whether the half-line `p + t d`, `t ≥ 0`, meets the box `[lo, hi]`, given `inv = 1/d`
+/// (a zero component gives ±∞ there; the NaN of `0·∞` is ignored by `min`/`max`).
+#[inline]
+fn ray_meets_box(p: DVec3, inv: DVec3, lo: DVec3, hi: DVec3) -> bool {
+    let a = (lo - p) * inv;
+    let b = (hi - p) * inv;
+    let t0 = a.min(b).max_element().max(0.0);
+    let t1 = a.max(b).min_element();
+    t0 <= t1
+}
+
+/// One node of the injection tree: box (body frame \[m\]) and children.
+type InjectionNode = (DVec3, DVec3, Option<(usize, usize)>);
+
+/// The tree whose cuts [`Tpmc::inflow`] chooses from: top-down over triangle centroids, each node
+/// split (16 bins on each axis) where the two children's boxes have the least total surface
+/// area — tight boxes, whatever the triangle counts (a BVH's SAH weighs by count and lumps small
+/// parts with large ones) — to depth 8; boxes widened by `margin` \[m\].
+fn injection_tree(panels: &Panels, margin: f64) -> Vec<InjectionNode> {
+    fn bounds(corners: &[[DVec3; 3]], ids: &[u32]) -> (DVec3, DVec3) {
+        ids.iter().flat_map(|&i| corners[i as usize]).fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), v| (lo.min(v), hi.max(v)),
+        )
+    }
+    fn half_area(lo: DVec3, hi: DVec3) -> f64 {
+        let e = (hi - lo).max(DVec3::ZERO);
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+    fn node(
+        corners: &[[DVec3; 3]],
+        cent: &[DVec3],
+        ids: &mut [u32],
+        depth: usize,
+        margin: f64,
+        out: &mut Vec<InjectionNode>,
+    ) -> usize {
+        let (lo, hi) = bounds(corners, ids);
+        let me = out.len();
+        out.push((lo - DVec3::splat(margin), hi + DVec3::splat(margin), None));
+        if depth >= 8 || ids.len() < 2 {
+            return me;
+        }
+        let (clo, chi) = ids.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(a, b), &i| (a.min(cent[i as usize]), b.max(cent[i as usize])),
+        );
+        const BINS: usize = 16;
+        let mut best = (half_area(lo, hi), 0usize, 0usize);
+        for axis in 0..3 {
+            let w = chi[axis] - clo[axis];
+            if w <= 0.0 {
+                continue;
+            }
+            let bin = |i: u32| {
+                (((cent[i as usize][axis] - clo[axis]) / w * BINS as f64) as usize).min(BINS - 1)
+            };
+            let mut boxes = [(
+                DVec3::splat(f64::INFINITY),
+                DVec3::splat(f64::NEG_INFINITY),
+                0usize,
+            ); BINS];
+            for &i in ids.iter() {
+                let b = &mut boxes[bin(i)];
+                for v in corners[i as usize] {
+                    b.0 = b.0.min(v);
+                    b.1 = b.1.max(v);
+                }
+                b.2 += 1;
+            }
+            for cut in 1..BINS {
+                let join = |r: &[(DVec3, DVec3, usize)]| {
+                    r.iter().fold(
+                        (
+                            DVec3::splat(f64::INFINITY),
+                            DVec3::splat(f64::NEG_INFINITY),
+                            0,
+                        ),
+                        |(a, b, n), x| (a.min(x.0), b.max(x.1), n + x.2),
+                    )
+                };
+                let (l, r) = (join(&boxes[..cut]), join(&boxes[cut..]));
+                if l.2 == 0 || r.2 == 0 {
+                    continue;
+                }
+                let cost = half_area(l.0, l.1) + half_area(r.0, r.1);
+                if cost < best.0 {
+                    best = (cost, axis, cut);
+                }
+            }
+        }
+        if best.2 == 0 {
+            return me;
+        }
+        let (axis, cut) = (best.1, best.2);
+        let w = chi[axis] - clo[axis];
+        let left_of = |i: u32| {
+            ((((cent[i as usize][axis] - clo[axis]) / w * BINS as f64) as usize).min(BINS - 1))
+                < cut
+        };
+        let mut mid = 0;
+        for j in 0..ids.len() {
+            if left_of(ids[j]) {
+                ids.swap(j, mid);
+                mid += 1;
+            }
+        }
+        let (l, r) = ids.split_at_mut(mid);
+        let li = node(corners, cent, l, depth + 1, margin, out);
+        let ri = node(corners, cent, r, depth + 1, margin, out);
+        out[me].2 = Some((li, ri));
+        me
+    }
+    let cent: Vec<DVec3> = panels
+        .corners
+        .iter()
+        .map(|c| (c[0] + c[1] + c[2]) / 3.0)
+        .collect();
+    let mut ids: Vec<u32> = (0..panels.corners.len() as u32).collect();
+    let mut out = Vec::new();
+    node(&panels.corners, &cent, &mut ids, 0, margin, &mut out);
+    out
 }
 
 /// Coefficients as `[cd, cs, cl, cx, cy, cz, cmx, cmy, cmz]`.
