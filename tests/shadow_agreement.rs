@@ -1,6 +1,6 @@
 //! Shadow methods side by side (issue: shadow methods): convex bodies equal the back-face rule
 //! exactly; the grid-accelerated thesis test equals its brute-force version; ray casting and the
-//! shadow map reproduce exact partial shadows (hyperthermal Newton) within 0.5 % of lit area,
+//! shadow map reproduce exact partial shadows (hyperthermal Newton) within 0.5 % of projected lit area,
 //! C_D and C_m; the GPU map agrees with its CPU twin.
 
 mod common;
@@ -313,10 +313,11 @@ fn bus_shadowing_array_exact() {
             regions.push((n, area, n * half[k]));
         }
     }
+    // Projected lit area Σ A γ (what `lit_area` measures).
     let lit_total: f64 = regions
         .iter()
         .filter(|r| -u.dot(r.0) > 0.0)
-        .map(|r| r.1)
+        .map(|r| r.1 * -u.dot(r.0))
         .sum();
     let refp = mesh_to_body(DVec3::new(-0.9, 0.0, 0.0));
     let exact = exact_newton(&regions, u, refp);
@@ -391,5 +392,122 @@ fn gpu_map_matches_twin() {
                 "pixel counts differ by {diff} of {total}"
             );
         }
+    }
+}
+
+/// The shadow map's default resolution keeps the projected lit-area error ≤ 1e-3 on coarse
+/// plate assemblies (two offset plates meshed 16 × 16, exact shadow known) and on every shipped
+/// mesh (against ray casting with 4096 rays per panel, whose own error is a few 1e-4), at the
+/// attitudes of `bench-shadow`.
+#[test]
+fn map_default_resolution_is_accurate() {
+    let map = ShadowMap::new(Box::new(CpuRaster), None).unwrap();
+    // Coarse plates: a 1 m² plate 1 m upstream of a 2 × 2 m plate, 16 × 16 cells each, offset
+    // so that 0.4 m² of the large plate is shadowed (edges off the mesh grid).
+    let mut b = MeshBuilder::default();
+    b.material("large");
+    b.two_sided_grid(
+        DVec3::new(0.0, -1.0, -1.0),
+        DVec3::Y * 2.0,
+        DVec3::Z * 2.0,
+        16,
+        16,
+    );
+    b.material("small");
+    b.two_sided_grid(DVec3::new(1.0, 0.6, -0.45), DVec3::Y, DVec3::Z, 16, 16);
+    let (m, _) = b.build("plates_16").unwrap();
+    let p = m.panels();
+    let angles = FlowAngles::from_degrees(0.0, 0.0);
+    let u = angles.flow_dir_body();
+    let area = lit_area(&p, &map.lit(&p, u).unwrap(), u);
+    let shadow_c = DVec3::new(0.0, 0.8, 0.05);
+    let nx = mesh_to_body(DVec3::X);
+    let refp = mesh_to_body(DVec3::new(-0.5, -0.3, 0.2));
+    let exact = exact_newton(
+        &[
+            (nx, 3.6, mesh_to_body(-(0.4 * shadow_c) / 3.6)),
+            (nx, 1.0, mesh_to_body(DVec3::new(1.0, 1.1, 0.05))),
+        ],
+        u,
+        refp,
+    );
+    let reference = Reference {
+        area: 4.0,
+        length: 2.0,
+        point_body: refp.to_array(),
+    };
+    let exact_c = exact.coefficients(&angles, &reference);
+    let c = Case {
+        panels: &p,
+        laws: vec![law(GsiModel::Newton, 8.0, |_| {}); 2],
+        shadow: &map,
+        reference,
+    }
+    .evaluate(angles)
+    .unwrap();
+    let (ea, ed, en) = (
+        (area - 4.6) / 4.6,
+        (c.cd - exact_c.cd) / exact_c.cd,
+        (c.cmz - exact_c.cmz) / exact_c.cmz,
+    );
+    eprintln!("plates 16×16, map default: lit area {ea:+.2e}, C_D {ed:+.2e}, C_n {en:+.2e}");
+    assert!(ea.abs() <= 1e-3, "plates: lit-area error {ea:e}");
+    assert!(
+        ed.abs() <= 1e-3 && en.abs() <= 5e-3,
+        "plates: C_D {ed:e}, C_n {en:e}"
+    );
+    // A second offset: the small plate over y ∈ [−1.3, −0.3], z ∈ [0.35, 1.35] shadows
+    // 0.7 × 0.65 = 0.455 m² of the large one.
+    let mut b = MeshBuilder::default();
+    b.material("large");
+    b.two_sided_grid(
+        DVec3::new(0.0, -1.0, -1.0),
+        DVec3::Y * 2.0,
+        DVec3::Z * 2.0,
+        16,
+        16,
+    );
+    b.material("small");
+    b.two_sided_grid(DVec3::new(1.0, -1.3, 0.35), DVec3::Y, DVec3::Z, 16, 16);
+    let (m2, _) = b.build("plates_16_b").unwrap();
+    let p2 = m2.panels();
+    let area = lit_area(&p2, &map.lit(&p2, u).unwrap(), u);
+    let ea = (area - 4.545) / 4.545;
+    eprintln!("plates 16×16 (second offset), map default: lit area {ea:+.2e}");
+    assert!(
+        ea.abs() <= 1e-3,
+        "plates (second offset): lit-area error {ea:e}"
+    );
+    // Every shipped mesh.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes");
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+        .collect();
+    paths.sort();
+    for path in paths {
+        let (m, _) = fmfray::mesh::load(&path, &Default::default()).unwrap();
+        let p = m.panels();
+        if p.panels.len() > 20_000 {
+            continue; // icosphere_5: convex, no shadow to resolve (the map is exact there)
+        }
+        let rays = RayCastShadow::new(&p, 4096).unwrap();
+        let mut worst: f64 = 0.0;
+        for (a, b) in fmfray::shadow::bench::attitudes(7) {
+            let u = FlowAngles::from_degrees(a, b).flow_dir_body();
+            let truth = lit_area(&p, &rays.lit(&p, u).unwrap(), u);
+            let got = lit_area(&p, &map.lit(&p, u).unwrap(), u);
+            worst = worst.max(((got - truth) / truth).abs());
+        }
+        eprintln!(
+            "{}: map default, worst lit-area error {worst:.2e}",
+            path.display()
+        );
+        assert!(
+            worst <= 1e-3,
+            "{}: lit-area error {worst:e}",
+            path.display()
+        );
     }
 }

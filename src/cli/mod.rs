@@ -579,7 +579,7 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
     }
     let _ = &backend;
     let note = format!(
-        "Model {}; reference: ray casting with 256 (N < 20k), 64 (N < 200k) or 16 rays per panel; errors are the worst over {} attitudes; time = median per attitude, shadow + panel sums, {} CPU threads.",
+        "Model {}; reference: ray casting with 4096 (N < 2k), 1024 (N < 20k), 64 (N < 200k) or 16 rays per panel; lit area = projected lit area Σ f A γ; errors are the worst over {} attitudes; time = median per attitude, shadow + panel sums, {} CPU threads.",
         a.flow.model,
         a.attitudes,
         rayon::current_num_threads()

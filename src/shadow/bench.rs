@@ -55,13 +55,15 @@ pub fn attitudes(n: usize) -> Vec<(f64, f64)> {
     (0..n).map(|i| base[i % base.len()]).collect()
 }
 
-/// Lit area Σ f A over forward-facing panels \[m²\].
+/// Projected lit area `Σ f A γ` over forward-facing panels \[m²\]: the area the flow sees
+/// lit (what hyperthermal loads scale with). Weighting by `γ = −u·n` keeps panels that are
+/// edge-on to the flow (`γ` ≈ 0, no projected area, where "lit" is a tie) from swinging it.
 pub fn lit_area(p: &Panels, lit: &Option<Vec<LitPanel>>, u: DVec3) -> f64 {
     p.panels
         .iter()
         .enumerate()
         .filter(|(_, q)| -u.dot(q.normal) > 0.0)
-        .map(|(i, q)| q.area * lit.as_ref().map_or(1.0, |l| l[i].fraction))
+        .map(|(i, q)| q.area * -u.dot(q.normal) * lit.as_ref().map_or(1.0, |l| l[i].fraction))
         .sum()
 }
 
@@ -90,8 +92,10 @@ pub fn evaluate(
 
 /// Reference sample count for an `n`-triangle mesh.
 pub fn reference_samples(n: usize) -> usize {
-    if n < 20_000 {
-        256
+    if n < 2_000 {
+        4096
+    } else if n < 20_000 {
+        1024
     } else if n < 200_000 {
         64
     } else {

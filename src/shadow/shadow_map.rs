@@ -8,7 +8,7 @@
 //! (no pixel centre inside) are lit when their centroid's depth wins the pixel it falls in.
 //! Resolution: the map is rectangular, fitted to the projected mesh; `--map-res` sets the pixels
 //! along its longer side, by default such that the median forward-facing panel covers about
-//! [`PIXELS_PER_MEDIAN_PANEL`] pixels (64 … 4096).
+//! [`PIXELS_PER_MEDIAN_PANEL`] pixels, and at least [`MIN_DEFAULT_RES`] (… 4096).
 
 use super::view::View;
 use super::{LitPanel, ShadowMethod};
@@ -20,8 +20,14 @@ use glam::DVec3;
 
 /// Default resolution target: pixels covered by the median forward-facing panel. Four keeps
 /// 100k-triangle meshes within the ≤ 100 ms budget per attitude on two CPU cores, with lit-area
-/// errors ≲ 1e-4 there (`fmfray bench-shadow`); raise `--map-res` for coarse meshes.
+/// errors ≲ 1e-4 there (`fmfray bench-shadow`); coarse meshes get [`MIN_DEFAULT_RES`].
 pub const PIXELS_PER_MEDIAN_PANEL: f64 = 4.0;
+
+/// Fewest pixels along the map's longer side at the default resolution: coarse meshes (a few
+/// hundred large panels, as satellite CAD often is) then still resolve shadow edges to a
+/// projected lit-area error ≤ 1e-3 (≲ 4e-4 on the shipped meshes and 2e-4 on two offset 16 × 16
+/// plates; tests/shadow_agreement.rs), for 2 MB of map.
+pub const MIN_DEFAULT_RES: u32 = 512;
 
 /// Largest map side \[px\] (two 4-byte buffers of res² pixels must fit one storage binding).
 pub const MAX_RES: u32 = 4096;
@@ -115,14 +121,14 @@ impl ShadowMap {
         // Pixels along the longer side (plus one pixel of margin each side).
         let n_long = self.res.unwrap_or_else(|| {
             if front_areas.is_empty() {
-                return 64;
+                return MIN_DEFAULT_RES;
             }
             let mid = front_areas.len() / 2;
             let median = *front_areas
                 .select_nth_unstable_by(mid, |a, b| a.total_cmp(b))
                 .1;
             ((long / (median / PIXELS_PER_MEDIAN_PANEL).sqrt()).ceil() as u32 + 2)
-                .clamp(64, MAX_RES)
+                .clamp(MIN_DEFAULT_RES, MAX_RES)
         });
         let pixel = long / (n_long as f64 - 2.0);
         let res = [0, 1].map(|k| (((ext[k] / pixel).ceil() as u32) + 2).clamp(3, MAX_RES));
