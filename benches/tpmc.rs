@@ -191,6 +191,10 @@ fn device(c: &mut Criterion) {
         let laws = vec![sentman(); m.material_names.len()];
         let t = Tpmc::new(&p, &laws).unwrap();
         let bvh = std::sync::Arc::new(t.bvh().unwrap());
+        #[cfg_attr(
+            not(feature = "gpu"),
+            expect(unused_mut, reason = "the GPU row is added only with the gpu feature")
+        )]
         let mut devices: Vec<(String, Box<dyn fmfray::rays::RayDevice>)> = vec![(
             "twin".into(),
             Box::new(fmfray::rays::TwinRays::new(bvh.clone())),

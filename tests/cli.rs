@@ -1734,3 +1734,145 @@ fn dumping_with_array_angles() {
         );
     }
 }
+
+/// Runs `args` with `--backend gpu`; `None` (skipped, reason printed) when no adapter is usable
+/// and FMF_REQUIRE_GPU is not 1.
+fn on_gpu(test: &str, args: &[&str]) -> Option<Output> {
+    let o = fmfray_env(&[args, &["--backend", "gpu"]].concat(), &[]);
+    if !o.status.success() && stderr(&o).contains("no GPU adapter") {
+        assert_ne!(
+            std::env::var("FMF_REQUIRE_GPU").as_deref(),
+            Ok("1"),
+            "FMF_REQUIRE_GPU=1 but: {}",
+            stderr(&o)
+        );
+        eprintln!("skipping {test}: {}", stderr(&o));
+        return None;
+    }
+    assert!(o.status.success(), "{args:?} --backend gpu: {}", stderr(&o));
+    Some(o)
+}
+
+/// `--shadow raycast --backend gpu` (the ray engine) gives the CPU's coefficients to 1e-5 of
+/// C_D through `sweep`, and `panels`, `stability` accept the backend.
+#[test]
+fn gpu_raycast_shadows_through_the_cli() {
+    let args = [
+        "sweep",
+        "meshes/box_wing.obj",
+        "--alpha",
+        "-20:40:20",
+        "--beta",
+        "-30,0,45",
+        "--shadow",
+        "raycast",
+        "-q",
+    ];
+    let Some(gpu) = on_gpu("gpu_raycast_shadows_through_the_cli", &args) else {
+        return;
+    };
+    let cpu = fmfray(&[&args[..], &["--backend", "cpu"]].concat());
+    let (g, c) = (rows(&stdout(&gpu)), rows(&stdout(&cpu)));
+    assert_eq!(g.len(), 12);
+    for (a, b) in g.iter().zip(&c) {
+        for k in 2..14 {
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-5 * b[2].abs(),
+                "α={} β={} column {k}: {} vs {}",
+                b[0],
+                b[1],
+                a[k],
+                b[k]
+            );
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let vtu = dir.path().join("p.vtu");
+    on_gpu(
+        "gpu_raycast_shadows_through_the_cli",
+        &[
+            "panels",
+            "meshes/box_wing.obj",
+            "--alpha",
+            "20",
+            "--beta",
+            "-30",
+            "--shadow",
+            "raycast",
+            "--out",
+            vtu.to_str().unwrap(),
+            "-q",
+        ],
+    );
+    assert!(std::fs::metadata(&vtu).unwrap().len() > 1000);
+    on_gpu(
+        "gpu_raycast_shadows_through_the_cli",
+        &[
+            "stability",
+            "meshes/box_wing.obj",
+            "--cog",
+            "0,0,0",
+            "--inertia",
+            "20,21,21",
+            "--shadow",
+            "raycast",
+        ],
+    );
+}
+
+/// `tpmc --backend gpu` writes the CPU's columns with results within 3 combined σ, and refuses
+/// `--panel-out` with advice.
+#[test]
+fn gpu_tpmc_through_the_cli() {
+    let args = [
+        "tpmc",
+        "meshes/box_wing.obj",
+        "--alpha",
+        "0",
+        "--beta",
+        "0,45",
+        "--particles",
+        "200000",
+        "-q",
+    ];
+    let Some(gpu) = on_gpu("gpu_tpmc_through_the_cli", &args) else {
+        return;
+    };
+    let cpu = fmfray(&[&args[..], &["--backend", "cpu"]].concat());
+    assert!(cpu.status.success(), "{}", stderr(&cpu));
+    let (g, c) = (stdout(&gpu), stdout(&cpu));
+    assert_eq!(g.lines().next(), c.lines().next(), "same columns");
+    let parse = |s: &str| -> Vec<Vec<f64>> {
+        s.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect()
+    };
+    for (a, b) in parse(&g).iter().zip(&parse(&c)) {
+        let s = (a[14] * a[14] + b[14] * b[14]).sqrt();
+        assert!(
+            (a[2] - b[2]).abs() <= 3.0 * s,
+            "C_D {} vs {} (σ {s})",
+            a[2],
+            b[2]
+        );
+        assert_eq!(a[23], 200000.0);
+    }
+    let one = [
+        "tpmc",
+        "meshes/box_wing.obj",
+        "--particles",
+        "20000",
+        "--backend",
+        "gpu",
+        "--panel-out",
+        "x.csv",
+    ];
+    let e = fmfray(&one);
+    assert!(!e.status.success());
+    assert!(
+        stderr(&e).contains("--backend cpu or auto"),
+        "{}",
+        stderr(&e)
+    );
+}

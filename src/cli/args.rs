@@ -79,6 +79,10 @@ pub struct BodyOpts {
     /// Shadow method: none, panel, raycast, map.
     #[arg(long, default_value = "none")]
     pub shadow: String,
+    /// Where raycast and map shadows run: cpu, gpu (any adapter; fails without one), auto (a
+    /// hardware GPU when one exists, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
 }
 
 /// `fmfray stability`.
@@ -499,8 +503,8 @@ pub struct ShadowOpts {
     /// [default: about 10⁶/N, a square between 4 and 64].
     #[arg(long)]
     pub shadow_samples: Option<usize>,
-    /// Shadow-map resolution in pixels per side for --shadow map [default: adaptive, so that the
-    /// median forward-facing panel covers ~16 pixels].
+    /// Shadow-map resolution in pixels along the longer side for --shadow map [default:
+    /// adaptive, so that the median forward-facing panel covers ~4 pixels, and at least 512].
     #[arg(long)]
     pub map_res: Option<u32>,
 }
@@ -526,6 +530,10 @@ pub struct AttitudeOpts {
     /// Shadow method and its settings.
     #[command(flatten)]
     pub shadows: ShadowOpts,
+    /// Where raycast and map shadows run: cpu, gpu (any adapter; fails without one), auto (a
+    /// hardware GPU when one exists, else the CPU).
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
     /// No input echo on stderr (warnings and errors still print).
     #[arg(long, short)]
     pub quiet: bool,

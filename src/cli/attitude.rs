@@ -15,6 +15,8 @@ struct Body {
     environment: Option<crate::environment::Environment>,
     choice: crate::database::ReferenceChoice,
     shadow: Box<dyn crate::shadow::ShadowMethod>,
+    /// Where the shadows run (dumping rebuilds them per array angle).
+    backend: super::Backend,
 }
 
 impl Body {
@@ -36,10 +38,12 @@ impl Body {
             o.lref,
             Some(cog),
         )?;
-        let shadow = o.shadow.parse::<ShadowKind>()?.build(
+        let kind = o.shadow.parse::<ShadowKind>()?;
+        let backend = super::choose_backend(&o.backend, true)?;
+        let shadow = kind.build(
             &loaded.panels,
             &Default::default(),
-            Default::default(),
+            super::accel(&backend, kind)?,
         )?;
         let laws = flows.remove(0).1.laws;
         Ok(Self {
@@ -48,6 +52,7 @@ impl Body {
             environment,
             choice,
             shadow,
+            backend,
         })
     }
 
@@ -627,7 +632,14 @@ pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
         crate::stability::dumping::array_capacity(
             &body.loaded.panels,
             &body.laws,
-            (a.body.shadow.parse::<ShadowKind>()?, &Default::default()),
+            &|moved: &crate::mesh::Panels| {
+                let kind = a.body.shadow.parse::<ShadowKind>()?;
+                kind.build(
+                    moved,
+                    &Default::default(),
+                    super::accel(&body.backend, kind)?,
+                )
+            },
             choice.reference,
             trim,
             &drives,

@@ -541,14 +541,31 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
         eprintln!("bench-shadow: {label}: {} triangles", panels.panels.len());
         let k = crate::shadow::raycast::default_samples(panels.panels.len());
         let ray = RayCastShadow::new(&panels, k)?;
+        // The ray engine's BVH (watertight, f32): its CPU twin, and the GPU below.
+        let bvh = std::sync::Arc::new(crate::bvh::Bvh::build(
+            &panels,
+            &crate::tpmc::twins(&panels),
+        )?);
+        let ray_twin = crate::shadow::raycast::DeviceRayCast::new(
+            &panels,
+            k,
+            Box::new(crate::rays::TwinRays::new(bvh.clone())),
+        )?;
         let map_cpu = ShadowMap::new(Box::new(crate::shadow::shadow_map::CpuRaster), None)?;
         #[cfg(feature = "gpu")]
-        let map_gpu = match &backend {
-            Backend::Gpu(ctx) => Some(ShadowMap::new(
-                Box::new(crate::gpu::ShadowMapGpu::new(ctx.clone())?),
-                None,
-            )?),
-            Backend::Cpu => None,
+        let (map_gpu, ray_gpu) = match &backend {
+            Backend::Gpu(ctx) => (
+                Some(ShadowMap::new(
+                    Box::new(crate::gpu::ShadowMapGpu::new(ctx.clone())?),
+                    None,
+                )?),
+                Some(crate::shadow::raycast::DeviceRayCast::new(
+                    &panels,
+                    k,
+                    Box::new(crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?),
+                )?),
+            ),
+            Backend::Cpu => (None, None),
         };
         #[cfg_attr(
             not(feature = "gpu"),
@@ -558,11 +575,16 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
             ("none".into(), &crate::shadow::BackFaceOnly, None),
             ("panel".into(), &PanelTest, None),
             ("raycast".into(), &ray, Some(k)),
+            ("raycast-twin".into(), &ray_twin, Some(k)),
             ("map-cpu".into(), &map_cpu, None),
         ];
         #[cfg(feature = "gpu")]
         if let Some(m) = &map_gpu {
             methods.push(("map-gpu".into(), m, None));
+        }
+        #[cfg(feature = "gpu")]
+        if let Some(m) = &ray_gpu {
+            methods.push(("raycast-gpu".into(), m, Some(k)));
         }
         let reference = RayCastShadow::new(&panels, bench::reference_samples(panels.panels.len()))?;
         rows.extend(bench::bench_mesh(

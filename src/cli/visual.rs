@@ -26,13 +26,14 @@ pub(super) struct AttitudeFields {
 pub(super) fn attitude_fields(o: &AttitudeOpts, command: &str) -> Result<AttitudeFields> {
     let loaded = o.mesh.load()?;
     let (flows, environment, accommodation_note) = env::flows(&o.flow, &o.env, &loaded.mesh)?;
-    let shadow = o.shadows.shadow.parse::<ShadowKind>()?.build(
+    let kind = o.shadows.shadow.parse::<ShadowKind>()?;
+    let shadow = kind.build(
         &loaded.panels,
         &crate::shadow::ShadowOptions {
             samples: o.shadows.shadow_samples,
             map_res: o.shadows.map_res,
         },
-        Default::default(),
+        super::accel(&super::choose_backend(&o.backend, o.quiet)?, kind)?,
     )?;
     let choice =
         crate::database::default_reference(&loaded.mesh, &loaded.panels, None, None, None)?;

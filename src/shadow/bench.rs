@@ -176,7 +176,9 @@ pub fn bench_mesh(
         if let Some(k) = rays {
             let u = FlowAngles::from_degrees(atts[0].0, atts[0].1).flow_dir_body();
             let front = p.panels.iter().filter(|q| -u.dot(q.normal) > 0.0).count();
-            row.rays_per_s_per_thread = Some((front * k) as f64 / med / threads);
+            // A GPU's rays are the device's, not any CPU thread's.
+            let per = if name.ends_with("-gpu") { 1.0 } else { threads };
+            row.rays_per_s_per_thread = Some((front * k) as f64 / med / per);
             if row.note.is_empty() {
                 row.note = format!("{k} rays/panel");
             }
@@ -190,7 +192,7 @@ pub fn bench_mesh(
 /// The markdown table.
 pub fn markdown(rows: &[BenchRow], reference_note: &str) -> String {
     let f = |v: Option<f64>, fmt: &dyn Fn(f64) -> String| v.map_or("—".to_string(), fmt);
-    let mut s = "| mesh | triangles | method | ms/attitude | lit-area error | abs ΔC_D | abs ΔC_m | rays/s/thread | note |\n|---|---|---|---|---|---|---|---|---|\n".to_string();
+    let mut s = "| mesh | triangles | method | ms/attitude | lit-area error | abs ΔC_D | abs ΔC_m | rays/s (per CPU thread; -gpu: device) | note |\n|---|---|---|---|---|---|---|---|---|\n".to_string();
     for r in rows {
         s += &format!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",

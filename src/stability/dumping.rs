@@ -13,7 +13,7 @@ use crate::error::Result;
 use crate::frames::FlowAngles;
 use crate::gsi::PanelLaw;
 use crate::mesh::Panels;
-use crate::shadow::{ShadowKind, ShadowOptions};
+
 use glam::DVec3;
 
 /// Seconds in a Julian year.
@@ -134,14 +134,19 @@ pub struct Drive {
     pub sense: f64,
 }
 
+/// Builds the shadow method of a moved geometry.
+pub type ShadowBuilder<'a> =
+    dyn Fn(&Panels) -> Result<Box<dyn crate::shadow::ShadowMethod>> + Sync + 'a;
+
 /// Capacity per axis over a solar-array angle θ ∈ ±`limit_deg` (`steps` values) at the trim
 /// attitude: each drive turns its panels by `sense·θ` about its hinge, the shadow method is rebuilt
-/// for the moved geometry, and the drag increment is over θ = 0.
+/// for the moved geometry by `shadow` (e.g. [`ShadowKind::build`]), and the drag increment is
+/// over θ = 0.
 #[allow(clippy::too_many_arguments)]
 pub fn array_capacity(
     panels: &Panels,
     laws: &[PanelLaw],
-    shadow: (ShadowKind, &ShadowOptions),
+    shadow: &ShadowBuilder<'_>,
     reference: Reference,
     trim_deg: (f64, f64),
     drives: &[Drive],
@@ -155,7 +160,7 @@ pub fn array_capacity(
         for d in drives {
             moved = moved.rotated(&d.panels, d.axis, d.point, d.sense * theta_deg.to_radians());
         }
-        let method = shadow.0.build(&moved, shadow.1, Default::default())?;
+        let method = shadow(&moved)?;
         Case {
             panels: &moved,
             laws: laws.to_vec(),
@@ -186,6 +191,7 @@ mod tests {
     use crate::gsi::{FreeStream, GsiModel, PanelLaw, Species, SurfaceParams};
     use crate::mesh::generate;
     use crate::shadow::BackFaceOnly;
+    use crate::shadow::{ShadowKind, ShadowOptions};
 
     /// A flat plate (Newton) at pitch offset α from edge-on, moment about a point d = 1 m behind
     /// it in its own plane: by hand, the force per q is 2 sin²α A along the plate normal and the
@@ -266,7 +272,7 @@ mod tests {
         let cap = array_capacity(
             &p,
             &[law],
-            (ShadowKind::None, &opts),
+            &|p: &Panels| ShadowKind::None.build(p, &opts, Default::default()),
             r,
             (0.0, 0.0),
             &[drive],
