@@ -7,9 +7,9 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use fmfray::aero::Reference;
+use fmfray::database::shadow_bench::{evaluate, lit_area};
 use fmfray::gsi::{FreeStream, GsiModel, PanelLaw, Species, SurfaceParams};
 use fmfray::mesh::generate;
-use fmfray::shadow::bench::{evaluate, lit_area};
 use fmfray::shadow::{panel::PanelTest, raycast, shadow_map, BackFaceOnly, ShadowMethod};
 use std::hint::black_box;
 use std::time::Duration;

@@ -279,3 +279,30 @@ impl Builder<'_> {
         (axis, Some(mid))
     }
 }
+
+/// For each panel, a coincident panel with the same corners and the opposite normal (the back
+/// face of a two-sided sheet), or `u32::MAX`.
+pub fn twins(panels: &Panels) -> Vec<u32> {
+    let key = |c: &[DVec3; 3]| {
+        let mut k = c.map(|v| v.to_array().map(f64::to_bits));
+        k.sort_unstable();
+        k
+    };
+    let mut map: rustc_hash::FxHashMap<[[u64; 3]; 3], Vec<u32>> = Default::default();
+    for (i, c) in panels.corners.iter().enumerate() {
+        map.entry(key(c)).or_default().push(i as u32);
+    }
+    let mut twin = vec![u32::MAX; panels.panels.len()];
+    for ids in map.values().filter(|v| v.len() > 1) {
+        for &i in ids {
+            let ni = panels.panels[i as usize].normal;
+            if let Some(&j) = ids
+                .iter()
+                .find(|&&j| panels.panels[j as usize].normal.dot(ni) < -0.999)
+            {
+                twin[i as usize] = j;
+            }
+        }
+    }
+    twin
+}

@@ -244,15 +244,6 @@ impl GpuMaterial {
 }
 
 impl GpuSums {
-    /// The f64 panel sums these f32 totals stand for.
-    pub fn to_panel_sums(&self) -> crate::aero::PanelSums {
-        crate::aero::PanelSums {
-            force: DVec3::from_array(self.force.map(f64::from)),
-            moment: DVec3::from_array(self.moment.map(f64::from)),
-            projected_area: f64::from(self.projected_area),
-        }
-    }
-
     /// Adds another sum component-wise (f32).
     pub fn add(&self, o: &Self) -> Self {
         let a = |x: [f32; 3], y: [f32; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];

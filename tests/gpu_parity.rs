@@ -70,7 +70,10 @@ fn twin_rows(
     let mut totals = vec![GpuSums::default(); atts.len()];
     panel_forces(&params, &gp, &mats, &atts, &[], &mut partials, &mut []);
     reduce_sums(&params, &partials, &mut totals);
-    let sums: Vec<_> = totals.iter().map(GpuSums::to_panel_sums).collect();
+    let sums: Vec<_> = totals
+        .iter()
+        .map(fmfray::aero::PanelSums::from_gpu)
+        .collect();
     fmfray::database::rows_from_sums(grid, &sums, reference)
 }
 

@@ -6,12 +6,12 @@
 mod common;
 use common::*;
 use fmfray::aero::{integrate, PanelSums, Reference};
+use fmfray::database::shadow_bench::lit_area;
 use fmfray::database::Case;
 use fmfray::frames::{mesh_to_body, FlowAngles};
 use fmfray::gsi::GsiModel;
 use fmfray::mesh::generate::{self, MeshBuilder};
 use fmfray::mesh::{Mesh, Panels};
-use fmfray::shadow::bench::lit_area;
 use fmfray::shadow::shadow_map::{CpuRaster, ShadowMap};
 use fmfray::shadow::{panel, raycast::RayCastShadow, BackFaceOnly, ShadowMethod};
 use glam::{DVec2, DVec3};
@@ -494,7 +494,7 @@ fn map_default_resolution_is_accurate() {
         }
         let rays = RayCastShadow::new(&p, 4096).unwrap();
         let mut worst: f64 = 0.0;
-        for (a, b) in fmfray::shadow::bench::attitudes(7) {
+        for (a, b) in fmfray::database::shadow_bench::attitudes(7) {
             let u = FlowAngles::from_degrees(a, b).flow_dir_body();
             let truth = lit_area(&p, &rays.lit(&p, u).unwrap(), u);
             let got = lit_area(&p, &map.lit(&p, u).unwrap(), u);

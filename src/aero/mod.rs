@@ -8,6 +8,17 @@ use crate::frames::FlowAngles;
 use crate::gsi::PanelLaw;
 use crate::mesh::Panel;
 use crate::shadow::LitPanel;
+
+impl PanelSums {
+    /// The f64 sums that a GPU kernel's f32 totals stand for.
+    pub fn from_gpu(s: &crate::layout::GpuSums) -> Self {
+        Self {
+            force: DVec3::from_array(s.force.map(f64::from)),
+            moment: DVec3::from_array(s.moment.map(f64::from)),
+            projected_area: f64::from(s.projected_area),
+        }
+    }
+}
 use glam::DVec3;
 use rayon::prelude::*;
 

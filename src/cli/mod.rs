@@ -493,8 +493,9 @@ pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
 }
 
 fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
+    use crate::database::shadow_bench as bench;
     use crate::shadow::{
-        bench, panel::PanelTest, raycast::RayCastShadow, shadow_map::ShadowMap, ShadowMethod,
+        panel::PanelTest, raycast::RayCastShadow, shadow_map::ShadowMap, ShadowMethod,
     };
     if a.time_cap.is_nan() || a.time_cap <= 0.0 || a.attitudes == 0 {
         return Err(Error::parameter(
@@ -544,7 +545,7 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
         // The ray engine's BVH (watertight, f32): its CPU twin, and the GPU below.
         let bvh = std::sync::Arc::new(crate::bvh::Bvh::build(
             &panels,
-            &crate::tpmc::twins(&panels),
+            &crate::bvh::twins(&panels),
         )?);
         let ray_twin = crate::shadow::raycast::DeviceRayCast::new(
             &panels,

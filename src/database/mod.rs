@@ -1,5 +1,7 @@
 //! The aerodynamic database: an α/β grid of coefficient sets for one mesh, model and free stream.
 
+pub mod shadow_bench;
+
 use crate::aero::{integrate, Coefficients, PanelSums, Reference};
 use crate::error::{Error, Result};
 use crate::frames::{mesh_to_body, FlowAngles};

@@ -570,7 +570,7 @@ impl<'c> PanelForcesGpu<'c> {
         let sums = (0..n_att)
             .map(|a| {
                 (0..self.chunks.len()).fold(PanelSums::default(), |acc, ci| {
-                    acc + totals[ci * n_att + a].to_panel_sums()
+                    acc + PanelSums::from_gpu(&totals[ci * n_att + a])
                 })
             })
             .collect();

@@ -12,7 +12,6 @@
 //! | `raycast` | `K` stratified rays per panel on a parry3d BVH ([`raycast`]) | k/K | O(K N log N) |
 //! | `map` | orthographic shadow map, GPU or CPU twin ([`shadow_map`]) | visible/covered pixels | O(N + pixels) |
 
-pub mod bench;
 pub mod panel;
 pub mod raycast;
 pub mod shadow_map;
@@ -113,7 +112,7 @@ impl ShadowKind {
             ShadowKind::Panel => Box::new(panel::PanelTest),
             ShadowKind::Raycast => match accel.rays {
                 Some(open) => {
-                    let bvh = crate::bvh::Bvh::build(panels, &crate::tpmc::twins(panels))?;
+                    let bvh = crate::bvh::Bvh::build(panels, &crate::bvh::twins(panels))?;
                     Box::new(raycast::DeviceRayCast::new(
                         panels,
                         samples(),

@@ -200,7 +200,7 @@ impl<'a> Tpmc<'a> {
         let margin = 1e-3 * diag.max(1e-9);
         lo -= DVec3::splat(margin);
         hi += DVec3::splat(margin);
-        let twin = twins(panels);
+        let twin = crate::bvh::twins(panels);
         let nodes = injection_tree(panels, margin);
         Ok(Self {
             panels,
@@ -944,31 +944,4 @@ fn from_array(a: [f64; 9]) -> Coefficients {
         cmz: a[8],
         aproj_m2: 0.0,
     }
-}
-
-/// For each panel, a coincident panel with the same corners and the opposite normal (the back
-/// face of a two-sided sheet), or `u32::MAX`.
-pub fn twins(panels: &Panels) -> Vec<u32> {
-    let key = |c: &[DVec3; 3]| {
-        let mut k = c.map(|v| v.to_array().map(f64::to_bits));
-        k.sort_unstable();
-        k
-    };
-    let mut map: rustc_hash::FxHashMap<[[u64; 3]; 3], Vec<u32>> = Default::default();
-    for (i, c) in panels.corners.iter().enumerate() {
-        map.entry(key(c)).or_default().push(i as u32);
-    }
-    let mut twin = vec![u32::MAX; panels.panels.len()];
-    for ids in map.values().filter(|v| v.len() > 1) {
-        for &i in ids {
-            let ni = panels.panels[i as usize].normal;
-            if let Some(&j) = ids
-                .iter()
-                .find(|&&j| panels.panels[j as usize].normal.dot(ni) < -0.999)
-            {
-                twin[i as usize] = j;
-            }
-        }
-    }
-    twin
 }

@@ -2,19 +2,20 @@
 //! high-resolution reference.
 //!
 //! * Time: median over the attitudes of one full evaluation (shadow method + panel sums) \[ms\].
-//! * Reference: ray casting with many samples per panel (256 below 20k triangles, 64 below
-//!   200k, 16 above), the "highest-resolution answer" (REFERENCE.md §3.1: ray casting is exact
-//!   for hyperthermal flow as the sample count grows).
-//! * Errors: worst over the attitudes of the lit area's relative error, |ΔC_D| and |ΔC_m|.
+//! * Reference: ray casting with many samples per panel (4096 below 2k triangles, 1024 below 20k,
+//!   64 below 200k, 16 above), the "highest-resolution answer" (REFERENCE.md §3.1: ray casting is
+//!   exact for hyperthermal flow as the sample count grows).
+//! * Errors: worst over the attitudes of the projected lit area's (`Σ f A γ`) relative error,
+//!   |ΔC_D| and |ΔC_m|.
 //! * A method whose time, extrapolated linearly in N from the previous mesh, would exceed the time
 //!   cap is not run and is marked.
 
-use super::{LitPanel, ShadowMethod};
 use crate::aero::{integrate, Coefficients, Reference};
 use crate::error::Result;
 use crate::frames::FlowAngles;
 use crate::gsi::PanelLaw;
 use crate::mesh::Panels;
+use crate::shadow::{LitPanel, ShadowMethod};
 use glam::DVec3;
 use std::time::Instant;
 
