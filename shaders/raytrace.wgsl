@@ -75,11 +75,14 @@ struct TpmcParams {
 struct TpmcAttitude {
     flow_dir: vec3<f32>,
     stream: u32,
-    cum: array<f32, 8>,
-    x: array<f32, 8>,
-    w1: array<f32, 8>,
-    w2: array<f32, 8>,
-    ex: array<f32, 8>,
+    n_boxes: u32,
+    n_faces: u32,
+    stratified: u32,
+    _pad: u32,
+    box_lo: array<vec4<f32>, 16>,
+    box_hi: array<vec4<f32>, 16>,
+    face_a: array<vec4<f32>, 96>,
+    face_b: array<vec4<f32>, 96>,
 }
 
 struct TpmcSums {
@@ -396,6 +399,16 @@ fn ray_shadow(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // --- TPMC ------------------------------------------------------------------------------------
 
+fn meets_box(r: RayPre, lo: vec3<f32>, hi: vec3<f32>) -> bool {
+    let ta = (lo - r.org) * r.inv;
+    let tb = (hi - r.org) * r.inv;
+    let mn = min(ta, tb);
+    let mx = max(ta, tb);
+    let t0 = max(max(max(0.0, mn.x), mn.y), mn.z);
+    let t1 = min(min(mx.x, mx.y), mx.z);
+    return t0 <= t1;
+}
+
 fn inflow_normal(x: f32, w1: f32, w2: f32, e: f32, r: ptr<function, Rng>) -> f32 {
     if x < -1.0 {
         loop {
@@ -515,33 +528,80 @@ fn tpmc(@builtin(global_invocation_id) gid: vec3<u32>) {
     var out = TpmcSums(vec3<f32>(0.0), 0u, vec3<f32>(0.0), 0u, 0u, 0u, 0u, 0u, 0u,
         array<u32, 3>(0u, 0u, 0u));
     let c = g % tp.per_batch;
-    let start = batch_start[j] + c * tp.chunk;
+    let first = batch_start[j];
+    let count = batch_start[j + 1u] - first;
+    let start = first + c * tp.chunk;
     let end = min(start + tp.chunk, batch_start[j + 1u]);
-    let at = atts[slot];
-    let u = at.flow_dir;
+    let u = atts[slot].flow_dir;
+    let stream = atts[slot].stream;
+    let n_faces = atts[slot].n_faces;
+    let n_boxes = atts[slot].n_boxes;
+    let stratified = atts[slot].stratified != 0u;
+    var srng = rng_new(vec2<u32>(tp.seed.x ^ 1u, tp.seed.y ^ 0x5bd1e995u), stream, first);
+    let shift = uniform01(&srng);
     for (var i = start; i < end; i++) {
-        var rng = rng_new(tp.seed, at.stream, i);
-        let pick = uniform01(&rng);
+        var rng = rng_new(tp.seed, stream, i);
+        out.particles += 1u;
+        var pick: f32;
+        if stratified {
+            pick = (f32(i - first) + uniform01(&rng)) / f32(count);
+        } else {
+            pick = uniform01(&rng);
+        }
         var f = 0u;
-        while f < 5u && pick >= at.cum[f] {
+        while f + 1u < n_faces && pick >= atts[slot].face_a[f].x {
             f += 1u;
         }
-        let k = f / 2u;
-        let at_hi = f % 2u == 1u;
+        var below = 0.0;
+        if f > 0u {
+            below = atts[slot].face_a[f - 1u].x;
+        }
+        let fa = atts[slot].face_a[f];
+        let fb = atts[slot].face_b[f];
+        let b = u32(fb.y);
+        let k = u32(fb.z);
+        let at_hi = fb.w != 0.0;
+        let lo = atts[slot].box_lo[b].xyz;
+        let hi = atts[slot].box_hi[b].xyz;
         let k1 = (k + 1u) % 3u;
         let k2 = (k + 2u) % 3u;
         let n_in = select(1.0, -1.0, at_hi);
         var pos = vec3<f32>(0.0);
-        pos[k] = select(tp.lo[k], tp.hi[k], at_hi);
-        pos[k1] = tp.lo[k1] + uniform01(&rng) * (tp.hi[k1] - tp.lo[k1]);
-        pos[k2] = tp.lo[k2] + uniform01(&rng) * (tp.hi[k2] - tp.lo[k2]);
-        let z = inflow_normal(at.x[f], at.w1[f], at.w2[f], at.ex[f], &rng);
+        pos[k] = select(lo[k], hi[k], at_hi);
+        var along: f32;
+        var across: f32;
+        if stratified {
+            along = clamp((pick - below) / (fa.x - below), 0.0, 1.0);
+        } else {
+            along = uniform01(&rng);
+        }
+        pos[k1] = lo[k1] + along * (hi[k1] - lo[k1]);
+        if stratified {
+            let x = f32(reverseBits(i - first) >> 8u) * (1.0 / 16777216.0) + shift;
+            across = x - floor(x);
+        } else {
+            across = uniform01(&rng);
+        }
+        pos[k2] = lo[k2] + across * (hi[k2] - lo[k2]);
+        let z = inflow_normal(fa.y, fa.z, fa.w, fb.x, &rng);
         let g2 = gauss_half_pair(&rng);
         var v = vec3<f32>(0.0);
         v[k] = n_in * z * tp.inv_s;
         v[k1] = u[k1] + g2.x * tp.inv_s;
         v[k2] = u[k2] + g2.y * tp.inv_s;
-        out.particles += 1u;
+        if n_boxes > 1u {
+            let r = ray_pre(pos, -v);
+            var earlier = false;
+            for (var cb = 0u; cb < n_boxes; cb++) {
+                if cb != b && meets_box(r, atts[slot].box_lo[cb].xyz, atts[slot].box_hi[cb].xyz) {
+                    earlier = true;
+                    break;
+                }
+            }
+            if earlier {
+                continue;
+            }
+        }
         var hits = 0u;
         loop {
             let speed = length(v);

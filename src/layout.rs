@@ -467,25 +467,45 @@ pub struct TpmcParams {
     pub n_attitudes: u32,
 }
 
-/// One attitude of GPU TPMC: gas direction, RNG stream and the six injection faces
-/// (`−x, +x, −y, +y, −z, +z`), all computed in f64 on the host.
+/// Most injection boxes of one GPU TPMC attitude (= `tpmc::MAX_INJECTION_BOXES`).
+pub const TPMC_MAX_BOXES: usize = 16;
+/// Most injection faces of one GPU TPMC attitude.
+pub const TPMC_MAX_FACES: usize = 6 * TPMC_MAX_BOXES;
+
+/// One attitude of GPU TPMC: gas direction, RNG stream, and the injection surface of
+/// `tpmc::Tpmc::inflow` (boxes, BVH frame \[m\], and their faces with inflow), all computed in
+/// f64 on the host.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Zeroable, Pod, PartialEq)]
+#[derive(Clone, Copy, Debug, Zeroable, Pod, PartialEq)]
 pub struct TpmcAttitude {
     /// Gas direction (unit, body frame).
     pub flow_dir: [f32; 3],
     /// RNG stream (the attitude's index in the grid).
     pub stream: u32,
-    /// Cumulative flux fraction of faces `0..=k` (the last with inflow is exactly 1).
-    pub cum: [f32; 8],
-    /// Normal speed ratio `x = s u·n_in` of each face.
-    pub x: [f32; 8],
-    /// Mixture weight `x (√π/2) erfc(−x)` of the inflow sampler (x ≥ 0).
-    pub w1: [f32; 8],
-    /// Mixture weight `1 − e^{−x²}/2`.
-    pub w2: [f32; 8],
-    /// `e^{−x²}`.
-    pub ex: [f32; 8],
+    /// Boxes in use.
+    pub n_boxes: u32,
+    /// Faces in use.
+    pub n_faces: u32,
+    /// 1: stratified entry (`Injection::Tight`); 0: plain uniform draws.
+    pub stratified: u32,
+    /// Padding.
+    pub _pad: u32,
+    /// Box lower corners `(x, y, z, 0)`.
+    pub box_lo: [[f32; 4]; TPMC_MAX_BOXES],
+    /// Box upper corners.
+    pub box_hi: [[f32; 4]; TPMC_MAX_BOXES],
+    /// Per face: cumulative flux fraction of faces `0..=f` (the last exactly 1), normal speed
+    /// ratio `x = s u·n_in`, sampler weights `x (√π/2) erfc(−x)` and `1 − e^{−x²}/2`.
+    pub face_a: [[f32; 4]; TPMC_MAX_FACES],
+    /// Per face: `e^{−x²}`, box index, axis, 1 for the box's upper face (small integers, exact
+    /// in f32).
+    pub face_b: [[f32; 4]; TPMC_MAX_FACES],
+}
+
+impl Default for TpmcAttitude {
+    fn default() -> Self {
+        Zeroable::zeroed()
+    }
 }
 
 /// Sums of one GPU TPMC invocation (its particles, all in one batch), in units of `V` (the
@@ -550,7 +570,7 @@ pub const RAY_SIZES: [(&str, usize); 11] = [
     ("RayShadowOut", 16),
     ("GpuScatter", 32),
     ("TpmcParams", 80),
-    ("TpmcAttitude", 176),
+    ("TpmcAttitude", 3616),
     ("TpmcSums", 64),
 ];
 const _: () = assert!(size_of::<GpuBvhNode>() == 32);
@@ -560,5 +580,5 @@ const _: () = assert!(size_of::<RayShadowParams>() == 32);
 const _: () = assert!(size_of::<RayShadowOut>() == 16);
 const _: () = assert!(size_of::<GpuScatter>() == 32);
 const _: () = assert!(size_of::<TpmcParams>() == 80);
-const _: () = assert!(size_of::<TpmcAttitude>() == 176);
+const _: () = assert!(size_of::<TpmcAttitude>() == 3616);
 const _: () = assert!(size_of::<TpmcSums>() == 64);

@@ -272,11 +272,13 @@ fn raytrace_layouts_match_rust() {
             vec![
                 ("flow_dir", offset_of!(TpmcAttitude, flow_dir)),
                 ("stream", offset_of!(TpmcAttitude, stream)),
-                ("cum", offset_of!(TpmcAttitude, cum)),
-                ("x", offset_of!(TpmcAttitude, x)),
-                ("w1", offset_of!(TpmcAttitude, w1)),
-                ("w2", offset_of!(TpmcAttitude, w2)),
-                ("ex", offset_of!(TpmcAttitude, ex)),
+                ("n_boxes", offset_of!(TpmcAttitude, n_boxes)),
+                ("n_faces", offset_of!(TpmcAttitude, n_faces)),
+                ("stratified", offset_of!(TpmcAttitude, stratified)),
+                ("box_lo", offset_of!(TpmcAttitude, box_lo)),
+                ("box_hi", offset_of!(TpmcAttitude, box_hi)),
+                ("face_a", offset_of!(TpmcAttitude, face_a)),
+                ("face_b", offset_of!(TpmcAttitude, face_b)),
             ],
         ),
         (

@@ -375,14 +375,31 @@ fn v_groove_retro_reflects() {
         "v-groove: tpmc C_D {} ± {}, C_L {} ± {}, stats {:?}",
         c.cd, t.error.cd, c.cl, t.error.cl, t.stats
     );
-    // Molecules hitting within the ray offset (1e-5 of the size) of the apex are the only ones
-    // not retro-reflected exactly.
+    // C_D = 4 only as s → ∞: thermal motion lets a fraction ~1/s of the molecules miss the
+    // retro-reflection (hit once, or leave between the arms), C_D ≈ 4 − 1.5/s (an independent
+    // DSMC code, SPARTA in free-molecular mode, finds ≈ 1.45/s). At s = 10⁴: within 3σ + 0.5/s.
     assert!(
-        (c.cd - 4.0).abs() < 3.0 * t.error.cd + 1e-3,
+        (c.cd - (4.0 - 1.5e-4)).abs() < 3.0 * t.error.cd + 0.5e-4,
         "C_D {} ± {}",
         c.cd,
         t.error.cd
     );
+    // At s = 100 the gap (4 − C_D)·s is resolved on every engine: 1.5 within ±0.2.
+    for (engine, row) in run_all(
+        &m,
+        maxwell(100.0, 0.3, 0.0),
+        r,
+        0.0,
+        0.0,
+        &TpmcOptions::default(),
+    ) {
+        let gap = (4.0 - row.row.coefficients.cd) * 100.0;
+        eprintln!(
+            "v-groove s = 100, {engine}: (4 − C_D)·s = {gap:.3} ± {:.3}",
+            100.0 * row.error.cd
+        );
+        assert!((gap - 1.5).abs() < 0.2, "{engine}: (4 − C_D)·s = {gap}");
+    }
     assert!(c.cl.abs() < 3.0 * t.error.cl + 1e-3 && c.cs.abs() < 1e-3);
     // Every molecule that enters hits exactly twice.
     assert!(t.stats.multi_hit_particles as f64 >= 0.999 * t.stats.hit_particles as f64);

@@ -458,10 +458,9 @@ pub struct TpmcArgs {
     /// CPU).
     #[arg(long, default_value = "auto")]
     pub backend: String,
-    /// Injection surface (cpu backend): tight (up to 16 tight boxes around the parts of the
-    /// body, chosen per attitude, entry points stratified per batch: exact weights, far less
-    /// noise per second) or box (the mesh's bounding box, as before). The gpu kernel injects
-    /// through the box.
+    /// Injection surface: tight (up to 16 tight boxes around the parts of the body, chosen per
+    /// attitude, entry points stratified per batch: exact weights, far less noise per second)
+    /// or box (the mesh's bounding box, as before).
     #[arg(long, default_value = "tight")]
     pub injection: String,
     /// Print the panel method and TPMC side by side (a markdown table on stdout; the database

@@ -402,6 +402,26 @@ pub fn shadow_panel(
 
 // --- TPMC ------------------------------------------------------------------------------------
 
+/// The base-2 radical inverse of `j` in \[0, 1), to 24 bits.
+#[inline]
+pub fn van_der_corput(j: u32) -> f32 {
+    (j.reverse_bits() >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// Whether the half-line from `r.org` along `r.dir` (`t ≥ 0`) meets the box `[lo, hi]`.
+#[inline]
+fn meets_box(r: &RayPre, lo: [f32; 4], hi: [f32; 4]) -> bool {
+    let mut t0 = 0.0f32;
+    let mut t1 = f32::MAX;
+    for i in 0..3 {
+        let ta = (lo[i] - r.org[i]) * r.inv[i];
+        let tb = (hi[i] - r.org[i]) * r.inv[i];
+        t0 = t0.max(ta.min(tb));
+        t1 = t1.min(ta.max(tb));
+    }
+    t0 <= t1
+}
+
 /// Flux-weighted inflow normal speed ratio (twin of `tpmc::sample::inflow_normal`, f32, with the
 /// face's precomputed mixture weights).
 pub fn inflow_normal(x: f32, w1: f32, w2: f32, e: f32, rng: &mut Rng) -> f32 {
@@ -523,33 +543,74 @@ pub fn tpmc(
         return out;
     }
     let c = g % p.per_batch;
-    let start = batch_start[j as usize] + c * p.chunk;
+    let first = batch_start[j as usize];
+    let count = batch_start[j as usize + 1] - first;
+    let start = first + c * p.chunk;
     let end = (start + p.chunk).min(batch_start[j as usize + 1]);
     let at = &atts[slot as usize];
     let u = at.flow_dir;
+    let stratified = at.stratified != 0;
+    // The batch's shift of the second face axis (its own stream, keyed by the batch's start).
+    let shift = Rng::new([p.seed[0] ^ 1, p.seed[1] ^ 0x5bd1_e995], at.stream, first).uniform();
     let mut i = start;
     while i < end {
         let mut rng = Rng::new(p.seed, at.stream, i);
-        let pick = rng.uniform();
+        out.particles += 1;
+        // Face by flux (stratified over the batch for `Tight`, as on the CPU path).
+        let pick = if stratified {
+            ((i - first) as f32 + rng.uniform()) / count as f32
+        } else {
+            rng.uniform()
+        };
         let mut f = 0usize;
-        while f < 5 && pick >= at.cum[f] {
+        while f + 1 < at.n_faces as usize && pick >= at.face_a[f][0] {
             f += 1;
         }
-        let k = f / 2;
-        let at_hi = f % 2 == 1;
+        let below = if f == 0 { 0.0 } else { at.face_a[f - 1][0] };
+        let (fa, fb) = (at.face_a[f], at.face_b[f]);
+        let b = fb[1] as usize;
+        let k = fb[2] as usize;
+        let at_hi = fb[3] != 0.0;
+        let (lo, hi) = (at.box_lo[b], at.box_hi[b]);
         let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
         let n_in = if at_hi { -1.0 } else { 1.0 };
         let mut pos = [0.0f32; 3];
-        pos[k] = if at_hi { p.hi[k] } else { p.lo[k] };
-        pos[k1] = p.lo[k1] + rng.uniform() * (p.hi[k1] - p.lo[k1]);
-        pos[k2] = p.lo[k2] + rng.uniform() * (p.hi[k2] - p.lo[k2]);
-        let z = inflow_normal(at.x[f], at.w1[f], at.w2[f], at.ex[f], &mut rng);
+        pos[k] = if at_hi { hi[k] } else { lo[k] };
+        let along = if stratified {
+            ((pick - below) / (fa[0] - below)).clamp(0.0, 1.0)
+        } else {
+            rng.uniform()
+        };
+        pos[k1] = lo[k1] + along * (hi[k1] - lo[k1]);
+        let across = if stratified {
+            let x = van_der_corput(i - first) + shift;
+            x - x.floor()
+        } else {
+            rng.uniform()
+        };
+        pos[k2] = lo[k2] + across * (hi[k2] - lo[k2]);
+        let z = inflow_normal(fa[1], fa[2], fa[3], fb[0], &mut rng);
         let g2 = rng.gauss_half_pair();
         let mut v = [0.0f32; 3];
         v[k] = n_in * z * p.inv_s;
         v[k1] = u[k1] + g2[0] * p.inv_s;
         v[k2] = u[k2] + g2[1] * p.inv_s;
-        out.particles += 1;
+        // A molecule whose straight past crosses another box entered there first: it counts as
+        // a particle that brings nothing (see `tpmc::Tpmc::inflow`).
+        if at.n_boxes > 1 {
+            let r = ray_pre(pos, [-v[0], -v[1], -v[2]]);
+            let mut earlier = false;
+            for cb in 0..at.n_boxes as usize {
+                if cb != b && meets_box(&r, at.box_lo[cb], at.box_hi[cb]) {
+                    earlier = true;
+                    break;
+                }
+            }
+            if earlier {
+                i += 1;
+                continue;
+            }
+        }
         let mut hits = 0u32;
         loop {
             let speed = length(v);

@@ -51,7 +51,7 @@ pub struct TpmcOptions {
     pub max_bounces: u32,
     /// Batches for the batch-means error (fixed, so results do not depend on threads).
     pub batches: usize,
-    /// Where molecules enter (CPU path; the ray engine's kernel uses [`Injection::Box`]).
+    /// Where molecules enter.
     pub injection: Injection,
 }
 
@@ -80,7 +80,7 @@ impl std::str::FromStr for Injection {
 }
 
 /// Most injection boxes of [`Injection::Tight`].
-pub const MAX_INJECTION_BOXES: usize = 16;
+pub const MAX_INJECTION_BOXES: usize = crate::layout::TPMC_MAX_BOXES;
 
 /// The injection surface of one attitude: boxes (body frame \[m\]) and their faces with the
 /// inward number flux of each, `A_f h(u·n_f)` \[m²\] in units of `n V`.
@@ -219,12 +219,6 @@ impl<'a> Tpmc<'a> {
     /// The control box `(lo, hi)` \[m\], body frame.
     pub fn control_box(&self) -> (DVec3, DVec3) {
         (self.lo, self.hi)
-    }
-
-    /// The six injection faces of the control box for gas direction `u`:
-    /// `(axis, at_hi, area, flux weight A h)`.
-    fn faces(&self, u: DVec3) -> [(usize, bool, f64, f64); 6] {
-        box_faces(self.lo, self.hi, u, self.s)
     }
 
     /// The injection surface of gas direction `u`. [`Injection::Tight`] takes the cut of the
@@ -595,27 +589,46 @@ impl<'a> Tpmc<'a> {
             .collect()
     }
 
-    /// The injection faces of gas direction `u` as the `tpmc` kernel reads them (f64 here,
-    /// rounded once): cumulative flux fractions, normal speed ratios and sampler weights.
-    pub fn gpu_attitude(&self, u: DVec3, stream: u32) -> crate::layout::TpmcAttitude {
-        let faces = self.faces(u);
-        let total: f64 = faces.iter().map(|f| f.3).sum();
-        let last = faces.iter().rposition(|f| f.3 > 0.0).unwrap_or(5);
+    /// The injection surface of gas direction `u` ([`Tpmc::inflow`]) as the `tpmc` kernel
+    /// reads it, in the BVH frame (`origin` subtracted): f64 here, rounded once.
+    pub fn gpu_attitude(
+        &self,
+        u: DVec3,
+        stream: u32,
+        injection: Injection,
+        origin: DVec3,
+    ) -> crate::layout::TpmcAttitude {
+        let inflow = self.inflow(u, injection);
         let mut a = crate::layout::TpmcAttitude {
             flow_dir: u.as_vec3().to_array(),
             stream,
+            n_boxes: inflow.boxes.len() as u32,
+            n_faces: inflow.faces.len() as u32,
+            stratified: u32::from(injection == Injection::Tight),
             ..Default::default()
         };
+        for (b, &(lo, hi)) in inflow.boxes.iter().enumerate() {
+            let (l, h) = ((lo - origin).as_vec3(), (hi - origin).as_vec3());
+            a.box_lo[b] = [l.x, l.y, l.z, 0.0];
+            a.box_hi[b] = [h.x, h.y, h.z, 0.0];
+        }
         let mut cum = 0.0;
-        for (f, &(k, at_hi, _, w)) in faces.iter().enumerate() {
+        let last = inflow.faces.len().saturating_sub(1);
+        for (f, &(b, k, at_hi, w)) in inflow.faces.iter().enumerate() {
             cum += w;
-            a.cum[f] = if f >= last { 1.0 } else { (cum / total) as f32 };
             let x = self.s * u[k] * if at_hi { -1.0 } else { 1.0 };
             let e = (-x * x).exp();
-            a.x[f] = x as f32;
-            a.w1[f] = (x * 0.5 * crate::gsi::flux::SQRT_PI * libm::erfc(-x)) as f32;
-            a.w2[f] = (1.0 - 0.5 * e) as f32;
-            a.ex[f] = e as f32;
+            a.face_a[f] = [
+                if f == last {
+                    1.0
+                } else {
+                    (cum / inflow.total) as f32
+                },
+                x as f32,
+                (x * 0.5 * crate::gsi::flux::SQRT_PI * libm::erfc(-x)) as f32,
+                (1.0 - 0.5 * e) as f32,
+            ];
+            a.face_b[f] = [e as f32, b as f32, k as f32, if at_hi { 1.0 } else { 0.0 }];
         }
         a
     }
@@ -676,7 +689,8 @@ impl<'a> Tpmc<'a> {
             .iter()
             .enumerate()
             .map(|(a, &(al, be))| {
-                self.gpu_attitude(FlowAngles::from_degrees(al, be).flow_dir_body(), a as u32)
+                let u = FlowAngles::from_degrees(al, be).flow_dir_body();
+                self.gpu_attitude(u, a as u32, opts.injection, bvh.origin)
             })
             .collect();
         // Enough attitudes per submission to fill a large GPU, few enough to show progress.
@@ -710,7 +724,7 @@ impl<'a> Tpmc<'a> {
             .iter()
             .map(|&(al, be)| {
                 let u = FlowAngles::from_degrees(al, be).flow_dir_body();
-                self.faces(u).iter().map(|f| f.3).sum()
+                self.inflow(u, opts.injection).total
             })
             .collect();
         Ok(self.rows(&attitudes, &weights, &accs, opts, reference))
