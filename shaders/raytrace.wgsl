@@ -70,6 +70,10 @@ struct TpmcParams {
     eps: f32,
     max_t: f32,
     n_attitudes: u32,
+    loads_scale: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 struct TpmcAttitude {
@@ -130,6 +134,7 @@ const NO_HIT: u32 = 0xffffffffu;
 @group(1) @binding(5) var<storage, read> batch_start: array<u32>;
 @group(1) @binding(6) var<storage, read> scatter: array<GpuScatter>;
 @group(1) @binding(7) var<storage, read_write> sums: array<TpmcSums>;
+@group(1) @binding(11) var<storage, read_write> loads: array<atomic<u32>>;
 
 // cast_rays (group 1, bindings 8–10)
 @group(1) @binding(8) var<uniform> n_rays: vec4<u32>;
@@ -399,6 +404,24 @@ fn ray_shadow(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // --- TPMC ------------------------------------------------------------------------------------
 
+// Adds x to the 64-bit word pair at w (low word first), carrying into the high word.
+fn add64(w: u32, x: u32) {
+    let old = atomicAdd(&loads[w], x);
+    if old + x < old {
+        atomicAdd(&loads[w + 1u], 1u);
+    }
+}
+
+// Records Δv on panel `id` (slot 0 only: --panel-out has one attitude).
+fn record_load(id: u32, dv: vec3<f32>) {
+    let base = id * 16u;
+    for (var c = 0u; c < 3u; c++) {
+        let q = u32(round(abs(dv[c]) * tp.loads_scale));
+        add64(base + 4u * c + select(0u, 2u, dv[c] < 0.0), q);
+    }
+    atomicAdd(&loads[base + 12u], 1u);
+}
+
 fn meets_box(r: RayPre, lo: vec3<f32>, hi: vec3<f32>) -> bool {
     let ta = (lo - r.org) * r.inv;
     let tb = (hi - r.org) * r.inv;
@@ -626,6 +649,9 @@ fn tpmc(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             let vout = reflect_kernel(scatter[panels[id].material], v, n, hits == 0u, &rng);
             let dv = v - vout;
+            if tp.loads_scale > 0.0 && slot == 0u {
+                record_load(id, dv);
+            }
             out.force = out.force + dv;
             out.moment = out.moment + cross(hp - tp.ref_point, dv);
             hits += 1u;

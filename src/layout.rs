@@ -465,7 +465,16 @@ pub struct TpmcParams {
     pub max_t: f32,
     /// Attitudes in this dispatch.
     pub n_attitudes: u32,
+    /// Fixed-point scale of the per-panel loads (`Δv·scale` rounded, summed in 64 bits);
+    /// 0: no loads recorded.
+    pub loads_scale: f32,
+    /// Padding.
+    pub _pad: [u32; 3],
 }
+
+/// Per-panel load words of GPU TPMC: for x, y, z the positive and the negative part of `Σ Δv`
+/// as 64-bit fixed point (low word first), then the hit count (written with atomics).
+pub const LOAD_WORDS: usize = 16;
 
 /// Most injection boxes of one GPU TPMC attitude (= `tpmc::MAX_INJECTION_BOXES`).
 pub const TPMC_MAX_BOXES: usize = 16;
@@ -569,7 +578,7 @@ pub const RAY_SIZES: [(&str, usize); 11] = [
     ("RayShadowParams", 32),
     ("RayShadowOut", 16),
     ("GpuScatter", 32),
-    ("TpmcParams", 80),
+    ("TpmcParams", 96),
     ("TpmcAttitude", 3616),
     ("TpmcSums", 64),
 ];
@@ -579,6 +588,6 @@ const _: () = assert!(size_of::<GpuRayPanel>() == 32);
 const _: () = assert!(size_of::<RayShadowParams>() == 32);
 const _: () = assert!(size_of::<RayShadowOut>() == 16);
 const _: () = assert!(size_of::<GpuScatter>() == 32);
-const _: () = assert!(size_of::<TpmcParams>() == 80);
+const _: () = assert!(size_of::<TpmcParams>() == 96);
 const _: () = assert!(size_of::<TpmcAttitude>() == 3616);
 const _: () = assert!(size_of::<TpmcSums>() == 64);

@@ -11,6 +11,10 @@ use crate::layout::*;
 use rayon::prelude::*;
 use std::sync::Arc;
 
+/// What `tpmc` returns: per-invocation sums, and with loads the first attitude's per-panel load
+/// words `[+x, −x, +y, −y, +z, −z, hits]` (fixed point, `1/loads_scale` per unit of `V`).
+pub type TpmcOutput = (Vec<TpmcSums>, Option<Vec<[u64; 7]>>);
+
 /// Runs the ray kernels on one uploaded [`Bvh`].
 pub trait RayDevice: Send + Sync {
     /// Who runs the kernels (for messages and the JSON record).
@@ -24,14 +28,17 @@ pub trait RayDevice: Send + Sync {
     fn cast(&self, rays: &[GpuRay]) -> Result<Vec<GpuHit>>;
 
     /// `tpmc` for each attitude of `atts`: returns `atts.len() × n_batches × per_batch` sums,
-    /// attitude-major, then by invocation (`batch · per_batch + sub-chunk`).
+    /// attitude-major, then by invocation (`batch · per_batch + sub-chunk`); with
+    /// `p.loads_scale > 0`, also the first attitude's per-panel load words (±x, ±y, ±z fixed
+    /// point, hits) for `n_panels` panels.
     fn tpmc(
         &self,
         p: &TpmcParams,
         atts: &[TpmcAttitude],
         batch_start: &[u32],
         scatter: &[GpuScatter],
-    ) -> Result<Vec<TpmcSums>>;
+        n_panels: usize,
+    ) -> Result<TpmcOutput>;
 }
 
 /// The kernels' f32 CPU twin, invocations in parallel with rayon.
@@ -83,10 +90,14 @@ impl RayDevice for TwinRays {
         atts: &[TpmcAttitude],
         batch_start: &[u32],
         scatter: &[GpuScatter],
-    ) -> Result<Vec<TpmcSums>> {
+        n_panels: usize,
+    ) -> Result<TpmcOutput> {
+        use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
         let per_att = (p.per_batch * p.n_batches) as usize;
         let b = &self.bvh;
-        Ok((0..atts.len() * per_att)
+        let words: Option<Vec<AtomicU64>> =
+            (p.loads_scale > 0.0).then(|| (0..7 * n_panels).map(|_| AtomicU64::new(0)).collect());
+        let sums = (0..atts.len() * per_att)
             .into_par_iter()
             .map(|k| {
                 raytrace::tpmc(
@@ -97,10 +108,17 @@ impl RayDevice for TwinRays {
                     &b.tris,
                     &b.panels,
                     scatter,
+                    words.as_deref(),
                     (k % per_att) as u32,
                     (k / per_att) as u32,
                 )
             })
-            .collect())
+            .collect();
+        let loads = words.map(|w| {
+            w.chunks(7)
+                .map(|c| std::array::from_fn(|i| c[i].load(Relaxed)))
+                .collect()
+        });
+        Ok((sums, loads))
     }
 }

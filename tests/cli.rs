@@ -1820,8 +1820,8 @@ fn gpu_raycast_shadows_through_the_cli() {
     );
 }
 
-/// `tpmc --backend gpu` writes the CPU's columns with results within 3 combined σ, and refuses
-/// `--panel-out` with advice.
+/// `tpmc --backend gpu` writes the CPU's columns with results within 3 combined σ, and its
+/// `--panel-out` loads (recorded on the device) sum to the database's C_D.
 #[test]
 fn gpu_tpmc_through_the_cli() {
     let args = [
@@ -1858,21 +1858,42 @@ fn gpu_tpmc_through_the_cli() {
         );
         assert_eq!(a[23], 200000.0);
     }
-    let one = [
+    let dir = tempfile::tempdir().unwrap();
+    let loads = dir.path().join("loads.csv");
+    let one = fmfray(&[
         "tpmc",
         "meshes/box_wing.obj",
         "--particles",
-        "20000",
+        "100000",
         "--backend",
         "gpu",
         "--panel-out",
-        "x.csv",
-    ];
-    let e = fmfray(&one);
-    assert!(!e.status.success());
+        loads.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(one.status.success(), "{}", stderr(&one));
+    let db = stdout(&one);
+    let row: Vec<f64> = db
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // The loads' x force (body frame) over q, summed, is C_X · A_ref.
+    let text = std::fs::read_to_string(&loads).unwrap();
+    let (mut fx, mut hits) = (0.0, 0.0);
+    for l in text.lines().skip(1) {
+        let v: Vec<&str> = l.split(',').collect();
+        let area: f64 = v[2].parse().unwrap();
+        fx += v[3].parse::<f64>().unwrap() * area;
+        hits += v[8].parse::<f64>().unwrap();
+    }
+    assert!(hits > 10_000.0, "{hits} hits");
     assert!(
-        stderr(&e).contains("--backend cpu or auto"),
-        "{}",
-        stderr(&e)
+        (fx / row[11] - row[5]).abs() <= 1e-5 * row[2],
+        "Σ loads x {} vs C_X·A_ref {}",
+        fx,
+        row[5] * row[11]
     );
 }

@@ -265,6 +265,7 @@ fn raytrace_layouts_match_rust() {
                 ("eps", offset_of!(TpmcParams, eps)),
                 ("max_t", offset_of!(TpmcParams, max_t)),
                 ("n_attitudes", offset_of!(TpmcParams, n_attitudes)),
+                ("loads_scale", offset_of!(TpmcParams, loads_scale)),
             ],
         ),
         (

@@ -557,6 +557,55 @@ fn deterministic_across_threads_and_panel_loads_sum() {
     .coefficients(&angles, &r);
     assert!((c.cd - a[0].row.coefficients.cd).abs() < 1e-12 * c.cd.abs());
     assert_eq!(hits, a[0].stats.hits);
+    // The ray engine records the first attitude's loads on the device (fixed point): they sum
+    // to its C_D to 1e-6 and count its hits; the GPU's match the twin's panel by panel (they
+    // differ only where f32 transcendentals round differently: Σ|ΔF| ≤ 1e-6 Σ|F|).
+    let bvh = std::sync::Arc::new(t.bvh().unwrap());
+    let twin = fmfray::rays::TwinRays::new(bvh.clone());
+    let device_loads = |dev: &dyn fmfray::rays::RayDevice| {
+        let (rows, loads) = t
+            .run_on_with_loads(&bvh, dev, &grid, &r, &opts, &|_| {})
+            .unwrap();
+        let sum: DVec3 = loads.force_over_q.iter().copied().sum();
+        let c = fmfray::aero::PanelSums {
+            force: sum,
+            moment: DVec3::ZERO,
+            projected_area: 0.0,
+        }
+        .coefficients(&angles, &r);
+        assert!(
+            (c.cd - rows[0].row.coefficients.cd).abs() < 1e-6 * c.cd.abs(),
+            "{}: Σ loads C_D {} vs {}",
+            dev.name(),
+            c.cd,
+            rows[0].row.coefficients.cd
+        );
+        assert_eq!(loads.hits.iter().sum::<u64>(), rows[0].stats.hits);
+        loads
+    };
+    #[cfg_attr(
+        not(feature = "gpu"),
+        expect(unused_variables, reason = "compared with the GPU's")
+    )]
+    let lt = device_loads(&twin);
+    #[cfg(feature = "gpu")]
+    if let Some(ctx) = gpu() {
+        let dev = fmfray::gpu::RaysGpu::new(ctx, &bvh).unwrap();
+        let lg = device_loads(&dev);
+        let (mut diff, mut total) = (0.0, 0.0);
+        for (a, b) in lt.force_over_q.iter().zip(&lg.force_over_q) {
+            diff += (*a - *b).length();
+            total += a.length();
+        }
+        eprintln!(
+            "device loads: GPU vs twin Σ|ΔF|/Σ|F| = {:.2e}",
+            diff / total
+        );
+        assert!(
+            diff <= 1e-6 * total,
+            "GPU loads differ from the twin's by {diff} of {total}"
+        );
+    }
 }
 
 /// Models without a scattering kernel and bad options are refused with the option named.

@@ -454,8 +454,7 @@ pub struct TpmcArgs {
     pub batches: usize,
     /// Where the particles fly: cpu (parry3d BVH, f64 positions, the reference), gpu (the
     /// `tpmc` kernel of shaders/raytrace.wgsl on any adapter, f32, Philox4x32 streams; fails
-    /// without one), auto (a hardware GPU when one exists, else the CPU; --panel-out keeps the
-    /// CPU).
+    /// without one), auto (a hardware GPU when one exists, else the CPU).
     #[arg(long, default_value = "auto")]
     pub backend: String,
     /// Injection surface: tight (up to 16 tight boxes around the parts of the body, chosen per

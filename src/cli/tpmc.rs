@@ -92,12 +92,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
             opts.particles, opts.seed, opts.max_bounces, opts.batches, lo.to_array(), hi.to_array()
         );
     }
-    // Per-panel loads are recorded on the CPU path only: `auto` keeps the CPU for them.
-    let backend = if a.panel_out.is_some() && a.backend == "auto" {
-        super::Backend::Cpu
-    } else {
-        super::choose_backend(&a.backend, a.quiet)?
-    };
+    let backend = super::choose_backend(&a.backend, a.quiet)?;
     let n_att = grid.attitudes().len();
     let progress = Progress::new(n_att * opts.batches, "batches", a.quiet);
     let t_run = Instant::now();
@@ -109,22 +104,20 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let (mut rows, loads) = match &backend {
         #[cfg(feature = "gpu")]
         super::Backend::Gpu(ctx) => {
-            if a.panel_out.is_some() {
-                return Err(Error::parameter(
-                    "--panel-out",
-                    "--backend gpu",
-                    "--backend cpu or auto (per-panel TPMC loads are recorded on the CPU path)",
-                ));
-            }
             let bvh = engine.bvh()?;
             let device = crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?;
             engine_name = crate::rays::RayDevice::name(&device);
-            (
-                engine.run_on(&bvh, &device, &grid, &reference, &opts, &|d| {
-                    progress.tick(d)
-                })?,
-                None,
-            )
+            let tick = |d| progress.tick(d);
+            if a.panel_out.is_some() {
+                let (rows, loads) =
+                    engine.run_on_with_loads(&bvh, &device, &grid, &reference, &opts, &tick)?;
+                (rows, Some(loads))
+            } else {
+                (
+                    engine.run_on(&bvh, &device, &grid, &reference, &opts, &tick)?,
+                    None,
+                )
+            }
         }
         super::Backend::Cpu if a.panel_out.is_some() => {
             let (rows, loads) =

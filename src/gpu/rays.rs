@@ -116,6 +116,10 @@ impl RaysGpu {
 
     /// Runs `pipe` with the BVH at group 0 and `(binding, buffer)`s at group 1 over `groups`
     /// workgroups, then copies `out` back.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "one dispatch of any of the three kernels"
+    )]
     fn dispatch<T: bytemuck::Pod>(
         &self,
         what: &str,
@@ -124,11 +128,12 @@ impl RaysGpu {
         out_binding: u32,
         out_len: usize,
         groups: [u32; 2],
-    ) -> Result<Vec<T>> {
+        extra: Option<(u32, u64, bool)>,
+    ) -> Result<(Vec<T>, Vec<u32>)> {
         let ctx = &self.ctx;
         let d = &ctx.device;
         let out_bytes = (out_len.max(1) * size_of::<T>()) as u64;
-        let staging = ctx.scoped(what, || {
+        let (staging, extra_staging) = ctx.scoped(what, || {
             let bufs: Vec<(u32, wgpu::Buffer)> = inputs
                 .iter()
                 .map(|&(i, bytes, uniform)| {
@@ -169,6 +174,34 @@ impl RaysGpu {
                 binding: out_binding,
                 resource: out.as_entire_binding(),
             });
+            // A second read-write binding (zeroed), read back when `extra.2`.
+            let extra_buf = extra.map(|(_, bytes, _)| {
+                d.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("fmf.ray_extra"),
+                    size: bytes.max(64),
+                    usage: wgpu::BufferUsages::STORAGE
+                        | wgpu::BufferUsages::COPY_SRC
+                        | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            });
+            if let (Some((binding, _, _)), Some(b)) = (extra, &extra_buf) {
+                entries.push(wgpu::BindGroupEntry {
+                    binding,
+                    resource: b.as_entire_binding(),
+                });
+            }
+            let extra_staging = match (extra, &extra_buf) {
+                (Some((_, bytes, true)), Some(_)) => {
+                    Some(d.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("fmf.ray_extra_readback"),
+                        size: bytes.max(64),
+                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    }))
+                }
+                _ => None,
+            };
             let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("fmf.ray_args"),
                 layout: &pipe.get_bind_group_layout(1),
@@ -177,6 +210,9 @@ impl RaysGpu {
             let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("fmf.raytrace"),
             });
+            if let Some(b) = &extra_buf {
+                enc.clear_buffer(b, 0, None);
+            }
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("fmf.raytrace"),
@@ -188,13 +224,20 @@ impl RaysGpu {
                 pass.dispatch_workgroups(groups[0], groups[1], 1);
             }
             enc.copy_buffer_to_buffer(&out, 0, &staging, 0, out_bytes);
+            if let (Some(b), Some(st)) = (&extra_buf, &extra_staging) {
+                enc.copy_buffer_to_buffer(b, 0, st, 0, st.size());
+            }
             ctx.queue.submit([enc.finish()]);
-            staging
+            (staging, extra_staging)
         })?;
         ctx.wait()?;
         let mut v: Vec<T> = read_buffer(ctx, &staging)?;
         v.truncate(out_len);
-        Ok(v)
+        let extra = match &extra_staging {
+            Some(b) => read_buffer(ctx, b)?,
+            None => Vec::new(),
+        };
+        Ok((v, extra))
     }
 
     /// Attitudes per dispatch for results of `per_att` bytes each.
@@ -227,17 +270,21 @@ impl RayDevice for RaysGpu {
                 stride: gx * RAY_WORKGROUP,
                 ..*p
             };
-            out.extend(self.dispatch::<RayShadowOut>(
-                "running ray_shadow",
-                &self.shadow,
-                &[
-                    (0, bytemuck::bytes_of(&q), true),
-                    (1, bytemuck::cast_slice(dirs), false),
-                ],
-                2,
-                n * dirs.len(),
-                [gx, dirs.len() as u32],
-            )?);
+            out.extend(
+                self.dispatch::<RayShadowOut>(
+                    "running ray_shadow",
+                    &self.shadow,
+                    &[
+                        (0, bytemuck::bytes_of(&q), true),
+                        (1, bytemuck::cast_slice(dirs), false),
+                    ],
+                    2,
+                    n * dirs.len(),
+                    [gx, dirs.len() as u32],
+                    None,
+                )?
+                .0,
+            );
         }
         Ok(out)
     }
@@ -249,17 +296,21 @@ impl RayDevice for RaysGpu {
             let groups = (part.len() as u32).div_ceil(RAY_WORKGROUP);
             let (gx, gy) = (groups.min(MAX_GROUPS), groups.div_ceil(MAX_GROUPS));
             let header = [part.len() as u32, gx * RAY_WORKGROUP, 0, 0];
-            out.extend(self.dispatch::<GpuHit>(
-                "running cast_rays",
-                &self.cast,
-                &[
-                    (8, bytemuck::cast_slice(&header), true),
-                    (9, bytemuck::cast_slice(part), false),
-                ],
-                10,
-                part.len(),
-                [gx, gy],
-            )?);
+            out.extend(
+                self.dispatch::<GpuHit>(
+                    "running cast_rays",
+                    &self.cast,
+                    &[
+                        (8, bytemuck::cast_slice(&header), true),
+                        (9, bytemuck::cast_slice(part), false),
+                    ],
+                    10,
+                    part.len(),
+                    [gx, gy],
+                    None,
+                )?
+                .0,
+            );
         }
         Ok(out)
     }
@@ -270,7 +321,8 @@ impl RayDevice for RaysGpu {
         atts: &[TpmcAttitude],
         batch_start: &[u32],
         scatter: &[GpuScatter],
-    ) -> Result<Vec<TpmcSums>> {
+        n_panels: usize,
+    ) -> Result<crate::rays::TpmcOutput> {
         let per_att = (p.per_batch * p.n_batches) as usize;
         let gx = (per_att as u32).div_ceil(RAY_WORKGROUP);
         if gx > MAX_GROUPS {
@@ -284,13 +336,25 @@ impl RayDevice for RaysGpu {
             ));
         }
         let per_bytes = (per_att * size_of::<TpmcSums>()) as u64;
+        let want_loads = p.loads_scale > 0.0;
+        let load_bytes = (n_panels * LOAD_WORDS * 4) as u64;
+        if want_loads && load_bytes > self.ctx.max_binding() {
+            return Err(Error::Gpu(format!(
+                "per-panel TPMC loads of {n_panels} panels need {} MB in one storage binding; use --backend cpu for --panel-out",
+                load_bytes >> 20
+            )));
+        }
         let mut out = Vec::with_capacity(per_att * atts.len());
-        for slots in atts.chunks(self.batch_len(per_bytes)) {
+        let mut loads = None;
+        for (c, slots) in atts.chunks(self.batch_len(per_bytes)).enumerate() {
+            // Loads are the first attitude's: recorded in the first dispatch only.
+            let record = want_loads && c == 0;
             let q = TpmcParams {
                 n_attitudes: slots.len() as u32,
+                loads_scale: if record { p.loads_scale } else { 0.0 },
                 ..*p
             };
-            out.extend(self.dispatch::<TpmcSums>(
+            let (sums, words) = self.dispatch::<TpmcSums>(
                 "running tpmc",
                 &self.tpmc,
                 &[
@@ -302,8 +366,30 @@ impl RayDevice for RaysGpu {
                 7,
                 per_att * slots.len(),
                 [gx, slots.len() as u32],
-            )?);
+                Some((11, if record { load_bytes } else { 64 }, record)),
+            )?;
+            out.extend(sums);
+            if record {
+                let join = |lo: u32, hi: u32| u64::from(lo) | (u64::from(hi) << 32);
+                loads = Some(
+                    words
+                        .chunks(LOAD_WORDS)
+                        .take(n_panels)
+                        .map(|w| {
+                            [
+                                join(w[0], w[1]),
+                                join(w[2], w[3]),
+                                join(w[4], w[5]),
+                                join(w[6], w[7]),
+                                join(w[8], w[9]),
+                                join(w[10], w[11]),
+                                u64::from(w[12]),
+                            ]
+                        })
+                        .collect(),
+                );
+            }
         }
-        Ok(out)
+        Ok((out, loads))
     }
 }

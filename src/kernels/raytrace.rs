@@ -422,6 +422,18 @@ fn meets_box(r: &RayPre, lo: [f32; 4], hi: [f32; 4]) -> bool {
     t0 <= t1
 }
 
+/// `record_load`: adds `Δv` on panel `id` to the fixed-point load words (64-bit halves as the
+/// shader's `add64`, here whole `u64`s: the integer sums are the same in any order).
+pub fn record_load(loads: &[std::sync::atomic::AtomicU64], scale: f32, id: u32, dv: V3) {
+    use std::sync::atomic::Ordering::Relaxed;
+    let base = id as usize * 7;
+    for c in 0..3 {
+        let q = (dv[c].abs() * scale).round() as u32;
+        loads[base + 2 * c + usize::from(dv[c] < 0.0)].fetch_add(u64::from(q), Relaxed);
+    }
+    loads[base + 6].fetch_add(1, Relaxed);
+}
+
 /// Flux-weighted inflow normal speed ratio (twin of `tpmc::sample::inflow_normal`, f32, with the
 /// face's precomputed mixture weights).
 pub fn inflow_normal(x: f32, w1: f32, w2: f32, e: f32, rng: &mut Rng) -> f32 {
@@ -522,7 +534,8 @@ pub fn reflect(k: &GpuScatter, v: V3, n: V3, first: bool, rng: &mut Rng) -> V3 {
     )
 }
 
-/// `tpmc`, invocation `g` of attitude slot `slot`: traces the particles
+/// `tpmc`, invocation `g` of attitude slot `slot` (with `loads`, slot 0 records per-panel
+/// loads as 7 words per panel: ±x, ±y, ±z, hits): traces the particles
 /// `batch_start[j] + c·chunk ..` (at most `chunk`, within batch `j = g / per_batch`,
 /// `c = g % per_batch`) and returns their sums.
 #[expect(clippy::too_many_arguments, reason = "the shader's bindings")]
@@ -534,6 +547,7 @@ pub fn tpmc(
     tris: &[GpuTri],
     panels: &[GpuRayPanel],
     scatter: &[GpuScatter],
+    loads: Option<&[std::sync::atomic::AtomicU64]>,
     g: u32,
     slot: u32,
 ) -> TpmcSums {
@@ -636,6 +650,11 @@ pub fn tpmc(
             let kern = &scatter[panels[id as usize].material as usize];
             let vout = reflect(kern, v, n, hits == 0, &mut rng);
             let dv = sub(v, vout);
+            if let (Some(l), 0) = (loads, slot) {
+                if p.loads_scale > 0.0 {
+                    record_load(l, p.loads_scale, id, dv);
+                }
+            }
             out.force = add(out.force, dv);
             out.moment = add(out.moment, cross(sub(hp, p.ref_point), dv));
             hits += 1;

@@ -654,6 +654,42 @@ impl<'a> Tpmc<'a> {
         opts: &TpmcOptions,
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<Vec<TpmcRow>> {
+        Ok(self
+            .run_on_inner(bvh, device, grid, reference, opts, progress, false)?
+            .0)
+    }
+
+    /// [`Tpmc::run_on`], also returning the per-panel loads of the grid's first attitude, summed
+    /// on the device in 64-bit fixed point (quantum `1/scale` of `V` per hit, `scale` =
+    /// 2²⁴/(1 + 10/s): far below the statistical error) from the same particles.
+    pub fn run_on_with_loads(
+        &self,
+        bvh: &crate::bvh::Bvh,
+        device: &dyn crate::rays::RayDevice,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<(Vec<TpmcRow>, PanelLoads)> {
+        let (rows, loads) =
+            self.run_on_inner(bvh, device, grid, reference, opts, progress, true)?;
+        Ok((rows, loads.expect("recorded")))
+    }
+
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "run_on's inputs and the loads switch"
+    )]
+    fn run_on_inner(
+        &self,
+        bvh: &crate::bvh::Bvh,
+        device: &dyn crate::rays::RayDevice,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        progress: &(dyn Fn(usize) + Sync),
+        record_first: bool,
+    ) -> Result<(Vec<TpmcRow>, Option<PanelLoads>)> {
         Self::check(opts)?;
         if opts.particles > u32::MAX as usize / 2 {
             return Err(Error::parameter(
@@ -683,6 +719,12 @@ impl<'a> Tpmc<'a> {
             eps: self.eps as f32,
             max_t: self.max_toi,
             n_attitudes: 0,
+            loads_scale: if record_first {
+                (16_777_216.0 / (1.0 + 10.0 / self.s)) as f32
+            } else {
+                0.0
+            },
+            _pad: [0; 3],
         };
         let scatter = self.gpu_scatter();
         let gpu_atts: Vec<crate::layout::TpmcAttitude> = attitudes
@@ -697,8 +739,17 @@ impl<'a> Tpmc<'a> {
         let per_sub = ((1 << 20) / (per_batch as usize * b)).clamp(1, 64);
         let per_att = per_batch as usize * b;
         let mut accs = Vec::with_capacity(attitudes.len() * b);
+        let np = self.panels.panels.len();
+        let mut words = None;
         for (c, slots) in gpu_atts.chunks(per_sub).enumerate() {
-            let sums = device.tpmc(&params, slots, &starts, &scatter)?;
+            let p = crate::layout::TpmcParams {
+                loads_scale: if c == 0 { params.loads_scale } else { 0.0 },
+                ..params
+            };
+            let (sums, w) = device.tpmc(&p, slots, &starts, &scatter, np)?;
+            if c == 0 {
+                words = w;
+            }
             for att in sums.chunks(per_att) {
                 for batch in att.chunks(per_batch as usize) {
                     let mut acc = Acc::default();
@@ -727,7 +778,24 @@ impl<'a> Tpmc<'a> {
                 self.inflow(u, opts.injection).total
             })
             .collect();
-        Ok(self.rows(&attitudes, &weights, &accs, opts, reference))
+        // Per-panel loads: (positive − negative) fixed-point sums, scaled by the flux per particle.
+        let loads = words.map(|w| {
+            let per = weights[0] / n as f64 / f64::from(params.loads_scale);
+            PanelLoads {
+                force_over_q: w
+                    .iter()
+                    .map(|x| {
+                        let c = |k: usize| (x[2 * k] as f64 - x[2 * k + 1] as f64) * per;
+                        DVec3::new(c(0), c(1), c(2))
+                    })
+                    .collect(),
+                hits: w.iter().map(|x| x[6]).collect(),
+            }
+        });
+        Ok((
+            self.rows(&attitudes, &weights, &accs, opts, reference),
+            loads,
+        ))
     }
 
     /// Mean coefficients and batch-means errors of every attitude from its per-batch sums
