@@ -32,7 +32,7 @@ say "## build"
 cargo build --release --all-targets 2>&1 | tail -n 3 | tee -a "$log"
 
 say "## GPU tests (FMF_REQUIRE_GPU=1)"
-cargo test --release --test gpu_parity --test cli --test shaders_valid -- --nocapture 2>&1 | grep -E 'test result|panicked|worst|chunk|GPU|FAILED' | tee -a "$log"
+cargo test --release --test gpu_parity --test cli --test shaders_valid --test raytrace --test tpmc --test shadow_agreement -- --nocapture 2>&1 | grep -E 'test result|panicked|worst|chunk|GPU|gpu|FAILED|differ' | tee -a "$log"
 status=${PIPESTATUS[0]}
 
 say "## adapter"
@@ -42,8 +42,13 @@ say "## CLI timing: 1.31M-triangle icosphere, 1000 attitudes"
 target/release/fmfray mesh icosphere --level 8 --out /tmp/fmf_ico8.obj
 target/release/fmfray sweep /tmp/fmf_ico8.obj --backend gpu --alpha -49.9:50:0.1 -q --timing --out /tmp/fmf_db.csv 2>&1 | grep timing | tee -a "$log"
 
+say "## ray engine: shadows (bench-shadow, newton) and TPMC (1M triangles: bench tpmc_device below)"
+target/release/fmfray bench-shadow --model newton --backend gpu 2>/dev/null | tee "$out/bench_shadow.md" | grep -E 'raycast|map' | tee -a "$log" >/dev/null
+target/release/fmfray tpmc meshes/box_wing.obj --backend gpu --alpha -10:10:5 --beta 0:90:15 --particles 4000000 -q 2>&1 >/dev/null | grep 'tpmc (' | tee -a "$log"
+
 say "## benches"
 cargo bench --bench gpu_sweep 2>&1 | grep -E 'gpu_sweep:|^gpu|time:|thrpt:' | tee "$out/gpu_sweep.txt" | tee -a "$log" >/dev/null
-say "(full bench output in $out/gpu_sweep.txt)"
+cargo bench --bench tpmc -- tpmc_device 2>&1 | grep -E 'tpmc_device|time:|thrpt:' | tee "$out/tpmc_device.txt" | tee -a "$log" >/dev/null
+say "(full bench output in $out/gpu_sweep.txt, $out/tpmc_device.txt, $out/bench_shadow.md)"
 say "tests exit status: $status"
 exit "$status"

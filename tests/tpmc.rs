@@ -464,7 +464,9 @@ fn cubesat_thermal_shadowing_of_deployed_panels() {
     let (m, _) = generate::cubesat_3u_panels().unwrap();
     let panels = m.panels();
     let r = reference(0.07, 0.3405);
-    for (s, lo, hi) in [(8.0, 0.03, 0.08), (100.0, -0.004, 0.004)] {
+    // s = 100: 0.29 % here; an independent DSMC code (SPARTA, free-molecular mode) gives
+    // 0.30–0.33 %. The bands catch a factor of two either way.
+    for (s, lo, hi) in [(8.0, 0.03, 0.08), (100.0, 0.0022, 0.0038)] {
         let law = common::sentman_full(s, 0.3);
         let shadow = fmfray::shadow::raycast::RayCastShadow::new(&panels, 64).unwrap();
         let case = fmfray::database::Case {
