@@ -3,12 +3,12 @@
 
 use super::args::TpmcArgs;
 use super::{check_database_format, echo_inputs, emit, env, Echo, Progress};
-use crate::database::{AngleGrid, Case, Row};
+use crate::database::{AngleGrid, Row};
 use crate::error::{Error, Result};
-use crate::frames::FlowAngles;
 use crate::output::{format_number, to_csv_with, write_atomic};
 use crate::shadow::ShadowKind;
-use crate::tpmc::{to_array, Tpmc, TpmcOptions, TpmcRow, TpmcStats};
+use crate::tpmc::job::{Engine, Job};
+use crate::tpmc::{to_array, Tpmc, TpmcOptions, TpmcRow};
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -32,13 +32,6 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let t0 = Instant::now();
     let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
     check_database_format(&a.format)?;
-    if a.panel_out.is_some() && grid.attitudes().len() != 1 {
-        return Err(Error::parameter(
-            "--panel-out",
-            format!("{} attitudes", grid.attitudes().len()),
-            "a single attitude (one --alpha and one --beta value)",
-        ));
-    }
     if let Some(p) = &a.panel_out {
         if !matches!(
             p.extension().and_then(|e| e.to_str()),
@@ -94,59 +87,41 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     }
     let backend = super::choose_backend(&a.backend, a.quiet)?;
     let n_att = grid.attitudes().len();
+    let job = Job {
+        panels: &loaded.panels,
+        laws: &flow.laws,
+        reference,
+        grid: &grid,
+        opts,
+        shadow: shadow.as_ref(),
+        panel_loads: a.panel_out.is_some(),
+    };
     let progress = Progress::new(n_att * opts.batches, "batches", a.quiet);
-    let t_run = Instant::now();
-    #[cfg_attr(
-        not(feature = "gpu"),
-        expect(unused_mut, reason = "only the GPU backend renames it")
-    )]
-    let mut engine_name = "cpu: parry3d".to_string();
-    let (mut rows, loads) = match &backend {
+    let tick = |d| progress.tick(d);
+    let result = match &backend {
         #[cfg(feature = "gpu")]
         super::Backend::Gpu(ctx) => {
             let bvh = engine.bvh()?;
             let device = crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?;
-            engine_name = crate::rays::RayDevice::name(&device);
-            let tick = |d| progress.tick(d);
-            if a.panel_out.is_some() {
-                let (rows, loads) =
-                    engine.run_on_with_loads(&bvh, &device, &grid, &reference, &opts, &tick)?;
-                (rows, Some(loads))
-            } else {
-                (
-                    engine.run_on(&bvh, &device, &grid, &reference, &opts, &tick)?,
-                    None,
-                )
-            }
+            job.run(
+                &engine,
+                Engine::Device {
+                    bvh: &bvh,
+                    device: &device,
+                },
+                &tick,
+            )?
         }
-        super::Backend::Cpu if a.panel_out.is_some() => {
-            let (rows, loads) =
-                engine.run_with_loads(&grid, &reference, &opts, &|d| progress.tick(d))?;
-            (rows, Some(loads))
-        }
-        super::Backend::Cpu => (
-            engine.run(&grid, &reference, &opts, &|d| progress.tick(d))?,
-            None,
-        ),
+        super::Backend::Cpu => job.run(&engine, Engine::Cpu, &tick)?,
     };
     drop(progress);
-    let elapsed = t_run.elapsed().as_secs_f64();
-    // The panel method at the same attitudes: the comparison, and the projected lit area that
-    // TPMC does not measure.
-    let case = Case {
-        panels: &loaded.panels,
-        laws: flow.laws.clone(),
-        shadow: shadow.as_ref(),
-        reference,
-    };
-    let panel_rows = case.sweep(&grid, &|_| {})?;
-    for (t, p) in rows.iter_mut().zip(&panel_rows) {
-        t.row.coefficients.aproj_m2 = p.coefficients.aproj_m2;
-    }
-    let mut total = TpmcStats::default();
-    for r in &rows {
-        total += r.stats;
-    }
+    let (rows, panel_rows, total, elapsed) = (
+        &result.rows,
+        &result.panel_rows,
+        result.total,
+        result.seconds,
+    );
+    let engine_name = &result.engine;
     if !a.quiet {
         let threads = rayon::current_num_threads();
         eprintln!(
@@ -159,17 +134,8 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
             100.0 * total.multi_hit_particles as f64 / total.hit_particles.max(1) as f64,
         );
     }
-    if total.truncated > 0 {
-        eprintln!(
-            "fmfray: warning: {} molecules reached --max-bounces {} and were dropped (their later momentum is missing); raise --max-bounces",
-            total.truncated, opts.max_bounces
-        );
-    }
-    if total.backside_hits > 0 {
-        eprintln!(
-            "fmfray: warning: {} hits on the back side of panels with no coincident back face: the mesh is open or leaks; those panels were treated as thin sheets",
-            total.backside_hits
-        );
+    for w in result.warnings(&opts) {
+        eprintln!("fmfray: warning: {w}");
     }
     let q = environment.as_ref().map(|e| e.dynamic_pressure);
     let data = if a.format == "csv" {
@@ -199,7 +165,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         if let Some(out) = &a.out {
             write_atomic(out, data.as_bytes())?;
         }
-        emit(None, &comparison(&rows, &panel_rows, shadow.name()))?;
+        emit(None, &comparison(rows, panel_rows, shadow.name()))?;
     } else {
         emit(a.out.as_deref(), &data)?;
     }
@@ -221,75 +187,15 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
             (1200, 900),
         )?;
     }
-    if let (Some(path), Some(loads)) = (&a.panel_out, &loads) {
+    if let (Some(path), Some((fields, hits))) = (&a.panel_out, &result.fields) {
         let (al, be) = grid.attitudes()[0];
-        let angles = FlowAngles::from_degrees(al, be);
-        // TPMC's loads as panel fields; lit fraction and incidence from the panel method's
-        // geometry (--shadow).
-        let u = angles.flow_dir_body();
-        let lit = shadow.lit(&loaded.panels, u)?;
-        let geometry =
-            crate::aero::panel_fields(&loaded.panels.panels, &flow.laws, lit.as_deref(), u);
-        let fields: Vec<crate::aero::PanelField> = loaded
-            .panels
-            .panels
-            .iter()
-            .zip(&geometry)
-            .enumerate()
-            .map(|(i, (p, g))| {
-                let f = loads.force_over_q[i] / p.area;
-                let (cp, ctau) = crate::aero::pressure_and_shear(p.normal, f);
-                crate::aero::PanelField {
-                    cp,
-                    ctau,
-                    force_per_area: f,
-                    ..*g
-                }
-            })
-            .collect();
-        let hits: Vec<f64> = loads.hits.iter().map(|&h| h as f64).collect();
-        let bytes = match path.extension().and_then(|e| e.to_str()) {
-            Some("csv") => {
-                let mut s = String::from(
-                    "panel,material,area_m2,cfx_area,cfy_area,cfz_area,cp,ctau,hits\n",
-                );
-                for (i, (p, f)) in loaded.panels.panels.iter().zip(&fields).enumerate() {
-                    let v = [
-                        p.area,
-                        f.force_per_area.x,
-                        f.force_per_area.y,
-                        f.force_per_area.z,
-                        f.cp,
-                        f.ctau,
-                    ];
-                    let _ = writeln!(
-                        s,
-                        "{i},{},{},{}",
-                        loaded.mesh.material_names[p.material as usize],
-                        v.map(format_number).join(","),
-                        loads.hits[i]
-                    );
-                }
-                s.into_bytes()
-            }
-            _ => {
-                let format = crate::output::vtk::VtkFormat::of(path)?;
-                let q = environment.as_ref().map(|e| e.dynamic_pressure);
-                crate::output::vtk::panel_vtk(
-                    &loaded.mesh,
-                    &fields,
-                    q,
-                    &[("tpmc_hits", hits)],
-                    format,
-                    &format!(
-                        "fmfray tpmc {} alpha_deg={al} beta_deg={be} particles={}",
-                        a.mesh.mesh.display(),
-                        opts.particles
-                    ),
-                )?
-            }
-        };
-        write_atomic(path, &bytes)?;
+        let title = format!(
+            "fmfray tpmc {} alpha_deg={al} beta_deg={be} particles={}",
+            a.mesh.mesh.display(),
+            opts.particles
+        );
+        let q = environment.as_ref().map(|e| e.dynamic_pressure);
+        write_panel_out(path, &loaded, fields, hits, q, &title)?;
     }
     if !a.quiet {
         eprintln!("tpmc: total {:.2} s", t0.elapsed().as_secs_f64());
@@ -337,4 +243,54 @@ pub fn comparison(tpmc: &[TpmcRow], panel: &[Row], shadow: &str) -> String {
         );
     }
     s
+}
+
+/// Writes TPMC's per-panel fields and hits: `.csv` (panel, material, area, force per area,
+/// `c_p`, `c_τ`, hits) or VTK (the `panels` cell data plus `tpmc_hits`).
+fn write_panel_out(
+    path: &std::path::Path,
+    loaded: &super::config::LoadedMesh,
+    fields: &[crate::aero::PanelField],
+    hits: &[u64],
+    q: Option<f64>,
+    title: &str,
+) -> Result<()> {
+    let hit_counts: Vec<f64> = hits.iter().map(|&h| h as f64).collect();
+    let bytes = match path.extension().and_then(|e| e.to_str()) {
+        Some("csv") => {
+            let mut s =
+                String::from("panel,material,area_m2,cfx_area,cfy_area,cfz_area,cp,ctau,hits\n");
+            for (i, (p, f)) in loaded.panels.panels.iter().zip(fields).enumerate() {
+                let v = [
+                    p.area,
+                    f.force_per_area.x,
+                    f.force_per_area.y,
+                    f.force_per_area.z,
+                    f.cp,
+                    f.ctau,
+                ];
+                let _ = writeln!(
+                    s,
+                    "{i},{},{},{}",
+                    loaded.mesh.material_names[p.material as usize],
+                    v.map(format_number).join(","),
+                    hits[i]
+                );
+            }
+            s.into_bytes()
+        }
+        _ => {
+            let format = crate::output::vtk::VtkFormat::of(path)?;
+            crate::output::vtk::panel_vtk(
+                &loaded.mesh,
+                fields,
+                q,
+                &[("tpmc_hits", hit_counts)],
+                format,
+                title,
+            )?
+        }
+    };
+    write_atomic(path, &bytes)?;
+    Ok(())
 }

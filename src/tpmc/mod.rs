@@ -21,6 +21,7 @@
 //! by `(seed, attitude, particle index)` and each batch is summed in index order, batches in
 //! batch order, so results are identical for any thread count.
 
+pub mod job;
 pub mod kernel;
 pub mod sample;
 
