@@ -21,26 +21,29 @@ use fmfray::tpmc::{Injection, Tpmc, TpmcOptions};
 use std::hint::black_box;
 use std::time::Duration;
 
-fn bench(c: &mut Criterion) {
-    let law = PanelLaw::new(
-        GsiModel::Sentman,
-        &SurfaceParams::default(),
-        &FreeStream::from_speed_ratio(8.0, 1000.0, Species::O).unwrap(),
+/// The throughput benches' case: A_ref = 1 m², L_ref = 1 m about the origin; α = 20°, β = 30°;
+/// 200k particles.
+fn throughput_case() -> (Reference, AngleGrid, TpmcOptions) {
+    (
+        Reference {
+            area: 1.0,
+            length: 1.0,
+            point_body: [0.0; 3],
+        },
+        AngleGrid {
+            alpha_deg: vec![20.0],
+            beta_deg: vec![30.0],
+        },
+        TpmcOptions {
+            particles: 200_000,
+            ..Default::default()
+        },
     )
-    .unwrap();
-    let reference = Reference {
-        area: 1.0,
-        length: 1.0,
-        point_body: [0.0; 3],
-    };
-    let grid = AngleGrid {
-        alpha_deg: vec![20.0],
-        beta_deg: vec![30.0],
-    };
-    let opts = TpmcOptions {
-        particles: 200_000,
-        ..Default::default()
-    };
+}
+
+fn bench(c: &mut Criterion) {
+    let law = sentman();
+    let (reference, grid, opts) = throughput_case();
     let mut g = c.benchmark_group("tpmc");
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(300))
@@ -159,19 +162,7 @@ fn cost(c: &mut Criterion) {
 }
 
 fn device(c: &mut Criterion) {
-    let reference = Reference {
-        area: 1.0,
-        length: 1.0,
-        point_body: [0.0; 3],
-    };
-    let grid = AngleGrid {
-        alpha_deg: vec![20.0],
-        beta_deg: vec![30.0],
-    };
-    let opts = TpmcOptions {
-        particles: 200_000,
-        ..Default::default()
-    };
+    let (reference, grid, opts) = throughput_case();
     #[cfg(feature = "gpu")]
     let gpu = fmfray::gpu::GpuContext::new()
         .map(std::sync::Arc::new)

@@ -44,8 +44,11 @@ fn every_shader_validates() {
     }
 }
 
+/// Struct name → (size, [(member, offset)]) from naga's layout of the WGSL.
+type Layouts = HashMap<String, (u32, Vec<(String, u32)>)>;
+
 /// (struct, size, [(member, offset)]) from naga's layout of the WGSL.
-fn wgsl_layouts(module: &naga::Module) -> HashMap<String, (u32, Vec<(String, u32)>)> {
+fn wgsl_layouts(module: &naga::Module) -> Layouts {
     let mut out = HashMap::new();
     for (_, ty) in module.types.iter() {
         if let (Some(name), naga::TypeInner::Struct { members, span }) = (&ty.name, &ty.inner) {
@@ -59,6 +62,36 @@ fn wgsl_layouts(module: &naga::Module) -> HashMap<String, (u32, Vec<(String, u32
     out
 }
 
+/// Every struct of `sizes` has that byte size in the WGSL.
+fn assert_sizes(l: &Layouts, sizes: &[(&str, usize)]) {
+    for &(name, size) in sizes {
+        let (span, _) = l
+            .get(name)
+            .unwrap_or_else(|| panic!("{name} missing from the WGSL"));
+        assert_eq!(
+            *span as usize, size,
+            "{name}: WGSL size {span} vs Rust {size}"
+        );
+    }
+}
+
+/// Every listed field sits at the Rust offset in the WGSL struct of the same name.
+fn assert_members<F: AsRef<[(&'static str, usize)]>>(l: &Layouts, rust: &[(&str, F)]) {
+    for (name, fields) in rust {
+        let (_, members) = &l[*name];
+        for &(field, off) in fields.as_ref() {
+            let (_, w) = members
+                .iter()
+                .find(|(m, _)| m == field)
+                .unwrap_or_else(|| panic!("{name}.{field} missing in WGSL"));
+            assert_eq!(
+                *w as usize, off,
+                "{name}.{field}: WGSL offset {w} vs Rust {off}"
+            );
+        }
+    }
+}
+
 #[test]
 fn layouts_match_rust() {
     use fmfray::layout::*;
@@ -69,15 +102,7 @@ fn layouts_match_rust() {
     .unwrap();
     let (module, _) = validate(&src, "panel_forces.wgsl");
     let l = wgsl_layouts(&module);
-    for (name, size) in SIZES {
-        let (span, _) = l
-            .get(name)
-            .unwrap_or_else(|| panic!("{name} missing from the WGSL"));
-        assert_eq!(
-            *span as usize, size,
-            "{name}: WGSL size {span} vs Rust {size}"
-        );
-    }
+    assert_sizes(&l, &SIZES);
     let rust: [(&str, &[(&str, usize)]); 7] = [
         (
             "ParamsUniform",
@@ -138,19 +163,7 @@ fn layouts_match_rust() {
             ],
         ),
     ];
-    for (name, fields) in rust {
-        let (_, members) = &l[name];
-        for (field, off) in fields {
-            let (_, w) = members
-                .iter()
-                .find(|(m, _)| m == field)
-                .unwrap_or_else(|| panic!("{name}.{field} missing in WGSL"));
-            assert_eq!(
-                *w as usize, *off,
-                "{name}.{field}: WGSL offset {w} vs Rust {off}"
-            );
-        }
-    }
+    assert_members(&l, &rust);
 }
 
 /// The shader and its twin use the same `1 + erf` constants: compare the twin with libm's f64
@@ -181,15 +194,7 @@ fn raytrace_layouts_match_rust() {
     .unwrap();
     let (module, _) = validate(&src, "raytrace.wgsl");
     let l = wgsl_layouts(&module);
-    for (name, size) in RAY_SIZES {
-        let (span, _) = l
-            .get(name)
-            .unwrap_or_else(|| panic!("{name} missing in raytrace.wgsl"));
-        assert_eq!(
-            *span as usize, size,
-            "{name}: WGSL {span} B vs Rust {size} B"
-        );
-    }
+    assert_sizes(&l, &RAY_SIZES);
     let rust: Vec<(&str, Vec<(&str, usize)>)> = vec![
         (
             "GpuBvhNode",
@@ -300,17 +305,5 @@ fn raytrace_layouts_match_rust() {
             ],
         ),
     ];
-    for (name, fields) in rust {
-        let (_, members) = &l[name];
-        for (field, off) in fields {
-            let (_, w) = members
-                .iter()
-                .find(|(m, _)| m == field)
-                .unwrap_or_else(|| panic!("{name}.{field} missing in WGSL"));
-            assert_eq!(
-                *w as usize, off,
-                "{name}.{field}: WGSL offset {w} vs Rust {off}"
-            );
-        }
-    }
+    assert_members(&l, &rust);
 }

@@ -174,31 +174,34 @@ fn check_exact(
     );
 }
 
-/// A 1 m² plate 1 m upstream of a 2 × 2 m plate, offset so that 0.4 m² of the large plate is in
-/// its shadow (edges not on the mesh grid). Flow along −x (α = β = 0).
-#[test]
-fn plate_over_plate_exact() {
+/// Two-sided plates (mesh frame): a 2 × 2 m plate in x = 0 centred on the x axis, meshed
+/// `large_cells` × `large_cells`, and a 1 × 1 m plate with its lower corner at `small_corner`,
+/// meshed `small_cells` × `small_cells`.
+fn plates(large_cells: usize, small_corner: DVec3, small_cells: usize) -> Mesh {
     let mut b = MeshBuilder::default();
     b.material("large");
     b.two_sided_grid(
         DVec3::new(0.0, -1.0, -1.0),
         DVec3::Y * 2.0,
         DVec3::Z * 2.0,
-        20,
-        20,
+        large_cells,
+        large_cells,
     );
     b.material("small");
-    b.two_sided_grid(DVec3::new(1.0, 0.6, -0.45), DVec3::Y, DVec3::Z, 8, 8);
-    let (m, _) = b.build("plate_over_plate").unwrap();
-    let angles = FlowAngles::from_degrees(0.0, 0.0);
-    let u = angles.flow_dir_body();
+    b.two_sided_grid(small_corner, DVec3::Y, DVec3::Z, small_cells, small_cells);
+    b.build("plates").unwrap().0
+}
+
+/// The exact Newton sums of [`plates`] with the small plate at (1, 0.6, −0.45) for flow along −x:
+/// 3.6 m² of the large plate lit (its 0.4 m² shadow centred at (0, 0.8, 0.05)) and the whole
+/// small plate; the reference (4 m², 2 m, about (−0.5, −0.3, 0.2), mesh frame).
+fn plate_over_plate_newton(u: DVec3) -> (PanelSums, Reference) {
     let shadow_c = DVec3::new(0.0, 0.8, 0.05);
-    let large_lit_c = -(0.4 * shadow_c) / 3.6;
     let nx = mesh_to_body(DVec3::X);
     let refp = mesh_to_body(DVec3::new(-0.5, -0.3, 0.2));
     let exact = exact_newton(
         &[
-            (nx, 3.6, mesh_to_body(large_lit_c)),
+            (nx, 3.6, mesh_to_body(-(0.4 * shadow_c) / 3.6)),
             (nx, 1.0, mesh_to_body(DVec3::new(1.0, 1.1, 0.05))),
         ],
         u,
@@ -209,6 +212,17 @@ fn plate_over_plate_exact() {
         length: 2.0,
         point_body: refp.to_array(),
     };
+    (exact, reference)
+}
+
+/// A 1 m² plate 1 m upstream of a 2 × 2 m plate, offset so that 0.4 m² of the large plate is in
+/// its shadow (edges not on the mesh grid). Flow along −x (α = β = 0).
+#[test]
+fn plate_over_plate_exact() {
+    let m = plates(20, DVec3::new(1.0, 0.6, -0.45), 8);
+    let angles = FlowAngles::from_degrees(0.0, 0.0);
+    let u = angles.flow_dir_body();
+    let (exact, reference) = plate_over_plate_newton(u);
     check_exact("plate over plate", &m, angles, 4.6, exact, reference, 5e-3);
 }
 
@@ -404,38 +418,12 @@ fn map_default_resolution_is_accurate() {
     let map = ShadowMap::new(Box::new(CpuRaster), None).unwrap();
     // Coarse plates: a 1 m² plate 1 m upstream of a 2 × 2 m plate, 16 × 16 cells each, offset
     // so that 0.4 m² of the large plate is shadowed (edges off the mesh grid).
-    let mut b = MeshBuilder::default();
-    b.material("large");
-    b.two_sided_grid(
-        DVec3::new(0.0, -1.0, -1.0),
-        DVec3::Y * 2.0,
-        DVec3::Z * 2.0,
-        16,
-        16,
-    );
-    b.material("small");
-    b.two_sided_grid(DVec3::new(1.0, 0.6, -0.45), DVec3::Y, DVec3::Z, 16, 16);
-    let (m, _) = b.build("plates_16").unwrap();
+    let m = plates(16, DVec3::new(1.0, 0.6, -0.45), 16);
     let p = m.panels();
     let angles = FlowAngles::from_degrees(0.0, 0.0);
     let u = angles.flow_dir_body();
     let area = lit_area(&p, &map.lit(&p, u).unwrap(), u);
-    let shadow_c = DVec3::new(0.0, 0.8, 0.05);
-    let nx = mesh_to_body(DVec3::X);
-    let refp = mesh_to_body(DVec3::new(-0.5, -0.3, 0.2));
-    let exact = exact_newton(
-        &[
-            (nx, 3.6, mesh_to_body(-(0.4 * shadow_c) / 3.6)),
-            (nx, 1.0, mesh_to_body(DVec3::new(1.0, 1.1, 0.05))),
-        ],
-        u,
-        refp,
-    );
-    let reference = Reference {
-        area: 4.0,
-        length: 2.0,
-        point_body: refp.to_array(),
-    };
+    let (exact, reference) = plate_over_plate_newton(u);
     let exact_c = exact.coefficients(&angles, &reference);
     let c = Case {
         panels: &p,
@@ -458,18 +446,7 @@ fn map_default_resolution_is_accurate() {
     );
     // A second offset: the small plate over y ∈ [−1.3, −0.3], z ∈ [0.35, 1.35] shadows
     // 0.7 × 0.65 = 0.455 m² of the large one.
-    let mut b = MeshBuilder::default();
-    b.material("large");
-    b.two_sided_grid(
-        DVec3::new(0.0, -1.0, -1.0),
-        DVec3::Y * 2.0,
-        DVec3::Z * 2.0,
-        16,
-        16,
-    );
-    b.material("small");
-    b.two_sided_grid(DVec3::new(1.0, -1.3, 0.35), DVec3::Y, DVec3::Z, 16, 16);
-    let (m2, _) = b.build("plates_16_b").unwrap();
+    let m2 = plates(16, DVec3::new(1.0, -1.3, 0.35), 16);
     let p2 = m2.panels();
     let area = lit_area(&p2, &map.lit(&p2, u).unwrap(), u);
     let ea = (area - 4.545) / 4.545;

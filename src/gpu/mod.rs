@@ -131,6 +131,38 @@ impl GpuContext {
             .min(self.limits.max_buffer_size)
     }
 
+    /// Compiles the WGSL `source` (`file` for messages) and creates one compute pipeline per
+    /// entry point, each with its automatic layout, in the order given.
+    fn pipelines(
+        &self,
+        file: &str,
+        source: &str,
+        entries: &[&str],
+    ) -> Result<Vec<wgpu::ComputePipeline>> {
+        let d = &self.device;
+        let module = self.scoped(&format!("compiling {file}"), || {
+            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(file),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            })
+        })?;
+        entries
+            .iter()
+            .map(|entry| {
+                self.scoped(&format!("creating pipeline {entry}"), || {
+                    d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some(&format!("fmf.{entry}")),
+                        layout: None,
+                        module: &module,
+                        entry_point: Some(entry),
+                        compilation_options: Default::default(),
+                        cache: None,
+                    })
+                })
+            })
+            .collect()
+    }
+
     fn scoped<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let val = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -205,26 +237,14 @@ impl<'c> PanelForcesGpu<'c> {
     ) -> Result<Self> {
         let t0 = Instant::now();
         let d = &ctx.device;
-        let module = ctx.scoped("compiling shaders/panel_forces.wgsl", || {
-            d.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("fmf.panel_forces"),
-                source: wgpu::ShaderSource::Wgsl(PANEL_FORCES_WGSL.into()),
-            })
-        })?;
-        let pipeline = |entry: &str| {
-            ctx.scoped(&format!("creating pipeline {entry}"), || {
-                d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(&format!("fmf.{entry}")),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            })
-        };
-        let forces = pipeline("panel_forces")?;
-        let reduce = pipeline("reduce_sums")?;
+        let [forces, reduce]: [wgpu::ComputePipeline; 2] = ctx
+            .pipelines(
+                "shaders/panel_forces.wgsl",
+                PANEL_FORCES_WGSL,
+                &["panel_forces", "reduce_sums"],
+            )?
+            .try_into()
+            .map_err(|_| Error::Gpu("pipeline count".into()))?;
         let binding = ctx.max_binding();
         let per_binding = (binding / size_of::<GpuPanel>() as u64) as usize;
         let chunk_len = max_chunk_panels
@@ -657,23 +677,9 @@ pub struct ShadowMapGpu {
 impl ShadowMapGpu {
     /// Compiles the kernel on `ctx`.
     pub fn new(ctx: Arc<GpuContext>) -> Result<Self> {
-        let d = &ctx.device;
-        let module = ctx.scoped("compiling shaders/shadow_map.wgsl", || {
-            d.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("fmf.shadow_map"),
-                source: wgpu::ShaderSource::Wgsl(SHADOW_MAP_WGSL.into()),
-            })
-        })?;
-        let pipeline = ctx.scoped("creating pipeline shadow_map", || {
-            d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("fmf.shadow_map"),
-                layout: None,
-                module: &module,
-                entry_point: Some("shadow_map"),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        })?;
+        let pipeline = ctx
+            .pipelines("shaders/shadow_map.wgsl", SHADOW_MAP_WGSL, &["shadow_map"])?
+            .remove(0);
         Ok(Self { ctx, pipeline })
     }
 }

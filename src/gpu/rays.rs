@@ -42,27 +42,14 @@ impl RaysGpu {
                 limit >> 20
             )));
         }
-        let module = ctx.scoped("compiling shaders/raytrace.wgsl", || {
-            d.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("fmf.raytrace"),
-                source: wgpu::ShaderSource::Wgsl(RAYTRACE_WGSL.into()),
-            })
-        })?;
-        let pipeline = |entry: &str| {
-            ctx.scoped(&format!("creating pipeline {entry}"), || {
-                d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(&format!("fmf.{entry}")),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            })
-        };
-        let shadow_pipe = pipeline("ray_shadow")?;
-        let tpmc_pipe = pipeline("tpmc")?;
-        let cast_pipe = pipeline("cast_rays")?;
+        let [shadow_pipe, tpmc_pipe, cast_pipe]: [wgpu::ComputePipeline; 3] = ctx
+            .pipelines(
+                "shaders/raytrace.wgsl",
+                RAYTRACE_WGSL,
+                &["ray_shadow", "tpmc", "cast_rays"],
+            )?
+            .try_into()
+            .map_err(|_| Error::Gpu("pipeline count".into()))?;
         let (shadow_bvh, tpmc_bvh, cast_bvh) = ctx.scoped(
             &format!(
                 "uploading the BVH ({} nodes, {} triangles, {:.1} MB)",

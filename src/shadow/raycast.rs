@@ -29,6 +29,20 @@ pub fn default_samples(n_panels: usize) -> usize {
     m * m
 }
 
+/// The side `m` of a `samples = m²` pattern, 1 ≤ m ≤ 64; an error naming `--shadow-samples`
+/// otherwise.
+fn sample_side(samples: usize) -> Result<usize> {
+    let m = (samples as f64).sqrt().round() as usize;
+    if m == 0 || m * m != samples || m > 64 {
+        return Err(Error::parameter(
+            "--shadow-samples",
+            samples,
+            "a perfect square from 1 to 4096 (1, 4, 9, 16, 25, …)",
+        ));
+    }
+    Ok(m)
+}
+
 /// The parry3d BVH of every panel (body frame, f32; triangle `i` is panel `i`) and the panels'
 /// bounding box `[lo, hi]` \[m\], body frame. Shared by this shadow method and TPMC.
 pub fn body_bvh(panels: &Panels) -> Result<(TriMesh, [DVec3; 2])> {
@@ -64,14 +78,7 @@ pub struct RayCastShadow {
 impl RayCastShadow {
     /// Builds the BVH (body frame) and the sample pattern; `samples` must be a perfect square.
     pub fn new(panels: &Panels, samples: usize) -> Result<Self> {
-        let m = (samples as f64).sqrt().round() as usize;
-        if m == 0 || m * m != samples || m > 64 {
-            return Err(Error::parameter(
-                "--shadow-samples",
-                samples,
-                "a perfect square from 1 to 4096 (1, 4, 9, 16, 25, …)",
-            ));
-        }
+        let m = sample_side(samples)?;
         let mut pattern = Vec::with_capacity(samples);
         let mf = m as f64;
         for i in 0..m {
@@ -176,14 +183,7 @@ impl DeviceRayCast {
         samples: usize,
         device: Box<dyn crate::rays::RayDevice>,
     ) -> Result<Self> {
-        let m = (samples as f64).sqrt().round() as usize;
-        if m == 0 || m * m != samples || m > 64 {
-            return Err(Error::parameter(
-                "--shadow-samples",
-                samples,
-                "a perfect square from 1 to 4096 (1, 4, 9, 16, 25, …)",
-            ));
-        }
+        let m = sample_side(samples)?;
         let (lo, hi) = panels.corners.iter().flatten().fold(
             (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
             |(lo, hi), v| (lo.min(*v), hi.max(*v)),
