@@ -121,9 +121,16 @@ const SCATTER_MAXWELL: u32 = 0u;
 const SCATTER_DIFFUSE_TR: u32 = 1u;
 const NO_HIT: u32 = 0xffffffffu;
 
+// The BVH arrays, each in up to two bindings (a mesh larger than one storage binding is split):
+// element i is in the first part when i < split (x: nodes, y: triangles, z: panels), else at
+// i − split in the second. Read them through node_at, tri_at and panel_at.
 @group(0) @binding(0) var<storage, read> nodes: array<GpuBvhNode>;
 @group(0) @binding(1) var<storage, read> tris: array<GpuTri>;
 @group(0) @binding(2) var<storage, read> panels: array<GpuRayPanel>;
+@group(0) @binding(3) var<storage, read> nodes_hi: array<GpuBvhNode>;
+@group(0) @binding(4) var<storage, read> tris_hi: array<GpuTri>;
+@group(0) @binding(5) var<storage, read> panels_hi: array<GpuRayPanel>;
+@group(0) @binding(6) var<uniform> split: vec4<u32>;
 // ray_shadow (group 1, bindings 0–2)
 @group(1) @binding(0) var<uniform> sp: RayShadowParams;
 @group(1) @binding(1) var<storage, read> flow_dirs: array<vec4<f32>>;
@@ -140,6 +147,27 @@ const NO_HIT: u32 = 0xffffffffu;
 @group(1) @binding(8) var<uniform> n_rays: vec4<u32>;
 @group(1) @binding(9) var<storage, read> rays: array<GpuRay>;
 @group(1) @binding(10) var<storage, read_write> hits: array<GpuHit>;
+
+fn node_at(i: u32) -> GpuBvhNode {
+    if i < split.x {
+        return nodes[i];
+    }
+    return nodes_hi[i - split.x];
+}
+
+fn tri_at(i: u32) -> GpuTri {
+    if i < split.y {
+        return tris[i];
+    }
+    return tris_hi[i - split.y];
+}
+
+fn panel_at(i: u32) -> GpuRayPanel {
+    if i < split.z {
+        return panels[i];
+    }
+    return panels_hi[i - split.z];
+}
 
 // --- Philox4x32-10 ---------------------------------------------------------------------------
 
@@ -309,14 +337,14 @@ fn trace(r: RayPre, t_max: f32, any_hit: bool) -> Hit {
     while sp > 0u {
         sp = sp - 1u;
         let ni = stack[sp];
-        let node = nodes[ni];
+        let node = node_at(ni);
         if !hits_box(r, node, best.t) {
             continue;
         }
         let count = node.b >> 2u;
         if count > 0u {
             for (var k = node.a; k < node.a + count; k++) {
-                let t = intersect(r, tris[k], best.t);
+                let t = intersect(r, tri_at(k), best.t);
                 if t > 0.0 {
                     best = Hit(k, t);
                     if any_hit {
@@ -367,13 +395,13 @@ fn ray_shadow(@builtin(global_invocation_id) gid: vec3<u32>) {
     let m = sp.m;
     let inv3m = 1.0 / f32(3u * m);
     for (var i = gid.x; i < sp.n_panels; i += sp.stride) {
-        let pan = panels[i];
+        let pan = panel_at(i);
         let o = att * sp.n_panels + i;
         if dot(dir, pan.normal) <= -1e-6 {
             shadow_out[o] = RayShadowOut(NO_HIT, 0u, 0u, 0u);
             continue;
         }
-        let t = tris[pan.tri];
+        let t = tri_at(pan.tri);
         let e1 = t.v1 - t.v0;
         let e2 = t.v2 - t.v0;
         let off = pan.normal * sp.offset_normal + u * (-sp.offset);
@@ -635,19 +663,19 @@ fn tpmc(@builtin(global_invocation_id) gid: vec3<u32>) {
                 break;
             }
             let hp = pos + dir * h.t;
-            var id = tris[h.tri].panel;
-            var n = panels[id].normal;
+            var id = tri_at(h.tri).panel;
+            var n = panel_at(id).normal;
             if dot(v, n) > 0.0 {
-                let tw = panels[id].twin;
+                let tw = panel_at(id).twin;
                 if tw != NO_HIT {
                     id = tw;
-                    n = panels[id].normal;
+                    n = panel_at(id).normal;
                 } else {
                     n = -n;
                     out.backside_hits += 1u;
                 }
             }
-            let vout = reflect_kernel(scatter[panels[id].material], v, n, hits == 0u, &rng);
+            let vout = reflect_kernel(scatter[panel_at(id).material], v, n, hits == 0u, &rng);
             let dv = v - vout;
             if tp.loads_scale > 0.0 && slot == 0u {
                 record_load(id, dv);

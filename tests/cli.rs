@@ -475,6 +475,7 @@ fn gpu_backend_matches_cpu_through_the_cli() {
         "load",
         "setup",
         "upload",
+        "shadow",
         "dispatch",
         "readback",
         "total",

@@ -431,3 +431,50 @@ fn shadow_gpu_matches_parry_on_million_triangles() {
     );
     assert!(worst <= 1e-5, "coefficients differ by {worst:e} of C_D");
 }
+
+/// A BVH split over two bindings per array (forced here by a small binding limit; real meshes
+/// larger than one binding split the same way) gives bit-identical hits, shadows and TPMC sums.
+#[cfg(feature = "gpu")]
+#[test]
+fn gpu_split_bvh_matches_whole() {
+    let Some(ctx) = common::gpu_or_skip("gpu_split_bvh_matches_whole") else {
+        return;
+    };
+    let ctx = Arc::new(ctx);
+    let panels = shipped("box_wing.obj");
+    let (rays, bvh) = random_rays(&panels, 100_000, 3);
+    let whole = fmfray::gpu::RaysGpu::new(ctx.clone(), &bvh).unwrap();
+    // Just over half of the largest array: the triangles and the panels are split in two.
+    let limit = bvh.bytes().into_iter().max().unwrap() / 2 + 64;
+    assert!(bvh.bytes()[1] > limit && bvh.bytes()[2] > limit);
+    let split = fmfray::gpu::RaysGpu::with_binding_limit(ctx.clone(), &bvh, Some(limit)).unwrap();
+    assert_eq!(whole.cast(&rays).unwrap(), split.cast(&rays).unwrap());
+    let k = 16;
+    let a = fmfray::shadow::raycast::DeviceRayCast::new(&panels, k, Box::new(whole)).unwrap();
+    let b = fmfray::shadow::raycast::DeviceRayCast::new(&panels, k, Box::new(split)).unwrap();
+    let dirs: Vec<DVec3> = [(20.0, -30.0), (5.0, 60.0)]
+        .iter()
+        .map(|&(x, y)| fmfray::frames::FlowAngles::from_degrees(x, y).flow_dir_body())
+        .collect();
+    assert_eq!(a.raw(&dirs).unwrap(), b.raw(&dirs).unwrap());
+    let law = common::sentman_full(8.0, 0.3);
+    let t = fmfray::tpmc::Tpmc::new(&panels, &[law, law]).unwrap();
+    let grid = fmfray::database::AngleGrid {
+        alpha_deg: vec![10.0],
+        beta_deg: vec![45.0],
+    };
+    let opts = fmfray::tpmc::TpmcOptions {
+        particles: 50_000,
+        ..Default::default()
+    };
+    let r = common::reference(1.0, 1.0);
+    let whole = fmfray::gpu::RaysGpu::new(ctx.clone(), &bvh).unwrap();
+    let split = fmfray::gpu::RaysGpu::with_binding_limit(ctx, &bvh, Some(limit)).unwrap();
+    let x = t.run_on(&bvh, &whole, &grid, &r, &opts, &|_| {}).unwrap();
+    let y = t.run_on(&bvh, &split, &grid, &r, &opts, &|_| {}).unwrap();
+    assert_eq!(
+        fmfray::tpmc::to_array(&x[0].row.coefficients),
+        fmfray::tpmc::to_array(&y[0].row.coefficients)
+    );
+    assert_eq!(x[0].stats, y[0].stats);
+}

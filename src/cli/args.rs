@@ -410,7 +410,8 @@ pub struct SweepArgs {
     /// CPU, saying which on stderr).
     #[arg(long, default_value = "auto")]
     pub backend: String,
-    /// Print stage times to stderr (load, setup, upload, dispatch, readback, output, total).
+    /// Print stage times to stderr (load, setup, upload, shadow, dispatch, readback, output, total;
+    /// on the CPU the dispatch stage holds the shadows too).
     #[arg(long)]
     pub timing: bool,
     /// No input echo or progress on stderr (warnings and errors still print).

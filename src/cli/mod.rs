@@ -193,7 +193,8 @@ fn sweep(a: SweepArgs) -> Result<()> {
     let n = grid.alpha_deg.len() * grid.beta_deg.len();
     let progress = Progress::new(n * flows.len(), "attitudes", a.quiet);
     let t_setup = t0.elapsed();
-    let mut stages = [std::time::Duration::ZERO; 3];
+    // upload, shadow, dispatch (CPU: shadow and sums together), readback
+    let mut stages = [std::time::Duration::ZERO; 4];
     #[cfg_attr(
         not(feature = "gpu"),
         expect(unused_mut, reason = "only the GPU backend renames it")
@@ -214,15 +215,16 @@ fn sweep(a: SweepArgs) -> Result<()> {
                     progress.tick(k * n + d)
                 })?;
                 stages[0] += t.upload;
-                stages[1] += t.dispatch;
-                stages[2] += t.readback;
+                stages[1] += t.shadow;
+                stages[2] += t.dispatch;
+                stages[3] += t.readback;
                 backend_name = format!("gpu: {}", ctx.info.name);
                 rows
             }
             Backend::Cpu => {
                 let t = Instant::now();
                 let rows = case.sweep(&grid, &|d| progress.tick(k * n + d))?;
-                stages[1] += t.elapsed();
+                stages[2] += t.elapsed();
                 rows
             }
         };
@@ -260,12 +262,13 @@ fn sweep(a: SweepArgs) -> Result<()> {
         let t_out = t0.elapsed();
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         eprintln!(
-            "timing [ms]: load {:.3}  setup {:.3}  upload {:.3}  dispatch {:.3}  readback {:.3}  output {:.3}  total {:.3}  ({} attitudes × {} panels, backend {backend_name}, {} CPU threads)",
+            "timing [ms]: load {:.3}  setup {:.3}  upload {:.3}  shadow {:.3}  dispatch {:.3}  readback {:.3}  output {:.3}  total {:.3}  ({} attitudes × {} panels, backend {backend_name}, {} CPU threads)",
             ms(t_load),
             ms(t_setup - t_load),
             ms(stages[0]),
             ms(stages[1]),
             ms(stages[2]),
+            ms(stages[3]),
             ms(t_out - t_sweep),
             ms(t_out),
             n,

@@ -197,6 +197,8 @@ pub struct GpuTiming {
     pub dispatch: Duration,
     /// Mapping and copying back the totals.
     pub readback: Duration,
+    /// Computing the shadow data of the attitudes (on the CPU or a ray device).
+    pub shadow: Duration,
 }
 
 struct Chunk {
@@ -362,6 +364,7 @@ impl<'c> PanelForcesGpu<'c> {
         while start < flow_dirs.len() {
             // The first attitude's shadow data decides the batch size (lit buffers are per
             // attitude × panel); the rest of the batch's shadow data is computed in parallel.
+            let t_shadow = Instant::now();
             let first = lit(start)?;
             let window = if first.is_some() {
                 lit_batch
@@ -373,6 +376,7 @@ impl<'c> PanelForcesGpu<'c> {
                 .into_par_iter()
                 .map(lit)
                 .collect::<Result<_>>()?;
+            timing.shadow += t_shadow.elapsed();
             let mut lits = Vec::with_capacity(end - start);
             lits.push(first);
             lits.extend(rest);
@@ -600,6 +604,7 @@ impl<'c> PanelForcesGpu<'c> {
                 upload: Duration::ZERO,
                 dispatch: t1 - t0,
                 readback: t2 - t1,
+                shadow: Duration::ZERO,
             },
         ))
     }

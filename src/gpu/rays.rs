@@ -27,15 +27,20 @@ pub struct RaysGpu {
 }
 
 impl RaysGpu {
-    /// Compiles the kernels and uploads `bvh`; a mesh whose arrays exceed one storage binding
-    /// is a clear error.
+    /// Compiles the kernels and uploads `bvh`, each array in up to two storage bindings.
     pub fn new(ctx: Arc<GpuContext>, bvh: &Bvh) -> Result<Self> {
+        Self::with_binding_limit(ctx, bvh, None)
+    }
+
+    /// [`RaysGpu::new`] with at most `limit` bytes per binding (for tests of the split; `None`:
+    /// the device's limit). An array larger than two bindings is a clear error.
+    pub fn with_binding_limit(ctx: Arc<GpuContext>, bvh: &Bvh, limit: Option<u64>) -> Result<Self> {
         let d = &ctx.device;
-        let limit = ctx.max_binding();
+        let limit = limit.unwrap_or(u64::MAX).min(ctx.max_binding());
         let bytes = bvh.bytes();
-        if bytes.iter().any(|&b| b > limit) {
+        if bytes.iter().any(|&b| b > 2 * limit) {
             return Err(Error::Gpu(format!(
-                "the BVH of {} triangles needs {:.0} MB in one storage binding but {} allows {} MB; use --backend cpu",
+                "the BVH of {} triangles needs {:.0} MB in two storage bindings but {} allows {} MB each; use --backend cpu",
                 bvh.tris.len(),
                 bytes.iter().copied().max().unwrap_or(0) as f64 / 1e6,
                 ctx.info.name,
@@ -65,19 +70,48 @@ impl RaysGpu {
                         usage: wgpu::BufferUsages::STORAGE,
                     })
                 };
-                let nodes = buf("fmf.bvh_nodes", bytemuck::cast_slice(&bvh.nodes));
-                let tris = buf("fmf.bvh_tris", bytemuck::cast_slice(&bvh.tris));
-                let panels = buf("fmf.ray_panels", bytemuck::cast_slice(&bvh.panels));
-                // `cast_rays` reads no panel data, so its layout has no binding 2.
+                // Each array in two parts: the first as many elements as one binding holds,
+                // the rest (or one zeroed element) in the second.
+                fn parts<T: bytemuck::Pod>(v: &[T], limit: u64) -> (&[T], Vec<T>, u32) {
+                    let n = ((limit / size_of::<T>() as u64) as usize).min(v.len());
+                    let rest = if n < v.len() {
+                        v[n..].to_vec()
+                    } else {
+                        vec![T::zeroed()]
+                    };
+                    (&v[..n.max(1).min(v.len())], rest, n as u32)
+                }
+                let (n_lo, n_hi, n_split) = parts(&bvh.nodes, limit);
+                let (t_lo, t_hi, t_split) = parts(&bvh.tris, limit);
+                let (p_lo, p_hi, p_split) = parts(&bvh.panels, limit);
+                let bufs = [
+                    buf("fmf.bvh_nodes", bytemuck::cast_slice(n_lo)),
+                    buf("fmf.bvh_tris", bytemuck::cast_slice(t_lo)),
+                    buf("fmf.ray_panels", bytemuck::cast_slice(p_lo)),
+                    buf("fmf.bvh_nodes_hi", bytemuck::cast_slice(&n_hi)),
+                    buf("fmf.bvh_tris_hi", bytemuck::cast_slice(&t_hi)),
+                    buf("fmf.ray_panels_hi", bytemuck::cast_slice(&p_hi)),
+                ];
+                let split = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("fmf.bvh_split"),
+                    contents: bytemuck::cast_slice(&[n_split, t_split, p_split, 0]),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                // `cast_rays` reads no panel data, so its layout has no bindings 2 and 5.
                 let group = |pipe: &wgpu::ComputePipeline, with_panels: bool| {
-                    let all = [(0, &nodes), (1, &tris), (2, &panels)];
-                    let entries: Vec<wgpu::BindGroupEntry> = all[..if with_panels { 3 } else { 2 }]
+                    let mut entries: Vec<wgpu::BindGroupEntry> = bufs
                         .iter()
-                        .map(|&(i, b)| wgpu::BindGroupEntry {
-                            binding: i,
+                        .enumerate()
+                        .filter(|(i, _)| with_panels || (*i != 2 && *i != 5))
+                        .map(|(i, b)| wgpu::BindGroupEntry {
+                            binding: i as u32,
                             resource: b.as_entire_binding(),
                         })
                         .collect();
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: 6,
+                        resource: split.as_entire_binding(),
+                    });
                     d.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("fmf.bvh"),
                         layout: &pipe.get_bind_group_layout(0),
