@@ -281,28 +281,103 @@ impl Builder<'_> {
 }
 
 /// For each panel, a coincident panel with the same corners and the opposite normal (the back
-/// face of a two-sided sheet), or `u32::MAX`.
+/// face of a two-sided sheet), or `u32::MAX`: the first such panel in index order. Panels are
+/// grouped by their sorted exact corner coordinates with a parallel sort (no hash map: 5M
+/// triangles take about a second), so a group's members stay in index order.
 pub fn twins(panels: &Panels) -> Vec<u32> {
-    let key = |c: &[DVec3; 3]| {
-        let mut k = c.map(|v| v.to_array().map(f64::to_bits));
-        k.sort_unstable();
-        k
-    };
-    let mut map: rustc_hash::FxHashMap<[[u64; 3]; 3], Vec<u32>> = Default::default();
-    for (i, c) in panels.corners.iter().enumerate() {
-        map.entry(key(c)).or_default().push(i as u32);
-    }
+    use rayon::prelude::*;
+    let keys: Vec<[[u64; 3]; 3]> = panels
+        .corners
+        .par_iter()
+        .map(|c| {
+            let mut k = c.map(|v| v.to_array().map(f64::to_bits));
+            k.sort_unstable();
+            k
+        })
+        .collect();
+    let mut order: Vec<u32> = (0..keys.len() as u32).collect();
+    order.par_sort_unstable_by(|&a, &b| keys[a as usize].cmp(&keys[b as usize]).then(a.cmp(&b)));
     let mut twin = vec![u32::MAX; panels.panels.len()];
-    for ids in map.values().filter(|v| v.len() > 1) {
-        for &i in ids {
-            let ni = panels.panels[i as usize].normal;
-            if let Some(&j) = ids
-                .iter()
-                .find(|&&j| panels.panels[j as usize].normal.dot(ni) < -0.999)
-            {
-                twin[i as usize] = j;
+    let mut start = 0;
+    while start < order.len() {
+        let key = &keys[order[start] as usize];
+        let mut end = start + 1;
+        while end < order.len() && keys[order[end] as usize] == *key {
+            end += 1;
+        }
+        let ids = &order[start..end];
+        if ids.len() > 1 {
+            // Same corners, same plane: every normal is ±n0. Each side's twin is the first
+            // panel (in index order) of the other side — linear in the group, however many
+            // coincident copies a mesh stacks.
+            let n0 = panels.panels[ids[0] as usize].normal;
+            let side = |j: u32| panels.panels[j as usize].normal.dot(n0);
+            let up = ids.iter().copied().find(|&j| side(j) > 0.999);
+            let down = ids.iter().copied().find(|&j| side(j) < -0.999);
+            for &i in ids {
+                let other = if side(i) > 0.0 { down } else { up };
+                if let Some(j) = other {
+                    twin[i as usize] = j;
+                }
             }
         }
+        start = end;
     }
     twin
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::generate::MeshBuilder;
+
+    /// A two-sided sheet pairs each face with its reverse; a stack of coincident copies (three
+    /// facing up, two down, the same triangle) pairs each with the first of the other side; a
+    /// closed box has none.
+    #[test]
+    fn twins_pair_coincident_reversed_faces() {
+        let mut b = MeshBuilder::default();
+        b.material("sheet");
+        b.two_sided_grid(DVec3::ZERO, DVec3::X, DVec3::Y, 2, 1);
+        let p = b.build("sheet").unwrap().0.panels();
+        let t = twins(&p);
+        for (i, &j) in t.iter().enumerate() {
+            assert_ne!(j, u32::MAX, "panel {i} has no twin");
+            assert_eq!(
+                p.corners[i]
+                    .map(|v| v.to_array())
+                    .iter()
+                    .map(|v| v.map(f64::to_bits))
+                    .collect::<std::collections::BTreeSet<_>>(),
+                p.corners[j as usize]
+                    .map(|v| v.to_array())
+                    .iter()
+                    .map(|v| v.map(f64::to_bits))
+                    .collect()
+            );
+            assert!(p.panels[i].normal.dot(p.panels[j as usize].normal) < -0.999);
+        }
+        let tri = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let up = crate::mesh::Panel {
+            centroid: (tri[0] + tri[1] + tri[2]) / 3.0,
+            normal: DVec3::Z,
+            area: 0.5,
+            material: 0,
+        };
+        let down = crate::mesh::Panel {
+            normal: -DVec3::Z,
+            ..up
+        };
+        let rev = [tri[0], tri[2], tri[1]];
+        let stack = Panels {
+            panels: vec![up, down, up, down, up],
+            corners: vec![tri, rev, tri, rev, tri],
+        };
+        assert_eq!(twins(&stack), vec![1, 0, 1, 0, 1]);
+        let closed = crate::mesh::generate::cuboid(DVec3::ONE, [2, 2, 2], "m", "c")
+            .unwrap()
+            .0
+            .panels();
+        assert!(twins(&closed).iter().all(|&j| j == u32::MAX));
+    }
 }
