@@ -152,14 +152,14 @@ fn bench(c: &mut Criterion) {
                     .iter()
                     .map(|&(a, b)| fmfray::frames::FlowAngles::from_degrees(a, b).flow_dir_body())
                     .collect();
-                let (_, t) = e.sums(&dirs, &|_| Ok(None)).unwrap();
+                let (_, t) = e.sums(&dirs, &|r| Ok(vec![None; r.len()])).unwrap();
                 eprintln!(
                     "gpu_sweep: {id}: dispatch {:.3} ms, readback {:.3} ms (one run)",
                     t.dispatch.as_secs_f64() * 1e3,
                     t.readback.as_secs_f64() * 1e3
                 );
                 g.bench_with_input(BenchmarkId::new("gpu", &id), &dirs, |b, dirs| {
-                    b.iter(|| black_box(e.sums(dirs, &|_| Ok(None)).unwrap()))
+                    b.iter(|| black_box(e.sums(dirs, &|r| Ok(vec![None; r.len()])).unwrap()))
                 });
             }
         }
@@ -185,7 +185,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let e =
                     fmfray::gpu::PanelForcesGpu::new(ctx, &p, &[law], DVec3::ZERO, None).unwrap();
-                black_box(e.sums(&dirs, &|_| Ok(None)).unwrap())
+                black_box(e.sums(&dirs, &|r| Ok(vec![None; r.len()])).unwrap())
             })
         });
         g.finish();

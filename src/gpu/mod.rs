@@ -16,7 +16,6 @@ use crate::layout::*;
 use crate::mesh::Panels;
 use crate::shadow::LitPanel;
 use glam::DVec3;
-use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use wgpu::util::DeviceExt;
@@ -188,6 +187,10 @@ impl GpuContext {
     }
 }
 
+/// The lit panels of a range of attitudes (`None` where all are lit).
+pub type LitBatch<'a> =
+    dyn Fn(std::ops::Range<usize>) -> Result<Vec<Option<Vec<LitPanel>>>> + Sync + 'a;
+
 /// Wall-clock stages of a GPU sweep.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct GpuTiming {
@@ -338,12 +341,12 @@ impl<'c> PanelForcesGpu<'c> {
     }
 
     /// Force/moment sums (over `q`) for each gas direction `flow_dirs` (body frame), about the
-    /// reference point given at upload. `lit(k)` gives attitude `k`'s lit panels (or `None`
-    /// when all are lit), as a [`crate::shadow::ShadowMethod`] does.
+    /// reference point given at upload. `lit(range)` gives the lit panels of attitudes `range`
+    /// (`None`: all lit), as [`crate::shadow::ShadowMethod::lit_many`] does.
     pub fn sums(
         &self,
         flow_dirs: &[DVec3],
-        lit: &(dyn Fn(usize) -> Result<Option<Vec<LitPanel>>> + Sync),
+        lit: &LitBatch<'_>,
     ) -> Result<(Vec<PanelSums>, GpuTiming)> {
         let mut timing = GpuTiming {
             upload: self.upload_time,
@@ -365,17 +368,18 @@ impl<'c> PanelForcesGpu<'c> {
             // The first attitude's shadow data decides the batch size (lit buffers are per
             // attitude × panel); the rest of the batch's shadow data is computed in parallel.
             let t_shadow = Instant::now();
-            let first = lit(start)?;
+            let first = lit(start..start + 1)?.pop().flatten();
             let window = if first.is_some() {
                 lit_batch
             } else {
                 self.max_batch
             };
             let mut end = (start + window).min(flow_dirs.len());
-            let rest: Vec<Option<Vec<LitPanel>>> = (start + 1..end)
-                .into_par_iter()
-                .map(lit)
-                .collect::<Result<_>>()?;
+            let rest = if end > start + 1 {
+                lit(start + 1..end)?
+            } else {
+                Vec::new()
+            };
             timing.shadow += t_shadow.elapsed();
             let mut lits = Vec::with_capacity(end - start);
             lits.push(first);
@@ -662,9 +666,10 @@ pub fn sweep_with_progress(
         .map(|&(a, b)| FlowAngles::from_degrees(a, b).flow_dir_body())
         .collect();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let (sums, timing) = engine.sums(&dirs, &|k| {
-        let lit = case.shadow.lit(case.panels, dirs[k]);
-        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+    let (sums, timing) = engine.sums(&dirs, &|r: std::ops::Range<usize>| {
+        let n = r.len();
+        let lit = case.shadow.lit_many(case.panels, &dirs[r]);
+        progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);
         lit
     })?;
     Ok((rows_from_sums(grid, &sums, &case.reference), timing))

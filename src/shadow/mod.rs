@@ -41,6 +41,13 @@ pub trait ShadowMethod: Send + Sync {
     /// body frame). `None` means every panel is fully lit (only the back-face rule applies),
     /// which lets the integrator skip the per-panel array.
     fn lit(&self, panels: &Panels, flow_dir_body: DVec3) -> Result<Option<Vec<LitPanel>>>;
+
+    /// [`ShadowMethod::lit`] for several gas directions (attitudes in parallel by default; a
+    /// device method answers the batch at once).
+    fn lit_many(&self, panels: &Panels, flow_dirs: &[DVec3]) -> Result<Vec<Option<Vec<LitPanel>>>> {
+        use rayon::prelude::*;
+        flow_dirs.par_iter().map(|&u| self.lit(panels, u)).collect()
+    }
 }
 
 /// `--shadow none`: no geometric shadowing, only each model's own back-face rule. Exact for

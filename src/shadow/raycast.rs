@@ -272,4 +272,14 @@ impl ShadowMethod for DeviceRayCast {
         let raw = self.raw(&[u])?;
         Ok(Some(self.lit_from_raw(panels, u, &raw)))
     }
+
+    fn lit_many(&self, panels: &Panels, dirs: &[DVec3]) -> Result<Vec<Option<Vec<LitPanel>>>> {
+        let raw = self.raw(dirs)?;
+        let n = panels.panels.len().max(1);
+        Ok(dirs
+            .iter()
+            .zip(raw.chunks(n))
+            .map(|(&u, r)| Some(self.lit_from_raw(panels, u, r)))
+            .collect())
+    }
 }
