@@ -67,6 +67,11 @@ impl Bvh {
     /// Builds the BVH of `panels` (triangle `i` is panel `i`), with `twins` the coincident
     /// reversed panel of each (`u32::MAX`: none).
     pub fn build(panels: &Panels, twins: &[u32]) -> Result<Self> {
+        Self::build_with(panels, twins, true)
+    }
+
+    /// [`Bvh::build`], the upper levels' subtrees in parallel or not (the same nodes either way).
+    fn build_with(panels: &Panels, twins: &[u32], parallel: bool) -> Result<Self> {
         let n = panels.corners.len();
         if n == 0 {
             return Err(Error::parameter("mesh", "empty", "at least one triangle"));
@@ -86,30 +91,23 @@ impl Bvh {
             }
         }
         let origin = 0.5 * (lo + hi);
+        use rayon::prelude::*;
         let corners: Vec<[Vec3; 3]> = panels
             .corners
-            .iter()
+            .par_iter()
             .map(|c| c.map(|v| (v - origin).as_vec3()))
             .collect();
         let boxes: Vec<Aabb> = corners
-            .iter()
+            .par_iter()
             .map(|c| {
                 let mut b = Aabb::EMPTY;
                 c.iter().for_each(|&v| b.grow(v));
                 b
             })
             .collect();
-        let centroids: Vec<Vec3> = boxes.iter().map(|b| 0.5 * (b.lo + b.hi)).collect();
+        let centroids: Vec<Vec3> = boxes.par_iter().map(|b| 0.5 * (b.lo + b.hi)).collect();
         let mut order: Vec<u32> = (0..n as u32).collect();
-        let mut builder = Builder {
-            boxes: &boxes,
-            centroids: &centroids,
-            nodes: Vec::with_capacity(2 * n / 2 + 1),
-            depth: 0,
-        };
-        builder.node(&mut order, 0, 0);
-        let depth = builder.depth;
-        let nodes = builder.nodes;
+        let (nodes, depth) = subtree(&boxes, &centroids, &mut order, 0, 0, parallel);
         let mut tri_of_panel = vec![0u32; n];
         let tris: Vec<GpuTri> = order
             .iter()
@@ -159,6 +157,60 @@ impl Bvh {
     }
 }
 
+/// Ranges below this many triangles, or deeper than [`PAR_DEPTH`], are built serially.
+const PAR_MIN: usize = 16_384;
+const PAR_DEPTH: usize = 6;
+
+/// The nodes (depth first, root first, indices local to the returned array; leaves' triangle
+/// indices global) of the subtree over `ids`, and its deepest leaf. With `parallel`, the two
+/// halves of large upper ranges are built on two threads and stitched: the split decisions
+/// and the depth-first order do not change, so neither does any node.
+fn subtree(
+    boxes: &[Aabb],
+    centroids: &[Vec3],
+    ids: &mut [u32],
+    first: usize,
+    depth: usize,
+    parallel: bool,
+) -> (Vec<GpuBvhNode>, usize) {
+    let mut b = Builder {
+        boxes,
+        centroids,
+        nodes: Vec::new(),
+        depth,
+    };
+    if !parallel || ids.len() < PAR_MIN || depth >= PAR_DEPTH {
+        b.nodes.reserve(ids.len());
+        b.node(ids, first, depth);
+        return (b.nodes, b.depth);
+    }
+    let (mut node, split) = b.plan(ids, first, depth);
+    let Some((mid, axis)) = split else {
+        return (vec![node], depth);
+    };
+    let (l, r) = ids.split_at_mut(mid);
+    let ((left, dl), (right, dr)) = rayon::join(
+        || subtree(boxes, centroids, l, first, depth + 1, true),
+        || subtree(boxes, centroids, r, first + mid, depth + 1, true),
+    );
+    let nl = left.len() as u32;
+    node.a = 1 + nl;
+    node.b = axis as u32;
+    let shift = |v: Vec<GpuBvhNode>, by: u32| {
+        v.into_iter().map(move |mut x| {
+            if x.b >> 2 == 0 {
+                x.a += by;
+            }
+            x
+        })
+    };
+    let mut out = Vec::with_capacity(1 + left.len() + right.len());
+    out.push(node);
+    out.extend(shift(left, 1));
+    out.extend(shift(right, 1 + nl));
+    (out, dl.max(dr))
+}
+
 struct Builder<'a> {
     boxes: &'a [Aabb],
     centroids: &'a [Vec3],
@@ -167,10 +219,15 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    /// Emits the node of `ids` (which starts at triangle `first` in the final order) and its
-    /// subtree; returns its index.
-    fn node(&mut self, ids: &mut [u32], first: usize, depth: usize) -> u32 {
-        let index = self.nodes.len() as u32;
+    /// The node of `ids` (which starts at triangle `first` in the final order) as a leaf, and how
+    /// to split it — `(size of the left part, axis)` after partitioning `ids` — or `None` to keep
+    /// it a leaf.
+    fn plan(
+        &self,
+        ids: &mut [u32],
+        first: usize,
+        depth: usize,
+    ) -> (GpuBvhNode, Option<(usize, usize)>) {
         let mut bounds = Aabb::EMPTY;
         let mut cbounds = Aabb::EMPTY;
         for &i in ids.iter() {
@@ -181,28 +238,34 @@ impl Builder<'_> {
         // never miss one.
         let pad = (bounds.lo.abs().max(bounds.hi.abs()) * 4.0 * f32::EPSILON)
             + Vec3::splat(f32::MIN_POSITIVE);
-        self.nodes.push(GpuBvhNode {
+        let node = GpuBvhNode {
             lo: (bounds.lo - pad).to_array(),
             a: first as u32,
             hi: (bounds.hi + pad).to_array(),
             b: (ids.len() as u32) << 2,
-        });
-        let leaf = |s: &mut Self| {
-            s.depth = s.depth.max(depth);
-            index
         };
         let n = ids.len();
         if n <= 2 || depth + 1 >= BVH_STACK - 1 {
-            return leaf(self);
+            return (node, None);
         }
         let (axis, split) = self.split(ids, &bounds, &cbounds);
         let mid = match split {
             Some(mid) => mid,
-            None if n <= MAX_LEAF => return leaf(self),
-            None => {
-                // Coincident centroids or no better split: halve the range by index.
-                n / 2
-            }
+            None if n <= MAX_LEAF => return (node, None),
+            // Coincident centroids or no better split: halve the range by index.
+            None => n / 2,
+        };
+        (node, Some((mid, axis)))
+    }
+
+    /// Emits the node of `ids` and its subtree depth first; returns its index.
+    fn node(&mut self, ids: &mut [u32], first: usize, depth: usize) -> u32 {
+        let index = self.nodes.len() as u32;
+        let (node, split) = self.plan(ids, first, depth);
+        self.nodes.push(node);
+        let Some((mid, axis)) = split else {
+            self.depth = self.depth.max(depth);
+            return index;
         };
         let (l, r) = ids.split_at_mut(mid);
         self.node(l, first, depth + 1);
@@ -330,6 +393,23 @@ pub fn twins(panels: &Panels) -> Vec<u32> {
 mod tests {
     use super::*;
     use crate::mesh::generate::MeshBuilder;
+
+    /// The parallel build gives exactly the serial build's nodes and triangle order.
+    #[test]
+    fn parallel_build_equals_serial() {
+        let (m, _) = crate::mesh::generate::box_wing_refined(60).unwrap();
+        let p = m.panels();
+        assert!(p.panels.len() > 4 * PAR_MIN);
+        let t = twins(&p);
+        let (a, b) = (
+            Bvh::build_with(&p, &t, true).unwrap(),
+            Bvh::build_with(&p, &t, false).unwrap(),
+        );
+        assert_eq!(a.nodes, b.nodes);
+        assert_eq!(a.tris, b.tris);
+        assert_eq!(a.panels, b.panels);
+        assert_eq!(a.depth, b.depth);
+    }
 
     /// A two-sided sheet pairs each face with its reverse; a stack of coincident copies (three
     /// facing up, two down, the same triangle) pairs each with the first of the other side; a
