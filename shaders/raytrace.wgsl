@@ -71,9 +71,9 @@ struct TpmcParams {
     max_t: f32,
     n_attitudes: u32,
     loads_scale: f32,
+    batch_first: u32,
+    batch_end: u32,
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 struct TpmcAttitude {
@@ -571,9 +571,9 @@ fn tpmc(@builtin(global_invocation_id) gid: vec3<u32>) {
     if slot >= tp.n_attitudes {
         return;
     }
-    let out_index = slot * (tp.per_batch * tp.n_batches) + g;
-    let j = g / tp.per_batch;
-    if j >= tp.n_batches {
+    let out_index = slot * (tp.per_batch * (tp.batch_end - tp.batch_first)) + g;
+    let j = tp.batch_first + g / tp.per_batch;
+    if j >= tp.batch_end {
         return;
     }
     var out = TpmcSums(vec3<f32>(0.0), 0u, vec3<f32>(0.0), 0u, 0u, 0u, 0u, 0u, 0u,

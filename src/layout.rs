@@ -468,8 +468,12 @@ pub struct TpmcParams {
     /// Fixed-point scale of the per-panel loads (`Δv·scale` rounded, summed in 64 bits);
     /// 0: no loads recorded.
     pub loads_scale: f32,
+    /// First batch of this dispatch (a long run is dispatched in groups of batches).
+    pub batch_first: u32,
+    /// One past its last batch.
+    pub batch_end: u32,
     /// Padding.
-    pub _pad: [u32; 3],
+    pub _pad: u32,
 }
 
 /// Per-panel load words of GPU TPMC: for x, y, z the positive and the negative part of `Σ Δv`

@@ -27,8 +27,9 @@ pub trait RayDevice: Send + Sync {
     /// `cast_rays`: the closest (or any) hit of each ray.
     fn cast(&self, rays: &[GpuRay]) -> Result<Vec<GpuHit>>;
 
-    /// `tpmc` for each attitude of `atts`: returns `atts.len() × n_batches × per_batch` sums,
-    /// attitude-major, then by invocation (`batch · per_batch + sub-chunk`); with
+    /// `tpmc` for each attitude of `atts` over batches `p.batch_first .. p.batch_end`: returns
+    /// `atts.len() × (batch_end − batch_first) × per_batch` sums, attitude-major, then by
+    /// invocation (`batch · per_batch + sub-chunk`); with
     /// `p.loads_scale > 0`, also the first attitude's per-panel load words (±x, ±y, ±z fixed
     /// point, hits) for `n_panels` panels.
     fn tpmc(
@@ -93,7 +94,7 @@ impl RayDevice for TwinRays {
         n_panels: usize,
     ) -> Result<TpmcOutput> {
         use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
-        let per_att = (p.per_batch * p.n_batches) as usize;
+        let per_att = (p.per_batch * (p.batch_end - p.batch_first)) as usize;
         let b = &self.bvh;
         let words: Option<Vec<AtomicU64>> =
             (p.loads_scale > 0.0).then(|| (0..7 * n_panels).map(|_| AtomicU64::new(0)).collect());

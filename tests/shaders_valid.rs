@@ -271,6 +271,8 @@ fn raytrace_layouts_match_rust() {
                 ("max_t", offset_of!(TpmcParams, max_t)),
                 ("n_attitudes", offset_of!(TpmcParams, n_attitudes)),
                 ("loads_scale", offset_of!(TpmcParams, loads_scale)),
+                ("batch_first", offset_of!(TpmcParams, batch_first)),
+                ("batch_end", offset_of!(TpmcParams, batch_end)),
             ],
         ),
         (

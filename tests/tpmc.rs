@@ -610,6 +610,55 @@ fn deterministic_across_threads_and_panel_loads_sum() {
     }
 }
 
+/// A device run split into many small dispatches (groups of batches, progress after each) gives
+/// bit-identical rows and loads to one dispatch, on the twin and on the GPU.
+#[test]
+fn device_dispatch_groups_change_nothing() {
+    let (m, _) = generate::box_wing().unwrap();
+    let panels = m.panels();
+    let law = common::sentman_full(8.0, 0.3);
+    let t = Tpmc::new(&panels, &[law, law]).unwrap();
+    let r = reference(1.0, 1.0);
+    let grid = AngleGrid {
+        alpha_deg: vec![10.0],
+        beta_deg: vec![30.0],
+    };
+    let opts = TpmcOptions {
+        particles: 64_000,
+        ..Default::default()
+    };
+    let bvh = std::sync::Arc::new(t.bvh().unwrap());
+    #[cfg_attr(not(feature = "gpu"), expect(unused_mut, reason = "the GPU is added"))]
+    let mut devices: Vec<Box<dyn fmfray::rays::RayDevice>> =
+        vec![Box::new(fmfray::rays::TwinRays::new(bvh.clone()))];
+    #[cfg(feature = "gpu")]
+    if let Some(ctx) = gpu() {
+        devices.push(Box::new(fmfray::gpu::RaysGpu::new(ctx, &bvh).unwrap()));
+    }
+    for dev in &devices {
+        let ticks = std::sync::atomic::AtomicUsize::new(0);
+        let count = |_| {
+            ticks.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        };
+        let (a, la) = t
+            .run_on_dispatching(&bvh, dev.as_ref(), &grid, &r, &opts, &|_| {}, 1 << 22)
+            .unwrap();
+        let (b, lb) = t
+            .run_on_dispatching(&bvh, dev.as_ref(), &grid, &r, &opts, &count, 5_000)
+            .unwrap();
+        assert_eq!(
+            to_array(&a[0].row.coefficients),
+            to_array(&b[0].row.coefficients)
+        );
+        assert_eq!(to_array(&a[0].error), to_array(&b[0].error));
+        assert_eq!(a[0].stats, b[0].stats);
+        assert_eq!(la.force_over_q, lb.force_over_q);
+        assert_eq!(la.hits, lb.hits);
+        // 64 batches of 1,000 particles in groups of 5: 13 dispatches, a progress tick each.
+        assert_eq!(ticks.into_inner(), 13, "{}", dev.name());
+    }
+}
+
 /// Models without a scattering kernel and bad options are refused with the option named.
 #[test]
 fn bad_inputs_are_refused() {

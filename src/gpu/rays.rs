@@ -344,7 +344,7 @@ impl RayDevice for RaysGpu {
         scatter: &[GpuScatter],
         n_panels: usize,
     ) -> Result<crate::rays::TpmcOutput> {
-        let per_att = (p.per_batch * p.n_batches) as usize;
+        let per_att = (p.per_batch * (p.batch_end - p.batch_first)) as usize;
         let gx = (per_att as u32).div_ceil(RAY_WORKGROUP);
         if gx > MAX_GROUPS {
             return Err(Error::parameter(

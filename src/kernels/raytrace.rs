@@ -536,8 +536,8 @@ pub fn reflect(k: &GpuScatter, v: V3, n: V3, first: bool, rng: &mut Rng) -> V3 {
 
 /// `tpmc`, invocation `g` of attitude slot `slot` (with `loads`, slot 0 records per-panel
 /// loads as 7 words per panel: ±x, ±y, ±z, hits): traces the particles
-/// `batch_start[j] + c·chunk ..` (at most `chunk`, within batch `j = g / per_batch`,
-/// `c = g % per_batch`) and returns their sums.
+/// `batch_start[j] + c·chunk ..` (at most `chunk`, within batch
+/// `j = batch_first + g / per_batch < batch_end`, `c = g % per_batch`) and returns their sums.
 #[expect(clippy::too_many_arguments, reason = "the shader's bindings")]
 pub fn tpmc(
     p: &TpmcParams,
@@ -552,8 +552,8 @@ pub fn tpmc(
     slot: u32,
 ) -> TpmcSums {
     let mut out = TpmcSums::default();
-    let j = g / p.per_batch;
-    if j >= p.n_batches {
+    let j = p.batch_first + g / p.per_batch;
+    if j >= p.batch_end {
         return out;
     }
     let c = g % p.per_batch;

@@ -80,6 +80,9 @@ impl std::str::FromStr for Injection {
     }
 }
 
+/// Particles per device dispatch of [`Tpmc::run_on`] (about; whole batches).
+pub const DISPATCH_PARTICLES: usize = 1 << 22;
+
 /// Most injection boxes of [`Injection::Tight`].
 pub const MAX_INJECTION_BOXES: usize = crate::layout::TPMC_MAX_BOXES;
 
@@ -656,8 +659,47 @@ impl<'a> Tpmc<'a> {
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<Vec<TpmcRow>> {
         Ok(self
-            .run_on_inner(bvh, device, grid, reference, opts, progress, false)?
+            .run_on_inner(
+                bvh,
+                device,
+                grid,
+                reference,
+                opts,
+                progress,
+                false,
+                DISPATCH_PARTICLES,
+            )?
             .0)
+    }
+
+    /// [`Tpmc::run_on_with_loads`] with at most about `particles_per_dispatch` particles per
+    /// device dispatch (default [`DISPATCH_PARTICLES`]); the results do not depend on it (for
+    /// tests and tuning).
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "run_on's inputs and the dispatch size"
+    )]
+    pub fn run_on_dispatching(
+        &self,
+        bvh: &crate::bvh::Bvh,
+        device: &dyn crate::rays::RayDevice,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        progress: &(dyn Fn(usize) + Sync),
+        particles_per_dispatch: usize,
+    ) -> Result<(Vec<TpmcRow>, PanelLoads)> {
+        let (rows, loads) = self.run_on_inner(
+            bvh,
+            device,
+            grid,
+            reference,
+            opts,
+            progress,
+            true,
+            particles_per_dispatch,
+        )?;
+        Ok((rows, loads.expect("recorded")))
     }
 
     /// [`Tpmc::run_on`], also returning the per-panel loads of the grid's first attitude, summed
@@ -672,8 +714,16 @@ impl<'a> Tpmc<'a> {
         opts: &TpmcOptions,
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<(Vec<TpmcRow>, PanelLoads)> {
-        let (rows, loads) =
-            self.run_on_inner(bvh, device, grid, reference, opts, progress, true)?;
+        let (rows, loads) = self.run_on_inner(
+            bvh,
+            device,
+            grid,
+            reference,
+            opts,
+            progress,
+            true,
+            DISPATCH_PARTICLES,
+        )?;
         Ok((rows, loads.expect("recorded")))
     }
 
@@ -690,6 +740,7 @@ impl<'a> Tpmc<'a> {
         opts: &TpmcOptions,
         progress: &(dyn Fn(usize) + Sync),
         record_first: bool,
+        particles_per_dispatch: usize,
     ) -> Result<(Vec<TpmcRow>, Option<PanelLoads>)> {
         Self::check(opts)?;
         if opts.particles > u32::MAX as usize / 2 {
@@ -725,7 +776,9 @@ impl<'a> Tpmc<'a> {
             } else {
                 0.0
             },
-            _pad: [0; 3],
+            batch_first: 0,
+            batch_end: b as u32,
+            _pad: 0,
         };
         let scatter = self.gpu_scatter();
         let gpu_atts: Vec<crate::layout::TpmcAttitude> = attitudes
@@ -737,40 +790,52 @@ impl<'a> Tpmc<'a> {
             })
             .collect();
         // Enough attitudes per submission to fill a large GPU, few enough to show progress.
-        let per_sub = ((1 << 20) / (per_batch as usize * b)).clamp(1, 64);
-        let per_att = per_batch as usize * b;
+        // Dispatches of at most ~4M particles: up to 64 whole attitudes when they are small,
+        // groups of one attitude's batches when it is large; progress after each dispatch (a
+        // desktop GPU's watchdog never sees a long one).
+        let budget = particles_per_dispatch.max(1);
+        let batches_per = (budget / (longest as usize).max(1)).clamp(1, b);
+        let per_sub = if batches_per < b {
+            1
+        } else {
+            (budget / n.max(1)).clamp(1, 64)
+        };
         let mut accs = Vec::with_capacity(attitudes.len() * b);
         let np = self.panels.panels.len();
-        let mut words = None;
+        let mut words: Option<Vec<[u64; 7]>> = None;
+        let mut done = 0;
         for (c, slots) in gpu_atts.chunks(per_sub).enumerate() {
-            let p = crate::layout::TpmcParams {
-                loads_scale: if c == 0 { params.loads_scale } else { 0.0 },
-                ..params
-            };
-            let (sums, w) = device.tpmc(&p, slots, &starts, &scatter, np)?;
-            if c == 0 {
-                words = w;
-            }
-            for att in sums.chunks(per_att) {
-                for batch in att.chunks(per_batch as usize) {
-                    let mut acc = Acc::default();
-                    for s in batch {
-                        acc.force += DVec3::from_array(s.force.map(f64::from));
-                        acc.moment += DVec3::from_array(s.moment.map(f64::from));
-                        acc.stats += TpmcStats {
-                            particles: s.particles.into(),
-                            rays: s.rays.into(),
-                            hits: s.hits.into(),
-                            hit_particles: s.hit_particles.into(),
-                            multi_hit_particles: s.multi_hit_particles.into(),
-                            truncated: s.truncated.into(),
-                            backside_hits: s.backside_hits.into(),
-                        };
+            let mut by_slot: Vec<Vec<Acc>> =
+                (0..slots.len()).map(|_| Vec::with_capacity(b)).collect();
+            let mut j0 = 0;
+            while j0 < b {
+                let j1 = (j0 + batches_per).min(b);
+                let p = crate::layout::TpmcParams {
+                    loads_scale: if c == 0 { params.loads_scale } else { 0.0 },
+                    batch_first: j0 as u32,
+                    batch_end: j1 as u32,
+                    ..params
+                };
+                let (sums, w) = device.tpmc(&p, slots, &starts, &scatter, np)?;
+                if let Some(w) = w {
+                    // Integer sums: adding the groups' words is exact.
+                    match &mut words {
+                        Some(total) => total
+                            .iter_mut()
+                            .zip(&w)
+                            .for_each(|(t, x)| t.iter_mut().zip(x).for_each(|(a, b)| *a += b)),
+                        None => words = Some(w),
                     }
-                    accs.push(acc);
                 }
+                let per_att = per_batch as usize * (j1 - j0);
+                for (k, att) in sums.chunks(per_att).enumerate() {
+                    by_slot[k].extend(att.chunks(per_batch as usize).map(batch_acc));
+                }
+                done += slots.len() * (j1 - j0);
+                progress(done);
+                j0 = j1;
             }
-            progress(((c * per_sub + slots.len()) * b).min(attitudes.len() * b));
+            accs.extend(by_slot.into_iter().flatten());
         }
         let weights: Vec<f64> = attitudes
             .iter()
@@ -861,6 +926,25 @@ impl<'a> Tpmc<'a> {
             })
             .collect()
     }
+}
+
+/// One batch's sums from its invocations' f32 partials, added in f64.
+fn batch_acc(batch: &[crate::layout::TpmcSums]) -> Acc {
+    let mut acc = Acc::default();
+    for s in batch {
+        acc.force += DVec3::from_array(s.force.map(f64::from));
+        acc.moment += DVec3::from_array(s.moment.map(f64::from));
+        acc.stats += TpmcStats {
+            particles: s.particles.into(),
+            rays: s.rays.into(),
+            hits: s.hits.into(),
+            hit_particles: s.hit_particles.into(),
+            multi_hit_particles: s.multi_hit_particles.into(),
+            truncated: s.truncated.into(),
+            backside_hits: s.backside_hits.into(),
+        };
+    }
+    acc
 }
 
 /// The six faces of box `[lo, hi]` (body frame) for gas direction `u` at speed ratio `s`:
