@@ -168,7 +168,8 @@ pub struct PanelLoads {
 /// A body ready for TPMC: BVH, kernels, control box.
 pub struct Tpmc<'a> {
     panels: &'a Panels,
-    bvh: TriMesh,
+    /// parry3d's BVH, built on first use by the CPU engine (the ray engine has its own).
+    bvh: std::sync::OnceLock<std::result::Result<TriMesh, String>>,
     /// Coincident reversed twin of each panel (`u32::MAX`: none).
     twin: Vec<u32>,
     kernels: Vec<Kernel>,
@@ -199,7 +200,10 @@ impl<'a> Tpmc<'a> {
             .map(Kernel::from_law)
             .collect::<Result<Vec<_>>>()?;
         let s = laws[0].s;
-        let (bvh, [mut lo, mut hi]) = crate::shadow::raycast::body_bvh(panels)?;
+        let (mut lo, mut hi) = panels.corners.iter().flatten().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
+        );
         let diag = (hi - lo).length();
         let margin = 1e-3 * diag.max(1e-9);
         lo -= DVec3::splat(margin);
@@ -208,7 +212,7 @@ impl<'a> Tpmc<'a> {
         let nodes = injection_tree(panels, margin);
         Ok(Self {
             panels,
-            bvh,
+            bvh: std::sync::OnceLock::new(),
             twin,
             kernels,
             s,
@@ -218,6 +222,18 @@ impl<'a> Tpmc<'a> {
             max_toi: (2.0 * (hi - lo).length()) as f32,
             nodes,
         })
+    }
+
+    /// parry3d's BVH of the panels (built on first call).
+    fn parry(&self) -> Result<&TriMesh> {
+        self.bvh
+            .get_or_init(|| {
+                crate::shadow::raycast::body_bvh(self.panels)
+                    .map(|b| b.0)
+                    .map_err(|e| e.to_string())
+            })
+            .as_ref()
+            .map_err(|e| Error::Output(e.clone()))
     }
 
     /// The control box `(lo, hi)` \[m\], body frame.
@@ -315,7 +331,11 @@ impl<'a> Tpmc<'a> {
         let faces = &inflow.faces;
         let inv_s = 1.0 / self.s;
         let mut acc = Acc::default();
-        let shape = CompositeShapeRef(&self.bvh);
+        // Built once by whichever batch gets here first; a failure was reported by `run`.
+        let Ok(tree) = self.parry() else {
+            return acc;
+        };
+        let shape = CompositeShapeRef(tree);
         let stratified = opts.injection == Injection::Tight;
         let (first, count) = (range.start, range.len().max(1) as f64);
         // The batch's random shift of the second face axis (Cranley–Patterson rotation of a
@@ -494,6 +514,7 @@ impl<'a> Tpmc<'a> {
         record_first: bool,
     ) -> Result<(Vec<TpmcRow>, Option<PanelLoads>)> {
         Self::check(opts)?;
+        self.parry()?;
         let attitudes = grid.attitudes();
         let b = opts.batches;
         let n = opts.particles;
