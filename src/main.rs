@@ -4,6 +4,14 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    // A closed stdout or stderr (`fmfray sweep … 2>&1 | head -1`) ends the program quietly with
+    // the conventional status (killed by SIGPIPE, 141 in a shell), as other command-line tools
+    // do, instead of a panic on the next write: Rust ignores SIGPIPE by default.
+    #[cfg(unix)]
+    // SAFETY: restoring the default action of one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // Mesa's Vulkan device-select layer prints "error: XDG_RUNTIME_DIR is invalid" on headless
     // machines without that variable (containers, CI); it only reorders adapters, which fmfray
     // chooses itself, so switch it off there. Set before any thread starts.

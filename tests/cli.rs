@@ -1898,3 +1898,47 @@ fn gpu_tpmc_through_the_cli() {
         row[5] * row[11]
     );
 }
+
+/// A closed pipe ends the program quietly (SIGPIPE, as `head` users expect), never with a panic
+/// (exit 101) on the next write to stdout or stderr.
+#[cfg(unix)]
+#[test]
+fn closed_pipe_ends_quietly() {
+    use std::io::{BufRead, BufReader};
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fmfray"))
+        .args([
+            "sweep",
+            "meshes/box_wing.obj",
+            "--backend",
+            "cpu",
+            "--alpha",
+            "-90:90:0.5",
+            "--beta",
+            "-90:90:5",
+        ])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("alpha_deg"));
+    drop(child.stderr.take());
+    // stdout and stderr are closed now: the next write must not panic.
+    let status = child.wait().unwrap();
+    assert_ne!(status.code(), Some(101), "panicked on a closed pipe");
+    assert!(
+        status.success() || status.signal() == Some(libc_sigpipe()),
+        "unexpected status {status:?}"
+    );
+}
+
+#[cfg(unix)]
+fn libc_sigpipe() -> i32 {
+    13 // SIGPIPE on Linux and the BSDs
+}
