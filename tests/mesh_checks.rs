@@ -247,6 +247,28 @@ fn stl_ascii_and_binary() {
     let (mb, rb) = load(&pb, &LoadOptions::default()).unwrap();
     assert_eq!(mb.triangles.len(), 12);
     assert!((rb.enclosed_volume_m3 - 1.0).abs() < 1e-12);
+    // A binary file cut short, or holding more triangles than its header says, is refused with
+    // both counts (not "failed to fill whole buffer", not a silent partial mesh).
+    let full = std::fs::read(&pb).unwrap();
+    let cut = d.path().join("cut.stl");
+    std::fs::write(&cut, &full[..84 + 50 * 7 + 20]).unwrap();
+    let e = err(&cut, LoadOptions::default());
+    assert!(
+        e.contains("cut.stl") && e.contains("truncated: header says 12 triangles, file holds 7"),
+        "{e}"
+    );
+    let mut lying = full.clone();
+    lying[80..84].copy_from_slice(&10u32.to_le_bytes());
+    let lie = d.path().join("lie.stl");
+    std::fs::write(&lie, &lying).unwrap();
+    let e = err(&lie, LoadOptions::default());
+    assert!(
+        e.contains("header says 10 triangles but the file holds 12"),
+        "{e}"
+    );
+    std::fs::write(d.path().join("tiny.stl"), [0u8; 40]).unwrap();
+    let e = err(&d.path().join("tiny.stl"), LoadOptions::default());
+    assert!(e.contains("truncated: 40 bytes"), "{e}");
     let p = write(&d, "bad.stl", "solid x\nfacet normal 0 0 0\nouter loop\nvertex 0 0 nan\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid x\n");
     let e = err(&p, LoadOptions::default());
     assert!(e.contains("bad.stl"), "{e}");

@@ -301,7 +301,47 @@ fn read_obj(path: &Path, bytes: &[u8]) -> Result<(Mesh, Option<Vec<u32>>)> {
     Ok((mesh, lines))
 }
 
+/// For a binary STL (80-byte header, u32 count, 50 bytes per triangle), an error unless the size
+/// matches the count exactly: a truncated file, or one holding more triangles than its header
+/// says, is refused with both numbers. A file that starts with `solid` and does not match a
+/// binary layout is left to the ASCII reader.
+fn check_binary_stl_size(path: &Path, bytes: &[u8]) -> Result<()> {
+    if bytes.len() < 84 {
+        if bytes.trim_ascii_start().starts_with(b"solid") {
+            return Ok(());
+        }
+        return Err(Error::mesh(
+            path,
+            format!(
+                "truncated: {} bytes, shorter than a binary STL's 84-byte header and count",
+                bytes.len()
+            ),
+        ));
+    }
+    let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
+    let expected = 84 + 50 * count;
+    let len = bytes.len() as u64;
+    if len == expected || bytes.trim_ascii_start().starts_with(b"solid") {
+        return Ok(());
+    }
+    let held = (len - 84) / 50;
+    Err(Error::mesh(
+        path,
+        if len < expected {
+            format!(
+                "truncated: header says {count} triangles, file holds {held} (expected {expected} bytes, found {len}); re-export or re-download the file"
+            )
+        } else {
+            format!(
+                "the header says {count} triangles but the file holds {held}{} ({len} bytes for {expected}); the file is corrupt: re-export it",
+                if (len - 84) % 50 == 0 { "" } else { " and a partial one" }
+            )
+        },
+    ))
+}
+
 fn read_stl(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+    check_binary_stl_size(path, bytes)?;
     let mut cur = std::io::Cursor::new(bytes);
     let stl = stl_io::read_stl(&mut cur)
         .map_err(|e| Error::mesh(path, format!("STL parse error: {e}")))?;
