@@ -80,6 +80,29 @@ fn nan_vertex_names_the_line() {
     );
 }
 
+/// CR-only (classic Mac) and CRLF line endings read as the same mesh as LF ones, and errors
+/// still name the right line.
+#[test]
+fn cr_and_crlf_line_endings() {
+    let d = tempfile::tempdir().unwrap();
+    let lf = format!("{CUBE_V}{CUBE_F}");
+    let (m, _) = load(&write(&d, "lf.obj", &lf), &LoadOptions::default()).unwrap();
+    for (name, text) in [
+        ("cr.obj", lf.replace('\n', "\r")),
+        ("crlf.obj", lf.replace('\n', "\r\n")),
+    ] {
+        let (c, _) = load(&write(&d, name, &text), &LoadOptions::default()).unwrap();
+        assert_eq!(c.triangles, m.triangles, "{name}");
+        assert_eq!(c.vertices, m.vertices, "{name}");
+        let bad = text.replacen("v 0.5 0.5 -0.5", "v 0.5 nan -0.5", 1);
+        let e = err(&write(&d, name, &bad), LoadOptions::default());
+        assert!(
+            e.contains("line 3") && e.contains("non-finite"),
+            "{name}: {e}"
+        );
+    }
+}
+
 #[test]
 fn empty_and_missing_files() {
     let d = tempfile::tempdir().unwrap();

@@ -240,6 +240,15 @@ fn read_obj(path: &Path, bytes: &[u8]) -> Result<(Mesh, Option<Vec<u32>>)> {
             ),
         )
     })?;
+    // Lone carriage returns (classic Mac line endings) end lines too; CRLF stays one break.
+    let normalized;
+    let text = if text.bytes().any(|b| b == b'\r') {
+        normalized = text.replace("\r\n", "\n").replace('\r', "\n");
+        normalized.as_str()
+    } else {
+        text
+    };
+    let bytes = text.as_bytes();
     let scan = scan_obj(path, text)?;
     // GSI parameters come from the command line, so .mtl contents are not needed; a synthetic
     // material library made of the `usemtl` names keeps the groups even without the .mtl file.
