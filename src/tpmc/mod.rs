@@ -735,17 +735,15 @@ impl<'a> Tpmc<'a> {
         opts: &TpmcOptions,
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<(Vec<TpmcRow>, PanelLoads)> {
-        let (rows, loads) = self.run_on_inner(
+        self.run_on_dispatching(
             bvh,
             device,
             grid,
             reference,
             opts,
             progress,
-            true,
             DISPATCH_PARTICLES,
-        )?;
-        Ok((rows, loads.expect("recorded")))
+        )
     }
 
     #[expect(
