@@ -1,4 +1,4 @@
-//! Frames and flow angles (REFERENCE.md §1, ADBSat-compatible).
+//! Frames and flow angles (docs/physics.md §1, ADBSat-compatible).
 //!
 //! * **Mesh ("geometric") frame**: the CAD frame the mesh file is written in: x forward,
 //!   y left, z up.
@@ -9,7 +9,7 @@
 //!   `V_b = V (cos α cos β, sin β, sin α cos β)`; the gas moves along `u = −V_b / V`.
 //! * **Wind frame** (Etkin 1972; ADBSat `dcmbody2wind`): `x_w = V_b/V`, `z_w = (−sin α, 0, cos α)`
 //!   in body axes (in the body's x–z plane, pointing down), `y_w = z_w × x_w`.
-//!   REFERENCE.md §1 words `z_w` as lying "in the plane of `x_w` and `z_b`"; that agrees with
+//!   docs/physics.md §1 words `z_w` as lying "in the plane of `x_w` and `z_b`"; that agrees with
 //!   this standard definition only at β = 0, and the standard one is used here.
 
 use glam::DVec3;

@@ -2,10 +2,10 @@
 //!
 //! A panel-method engine for forces and torques on spacecraft in free-molecular flow (very low
 //! Earth orbit, roughly 150–600 km), following Mostaza-Prieto (2017) and ADBSat's conventions.
-//! The physics is written down in `REFERENCE.md` (shared physics sheet); section numbers below
-//! refer to it.
+//! The physics is written down in `docs/physics.md`, the project's physics manual; section
+//! numbers below refer to it.
 //!
-//! ## Conventions (REFERENCE.md §1)
+//! ## Conventions (docs/physics.md §1)
 //! * **SI throughout**; angles are radians inside the library and degrees only at the CLI and
 //!   in files (`alpha_deg`).
 //! * **Mesh frame** (the CAD file): x forward, y left, z up. **Body frame**: x forward, y right,
@@ -36,7 +36,7 @@
 //! let case = Case { panels: &panels, laws: vec![law], shadow: &BackFaceOnly,
 //!     reference: Reference { area: 1.0, length: 1.0, point_body: [0.0; 3] } };
 //! let c = case.evaluate(FlowAngles::from_degrees(90.0, 0.0)).unwrap();
-//! assert!((c.cd - 2.13697662).abs() < 1e-8); // REFERENCE.md §6.2, s = 8, τ_w = 0.3, a = 90°
+//! assert!((c.cd - 2.13697662).abs() < 1e-8); // docs/physics.md §6.2, s = 8, τ_w = 0.3, a = 90°
 //! ```
 
 pub mod aero;

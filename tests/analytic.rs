@@ -1,4 +1,4 @@
-//! The f64 reference path against the exact closed forms of REFERENCE.md §6–7.
+//! The f64 reference path against the exact closed forms of docs/physics.md §6–7.
 //! Flat faces are exact (1e-9 or better); curved bodies converge as the facet count grows.
 
 mod common;
@@ -201,7 +201,7 @@ fn bessel_i1e(x: f64) -> f64 {
 
 #[test]
 fn bessel_quadrature_is_right() {
-    // REFERENCE.md §6.3 tabulates these; reproducing them checks the quadrature.
+    // docs/physics.md §6.3 tabulates these; reproducing them checks the quadrature.
     assert!((cylinder_side_on(1.0, 1.0) - 4.66619310).abs() < 1e-8);
     assert!((cylinder_side_on(8.0, 0.3) - 2.11870088).abs() < 1e-8);
     assert!((cylinder_end_on(8.0, 0.3, 10.0) - 3.54745058).abs() < 1e-8);

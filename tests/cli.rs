@@ -707,7 +707,7 @@ fn sweep_with_atmosphere_gives_newtons() {
     );
 }
 
-/// Per-species vs mean gas (REFERENCE.md §4.9) for the shipped satellite at 200, 400 and
+/// Per-species vs mean gas (docs/physics.md §4.9) for the shipped satellite at 200, 400 and
 /// 600 km: a small but real difference, growing with altitude as He and H gain weight.
 #[test]
 fn per_species_versus_mean_gas() {
@@ -785,7 +785,7 @@ fn auto_backend_prefers_hardware_or_exact_cpu() {
 }
 
 /// `fmfray stability` on the shipped L/D = 5 cylinder with the centre of mass at x_cg/L = 0.3:
-/// C_mα within 1 % of REFERENCE.md §7.3's −6.9724 /rad, trim at 0, and the §9 conditions.
+/// C_mα within 1 % of docs/physics.md §7.3's −6.9724 /rad, trim at 0, and the §9 conditions.
 #[test]
 fn stability_command() {
     let o = fmfray(&[
@@ -1016,7 +1016,7 @@ fn tpmc_command() {
     let r: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
-    // REFERENCE.md §6.5 cube, Sentman α_E = 1, τ_w = 0.3, s = 8 (the CLI defaults).
+    // docs/physics.md §6.5 cube, Sentman α_E = 1, τ_w = 0.3, s = 8 (the CLI defaults).
     for (row, exact) in r.iter().zip([2.419071, 3.112923]) {
         assert!(
             (row[2] - exact).abs() < 3.0 * row[14],
@@ -1631,7 +1631,7 @@ fn stability_map_scan_and_response() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("centre-of-mass scan"), "{text}");
-    // Mid-length of the closed cylinder (mesh x = 0) is the neutral point (REFERENCE.md §7.3).
+    // Mid-length of the closed cylinder (mesh x = 0) is the neutral point (docs/physics.md §7.3).
     let np: f64 = text
         .lines()
         .find(|l| l.starts_with("neutral point"))

@@ -1,4 +1,4 @@
-//! Invariants that any correct panel integrator satisfies (REFERENCE.md §3, STYLE.md §8).
+//! Invariants that any correct panel integrator satisfies (docs/physics.md §3, STYLE.md §8).
 
 mod common;
 use common::*;

@@ -1,4 +1,4 @@
-//! Stability derivatives from the engine's own sweeps against REFERENCE.md §7.3 (within 1 %).
+//! Stability derivatives from the engine's own sweeps against docs/physics.md §7.3 (within 1 %).
 
 mod common;
 use common::*;

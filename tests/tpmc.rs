@@ -1,4 +1,4 @@
-//! TPMC against closed forms (REFERENCE.md §6), the panel method on convex bodies, the exact
+//! TPMC against closed forms (docs/physics.md §6), the panel method on convex bodies, the exact
 //! retro-reflection of a 90° V-groove, and multiple reflections on the box-wing.
 
 mod common;
@@ -258,7 +258,7 @@ fn plate_diffuse_and_specular() {
 
 /// Incomplete accommodation: Sentman α_E = 0.8 (diffuse at the Koppenwallner T_r, first hits as
 /// the panel law) and a Maxwell mix α_E = 0.6 (specular and diffuse at T_w) equal the panel method on
-/// the plate, and CLL's closed-form fit (REFERENCE.md §4.8, "unverified") is checked against the
+/// the plate, and CLL's closed-form fit (docs/physics.md §4.8, "unverified") is checked against the
 /// CLL kernel itself: C_D within 0.3 % (+3σ), lift at grazing incidence within 3 %.
 #[test]
 fn incomplete_accommodation_and_cll_fit() {

@@ -1,4 +1,4 @@
-//! Panel sums → force and moment coefficients (REFERENCE.md §3).
+//! Panel sums → force and moment coefficients (docs/physics.md §3).
 //!
 //! `C_F = (1/A_ref) Σ f_i A_i (−c_p n_i + c_τ t_i)` and
 //! `C_M = (1/(A_ref L_ref)) Σ f_i A_i (r_i − r_ref) × (−c_p n_i + c_τ t_i)`, body frame, with

@@ -30,13 +30,13 @@ pub enum Command {
     /// The free stream from NRLMSISE-00 at an altitude, date and solar activity.
     Env(EnvArgs),
     /// Trim, stability derivatives, aerodynamic stiffness and the pitch / roll–yaw stability
-    /// conditions with gravity gradient (REFERENCE.md §9).
+    /// conditions with gravity gradient (docs/physics.md §9).
     Stability(Box<StabilityArgs>),
     /// Time response of the linearised pitch and roll–yaw equations (CSV on stdout, Floquet
     /// multipliers on stderr).
     Response(ResponseArgs),
     /// Momentum-dumping capacity: torque per axis from attitude offsets or solar-array angles,
-    /// momentum per orbit, and the drag it costs (REFERENCE.md §9.1).
+    /// momentum per orbit, and the drag it costs (docs/physics.md §9.1).
     Dumping(Box<DumpingArgs>),
     /// Test-particle Monte Carlo with multiple reflections: the sweep's CSV plus 1-σ errors,
     /// optionally side by side with the panel method (`--compare`).
@@ -306,7 +306,7 @@ pub struct EnvOpts {
     /// Daily Ap.
     #[arg(long, allow_hyphen_values = true)]
     pub ap: Option<f64>,
-    /// Orbit inclination [deg]: the atmosphere co-rotates with the Earth (REFERENCE.md §8).
+    /// Orbit inclination [deg]: the atmosphere co-rotates with the Earth (docs/physics.md §8).
     #[arg(long, allow_hyphen_values = true)]
     pub inclination: Option<f64>,
     /// Argument of latitude [deg] along the orbit (sets the cross-track wind).
@@ -316,7 +316,7 @@ pub struct EnvOpts {
     #[arg(long, default_value = "mean")]
     pub species: String,
     /// Energy accommodation: constant (--accommodation), goodman (mass ratio), sesam (Goodman +
-    /// atomic-oxygen Langmuir adsorption), REFERENCE.md §5.
+    /// atomic-oxygen Langmuir adsorption), docs/physics.md §5.
     #[arg(long, default_value = "constant")]
     pub accommodation_model: String,
     /// Surface molar mass for goodman/sesam [g/mol] (ADBSat: 65).

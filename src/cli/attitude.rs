@@ -1,4 +1,4 @@
-//! `fmfray stability`, `response` and `dumping`: the thesis's applications (REFERENCE.md §9).
+//! `fmfray stability`, `response` and `dumping`: the thesis's applications (docs/physics.md §9).
 
 use super::{args, config, emit, env};
 use crate::error::{Error, Result};
@@ -333,7 +333,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
     }
     if let Some(p) = &a.map {
         let title = format!(
-            "{mesh_name}: pitch and roll–yaw stability in the σ_x–σ_z plane (REFERENCE.md §9)"
+            "{mesh_name}: pitch and roll–yaw stability in the σ_x–σ_z plane (docs/physics.md §9)"
         );
         let chart = StabilityMap {
             title: &title,

@@ -248,7 +248,7 @@ pub fn default_reference(
     })
 }
 
-/// Mass-fraction-weighted sum of coefficient databases over the same grid (REFERENCE.md §4.9:
+/// Mass-fraction-weighted sum of coefficient databases over the same grid (docs/physics.md §4.9:
 /// `C = Σ_j (ρ_j/ρ) C_j(s_j)`); the projected area is geometric and taken from the first.
 pub fn combine(parts: &[(f64, Vec<Row>)]) -> Vec<Row> {
     let Some((_, first)) = parts.first() else {

@@ -3,7 +3,7 @@
 //!
 //! * Time: median over the attitudes of one full evaluation (shadow method + panel sums) \[ms\].
 //! * Reference: ray casting with many samples per panel (4096 below 2k triangles, 1024 below 20k,
-//!   64 below 200k, 16 above), the "highest-resolution answer" (REFERENCE.md §3.1: ray casting is
+//!   64 below 200k, 16 above), the "highest-resolution answer" (docs/physics.md §3.1: ray casting is
 //!   exact for hyperthermal flow as the sample count grows).
 //! * Errors: worst over the attitudes of the projected lit area's (`Σ f A γ`) relative error,
 //!   |ΔC_D| and |ΔC_m|.

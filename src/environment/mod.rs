@@ -1,4 +1,4 @@
-//! The free stream from the atmosphere (REFERENCE.md §2, §5, §8): NRLMSISE-00 in process
+//! The free stream from the atmosphere (docs/physics.md §2, §5, §8): NRLMSISE-00 in process
 //! (crate `nrlmsise00`, bit-exact with the reference C, with the observed F10.7/Ap record
 //! embedded), a circular orbit with an optional co-rotating atmosphere, per-species and
 //! mean-gas speed ratios, dynamic pressure, Knudsen number, and accommodation models.
@@ -17,7 +17,7 @@ pub const MU_EARTH: f64 = 3.986_004_418e14;
 pub const R_EARTH: f64 = 6_378_137.0;
 /// Earth's rotation rate \[rad/s\] (Vallado 2013).
 pub const OMEGA_EARTH: f64 = 7.292_115_9e-5;
-/// Hard-sphere molecular diameter for the mean free path \[m\] (air-like gas, REFERENCE.md §2).
+/// Hard-sphere molecular diameter for the mean free path \[m\] (air-like gas, docs/physics.md §2).
 pub const HARD_SPHERE_DIAMETER: f64 = 3.7e-10;
 
 /// A constituent of the NRLMSISE-00 output.
@@ -284,7 +284,7 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
     let rho_sum: f64 = table.iter().map(|t| t.2 * t.1.molar_mass_g_per_mol()).sum();
     let mbar = rho_sum / n_tot; // g/mol
     let t_inf = out.temperature;
-    // Orbit and relative wind (REFERENCE.md §8).
+    // Orbit and relative wind (docs/physics.md §8).
     let r = R_EARTH + h * 1e3;
     let v = (MU_EARTH / r).sqrt();
     let (along, cross) = match inputs.inclination_deg {
@@ -370,14 +370,14 @@ pub fn along_orbit(inputs: &EnvInputs, samples: usize) -> Result<Vec<Environment
         .collect()
 }
 
-/// Goodman's energy accommodation (REFERENCE.md §5): `α_E = K_s μ/(1 + μ)²`,
+/// Goodman's energy accommodation (docs/physics.md §5): `α_E = K_s μ/(1 + μ)²`,
 /// `μ = m̄_gas / m_surface`.
 pub fn goodman(mean_gas_molar_mass: f64, surface_molar_mass: f64, ks: f64) -> f64 {
     let mu = mean_gas_molar_mass / surface_molar_mass;
     ks * mu / (1.0 + mu).powi(2)
 }
 
-/// SESAM (Pilinski et al. 2013, as ADBSat `accom_SESAM.m`, REFERENCE.md §5): atomic-oxygen
+/// SESAM (Pilinski et al. 2013, as ADBSat `accom_SESAM.m`, docs/physics.md §5): atomic-oxygen
 /// Langmuir coverage `θ = K_L P_O/(1 + K_L P_O)` blended with Goodman: `α_E = (1 − θ) α_G + θ`.
 /// `n_o` is the atomic-oxygen number density \[1/m³\], `v` the relative speed \[m/s\], `s` the
 /// speed ratio, `alpha_goodman` Goodman's value. Returns `(α_E, θ, P_O \[Torr\])`.

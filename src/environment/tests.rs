@@ -1,5 +1,5 @@
 //! NRLMSISE-00 and the environment against published values: the standard test cases of the
-//! model distribution (printed to 7 significant digits, CGS), REFERENCE.md §8's table, and the
+//! model distribution (printed to 7 significant digits, CGS), docs/physics.md §8's table, and the
 //! accommodation check values of §5.
 
 use super::*;
@@ -292,7 +292,7 @@ fn standard_test_cases_to_printed_precision() {
     }
 }
 
-/// REFERENCE.md §8: day 172, 29000 s UT, 60° N, 70° W, F10.7 = F10.7A, Ap = 4, i = 51.6°, Kn for
+/// docs/physics.md §8: day 172, 29000 s UT, 60° N, 70° W, F10.7 = F10.7A, Ap = 4, i = 51.6°, Kn for
 /// L = 1 m. Columns: F10.7, h, ρ, T, M̄, V, s, s (co-rotating), β_max, q, Kn, x_O.
 #[test]
 fn reference_table_8() {

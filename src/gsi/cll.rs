@@ -1,9 +1,9 @@
 //! Closed-form fit to the Cercignani–Lampis–Lord kernel (Walker, Mehta & Koller 2014), as
-//! implemented in ADBSat `coeff_CLL.m` (REFERENCE.md §4.8).
+//! implemented in ADBSat `coeff_CLL.m` (docs/physics.md §4.8).
 //!
 //! **This is a fit**, not an exact solution of the CLL kernel: its parameters were fitted per
 //! species to test-particle results, and the form has not been checked against the paper's
-//! own equation (REFERENCE.md §11 item 2). For `α_n = 1` it switches to Schaaf–Chambré with
+//! own equation (docs/physics.md §11). For `α_n = 1` it switches to Schaaf–Chambré with
 //! `σ_n = 1`, as ADBSat does.
 
 use super::flux::{sin_delta, FaceFlux, SQRT_PI};

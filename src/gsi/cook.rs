@@ -1,4 +1,4 @@
-//! Cook (1965) hyperthermal diffuse panel law (REFERENCE.md §4.7).
+//! Cook (1965) hyperthermal diffuse panel law (docs/physics.md §4.7).
 
 use super::flux::sin_delta;
 

@@ -1,9 +1,9 @@
 //! DRIA (diffuse reflection with incomplete accommodation) in the form of Doornbos (2012)
-//! and ADBSat `coeff_DRIA.m` (REFERENCE.md §4.6).
+//! and ADBSat `coeff_DRIA.m` (docs/physics.md §4.6).
 //!
 //! It is written here in its own drag/lift form, independently of [`super::sentman`], and
 //! resolved into `(c_p, c_τ)`; the test suite checks that it equals Sentman with the
-//! Koppenwallner `T_r`, as REFERENCE.md states.
+//! Koppenwallner `T_r`, as docs/physics.md §4.6 states.
 
 use super::flux::{sin_delta, SQRT_PI};
 

@@ -1,4 +1,4 @@
-//! Flux building blocks of one face of a drifting Maxwellian (REFERENCE.md §2).
+//! Flux building blocks of one face of a drifting Maxwellian (docs/physics.md §2).
 //!
 //! With `x = s γ`, `E = exp(−x²)` and `Z = 1 + erf(x)` (computed as `erfc(−x)` so that it keeps
 //! full relative precision on back faces):
@@ -45,7 +45,7 @@ pub fn sin_delta(gamma: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// REFERENCE.md §2: `h(γ) − h(−γ) = 2γ` exactly.
+    /// docs/physics.md §2: `h(γ) − h(−γ) = 2γ` exactly.
     #[test]
     fn h_antisymmetry_identity() {
         for &s in &[0.5, 2.0, 8.0, 30.0] {

@@ -1,4 +1,4 @@
-//! Maxwell (1879) specular/diffuse mix (REFERENCE.md §4.2).
+//! Maxwell (1879) specular/diffuse mix (docs/physics.md §4.2).
 
 use super::schaaf_chambre::schaaf_chambre;
 

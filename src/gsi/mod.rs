@@ -1,4 +1,4 @@
-//! Gas–surface interaction (GSI) models: the f64 reference panel laws (REFERENCE.md §4).
+//! Gas–surface interaction (GSI) models: the f64 reference panel laws (docs/physics.md §4).
 //!
 //! Each model is a pure function of the panel incidence `γ = cos δ = −u·n` returning
 //! `(c_p, c_τ)`, the pressure and shear coefficients (`p = q c_p` into the wall,
@@ -134,7 +134,7 @@ impl FreeStream {
     }
 
     /// From the relative speed `V` \[m/s\] and molar mass `M` \[g/mol\]:
-    /// `s = V / sqrt(2 R_u T∞ / M)` (REFERENCE.md §2).
+    /// `s = V / sqrt(2 R_u T∞ / M)` (docs/physics.md §2).
     pub fn from_velocity(
         velocity: f64,
         molar_mass: f64,

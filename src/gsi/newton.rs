@@ -1,4 +1,4 @@
-//! Newton hyperthermal impact theory (REFERENCE.md §4.1).
+//! Newton hyperthermal impact theory (docs/physics.md §4.1).
 
 /// Newtonian panel law: the incident normal momentum is absorbed, nothing is re-emitted.
 /// `c_p = 2γ²`, `c_τ = 0` for `γ > 0`; zero on back faces. Not specular reflection

@@ -1,5 +1,5 @@
 //! Schaaf & Chambré (1958) panel law with normal and tangential momentum accommodation
-//! (REFERENCE.md §4.3).
+//! (docs/physics.md §4.3).
 
 use super::flux::{sin_delta, FaceFlux, SQRT_PI};
 

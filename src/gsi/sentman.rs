@@ -1,9 +1,9 @@
-//! Sentman (1961) diffuse re-emission at `T_r` (REFERENCE.md §4.5).
+//! Sentman (1961) diffuse re-emission at `T_r` (docs/physics.md §4.5).
 
 use super::flux::{sin_delta, FaceFlux, SQRT_PI};
 
 /// How the re-emission temperature `T_r` follows from the energy accommodation `α_E`
-/// (REFERENCE.md §4.5 table). Both neglect the thermal part of the incident energy.
+/// (docs/physics.md §4.5 table). Both neglect the thermal part of the incident energy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TrConvention {

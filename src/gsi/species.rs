@@ -23,8 +23,7 @@ pub enum Species {
 }
 
 impl Species {
-    /// Molar mass \[g/mol\] (standard atomic weights, IUPAC 2007; the values of REFERENCE.md's
-    /// `analytic.py`).
+    /// Molar mass \[g/mol\] (standard atomic weights, IUPAC 2007).
     pub fn molar_mass_g_per_mol(self) -> f64 {
         match self {
             Species::O => 15.9994,

@@ -1,4 +1,4 @@
-//! Storch (2002) hyperthermal Schaaf–Chambré limit (REFERENCE.md §4.4).
+//! Storch (2002) hyperthermal Schaaf–Chambré limit (docs/physics.md §4.4).
 
 use super::flux::{sin_delta, SQRT_PI};
 

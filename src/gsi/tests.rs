@@ -1,4 +1,4 @@
-//! Per-panel check values of REFERENCE.md §4.10 (thesis reference case: s = 8, T_w = 300 K,
+//! Per-panel check values of docs/physics.md §4.10 (thesis reference case: s = 8, T_w = 300 K,
 //! T∞ = 1000 K), to 1e-6 absolute (the table prints six decimals).
 
 use super::*;
@@ -140,7 +140,7 @@ fn cll_check_values() {
     );
 }
 
-/// REFERENCE.md §4.6: DRIA is algebraically Sentman with the Koppenwallner `T_r`. The two are
+/// docs/physics.md §4.6: DRIA is algebraically Sentman with the Koppenwallner `T_r`. The two are
 /// coded independently, so this compares two implementations.
 #[test]
 fn dria_equals_sentman_koppenwallner() {

@@ -1,7 +1,7 @@
 //! Shadowing: which part of each panel the free stream reaches, per attitude.
 //!
 //! A [`ShadowMethod`] returns, for one flow direction, each panel's lit fraction `f_i ∈ \[0, 1\]`
-//! and the centroid of its lit part (the moment arm), REFERENCE.md §3–3.1. The panel laws still
+//! and the centroid of its lit part (the moment arm), docs/physics.md §3–3.1. The panel laws still
 //! apply their own back-face rule (hyperthermal models load nothing at `γ ≤ 0`), so a method
 //! only says what upstream geometry hides from forward-facing panels.
 //!

@@ -1,5 +1,5 @@
 //! `--shadow panel`: the thesis's binary test (Mostaza-Prieto 2017 §3.2.3, App. A.2;
-//! ADBSat `shadowAnaly.m`; REFERENCE.md §3.1). A forward-facing panel (γ > 0) is shadowed when
+//! ADBSat `shadowAnaly.m`; docs/physics.md §3.1). A forward-facing panel (γ > 0) is shadowed when
 //! its centroid, projected along the flow, falls inside a backward-facing triangle (γ < 0) that
 //! lies upstream of it. Shadowed panels get lit fraction 0, the others 1; the lit centroid is
 //! the panel centroid.

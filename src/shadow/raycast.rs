@@ -2,7 +2,7 @@
 //! centroids of the `m × m` regular subdivision of the triangle, `K = m²`, so every sample stands
 //! for the same area) cast a ray upstream (`−u`) against a parry3d BVH of the whole mesh, built
 //! once. Lit fraction = unoccluded fraction; lit centroid = mean of the unoccluded samples.
-//! Exact for hyperthermal flow as `K → ∞` (REFERENCE.md §3.1); at finite `s` it ignores the
+//! Exact for hyperthermal flow as `K → ∞` (docs/physics.md §3.1); at finite `s` it ignores the
 //! thermal flux that reaches occluded panels from off-axis directions (TPMC is the reference).
 //!
 //! Rays start `1e-5` of the mesh size off the surface along the panel's outward normal (and

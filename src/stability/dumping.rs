@@ -1,4 +1,4 @@
-//! Momentum dumping with aerodynamic torques (REFERENCE.md §9.1; thesis ch. 5): the torque
+//! Momentum dumping with aerodynamic torques (docs/physics.md §9.1; thesis ch. 5): the torque
 //! available per body axis from attitude offsets within given limits, the angular momentum it
 //! exchanges per orbit, and the drag it costs.
 //!

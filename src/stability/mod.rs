@@ -1,9 +1,9 @@
-//! Attitude stability with aerodynamic and gravity-gradient torques (REFERENCE.md §7.3, §9;
+//! Attitude stability with aerodynamic and gravity-gradient torques (docs/physics.md §7.3, §9;
 //! thesis ch. 4): trim, stability derivatives by central differences, aerodynamic stiffness,
 //! inertia ratios and the linear stability conditions.
 //!
 //! Conventions: body axes x forward, y right, z down; pitch up by θ gives α = θ, yaw right by ψ
-//! gives β = −ψ (REFERENCE.md §1); moments about the centre of mass (the case's reference point).
+//! gives β = −ψ (docs/physics.md §1); moments about the centre of mass (the case's reference point).
 
 pub mod dumping;
 pub mod response;
@@ -13,7 +13,7 @@ use crate::database::Case;
 use crate::error::{Error, Result};
 use crate::frames::FlowAngles;
 
-/// Central-difference step of the derivatives \[deg\] (REFERENCE.md §9: ≤ 0.5°).
+/// Central-difference step of the derivatives \[deg\] (docs/physics.md §9: ≤ 0.5°).
 pub const STEP_DEG: f64 = 0.5;
 
 /// First-order derivatives of the coefficients with respect to α and β [1/rad].
@@ -128,7 +128,7 @@ impl Inertia {
 /// One stability condition: its value (the margin; > 0 is satisfied) and whether it holds.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct Condition {
-    /// Name as in REFERENCE.md §9.
+    /// Name as in docs/physics.md §9.
     pub name: &'static str,
     /// The quantity that must be positive.
     pub margin: f64,
@@ -136,7 +136,7 @@ pub struct Condition {
     pub holds: bool,
 }
 
-/// REFERENCE.md §9: pitch `3k2 + a_p > 0`; roll–yaw I `B = 1 + 3k1 + k1k3 + a_y > 0`,
+/// docs/physics.md §9: pitch `3k2 + a_p > 0`; roll–yaw I `B = 1 + 3k1 + k1k3 + a_y > 0`,
 /// II `C = 4k1(k3 + a_y) > 0`, III `B² − 4C > 0` (necessary and sufficient for the undamped linear
 /// model); and the sufficient (Lyapunov) set `k1 > 0`, `k3 + a_y > 0`, `3k2 + a_p > 0`.
 pub fn conditions(k: [f64; 3], a_p: f64, a_y: f64) -> Vec<Condition> {
@@ -189,7 +189,7 @@ pub struct CogPoint {
 
 /// `C_mα` and `C_nβ` at `(α, β)` \[deg\] about centres of mass at mesh-frame `x` positions
 /// `xs` (y and z of the case's reference point kept): the four ±[`STEP_DEG`] sweeps are run once
-/// and their moments transferred, `M' = M − (r' − r) × F` (REFERENCE.md §3), which is exact.
+/// and their moments transferred, `M' = M − (r' − r) × F` (docs/physics.md §3), which is exact.
 pub fn cog_scan(
     case: &Case<'_>,
     alpha_deg: f64,
@@ -212,7 +212,7 @@ pub fn cog_scan(
     Ok(xs
         .iter()
         .map(|&x| {
-            // Mesh x is body x (REFERENCE.md §1).
+            // Mesh x is body x (docs/physics.md §1).
             let shift = glam::DVec3::new(x - r0.x, 0.0, 0.0);
             let mut reference = case.reference;
             reference.point_body = (r0 + shift).to_array();
@@ -284,7 +284,7 @@ pub fn orbit_rate(h_km: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// REFERENCE.md §9 check values (analytic.py §11): pass/fail exactly as listed.
+    /// docs/physics.md §9 check values: pass/fail exactly as listed.
     #[test]
     fn roll_yaw_check_cases() {
         let case = |k1: f64, k3: f64, a_y: f64| {

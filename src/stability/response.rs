@@ -1,4 +1,4 @@
-//! Time response of the linearised attitude equations (REFERENCE.md §9), in orbital time
+//! Time response of the linearised attitude equations (docs/physics.md §9), in orbital time
 //! `τ = n t` (primes are d/dτ):
 //!
 //! * pitch: `θ'' + (3k2 + a_p(τ)) θ = 0`,
@@ -142,7 +142,7 @@ impl Linear {
 
     /// Roll–yaw energy `φ'² + 4k1 φ² + w (ψ'² + (k3 + a_y) ψ²)` with `w = I_z/I_x =
     /// (k1 − 1)/(k3 − 1)` (per unit `I_x n²`): the gyroscopic terms do no work, so it is
-    /// conserved at constant q (REFERENCE.md §9, multiplying the equations by `φ'` and `w ψ'`).
+    /// conserved at constant q (docs/physics.md §9, multiplying the equations by `φ'` and `w ψ'`).
     pub fn roll_yaw_energy(&self, x: &State) -> f64 {
         let [k1, _, k3] = self.k;
         let w = (k1 - 1.0) / (k3 - 1.0);
@@ -335,7 +335,7 @@ mod tests {
     }
 
     /// Roll–yaw Floquet multipliers at constant q are `e^{±i 2π ω}` for the roots `±iω` of
-    /// `λ⁴ + Bλ² + C = 0` (REFERENCE.md §9); an inertia set failing condition I gives |λ| > 1.
+    /// `λ⁴ + Bλ² + C = 0` (docs/physics.md §9); an inertia set failing condition I gives |λ| > 1.
     #[test]
     fn roll_yaw_floquet_matches_characteristic_roots() {
         let (k1, k3, a_y) = (0.75, 2.0 / 3.0, 0.4);

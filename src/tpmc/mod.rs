@@ -4,7 +4,7 @@
 //! Molecules of the free stream, a Maxwellian drifting with the gas velocity `V u` at speed
 //! ratio `s` (thermal motion included), enter an axis-aligned control box around the body
 //! (body frame) through all six faces, each face chosen with probability proportional to its
-//! inward number flux `A_f h(u·n_f)` (REFERENCE.md §2; `n_f` the inward normal) and each velocity
+//! inward number flux `A_f h(u·n_f)` (docs/physics.md §2; `n_f` the inward normal) and each velocity
 //! drawn from the flux-weighted distribution of that face ([`sample::inflow_normal`]). Molecules
 //! fly straight (free-molecular flow) and are traced with the parry3d BVH shared with
 //! `--shadow raycast`; at each hit the material's [`Kernel`] re-emits them, until they leave the
@@ -967,7 +967,7 @@ fn batch_acc(batch: &[crate::layout::TpmcSums]) -> Acc {
 }
 
 /// The six faces of box `[lo, hi]` (body frame) for gas direction `u` at speed ratio `s`:
-/// `(axis, at_hi, area, inward flux A h(u·n_in))` (REFERENCE.md §2).
+/// `(axis, at_hi, area, inward flux A h(u·n_in))` (docs/physics.md §2).
 fn box_faces(lo: DVec3, hi: DVec3, u: DVec3, s: f64) -> [(usize, bool, f64, f64); 6] {
     let ext = hi - lo;
     let mut out = [(0, false, 0.0, 0.0); 6];
