@@ -83,13 +83,7 @@ impl Bvh {
                 "fewer than 2³⁰ triangles for the GPU BVH; use --backend cpu",
             ));
         }
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for c in &panels.corners {
-            for v in c {
-                lo = lo.min(*v);
-                hi = hi.max(*v);
-            }
-        }
+        let (lo, hi) = panels.bounds();
         let origin = 0.5 * (lo + hi);
         use rayon::prelude::*;
         let corners: Vec<[Vec3; 3]> = panels

@@ -1819,6 +1819,71 @@ fn gpu_raycast_shadows_through_the_cli() {
             "raycast",
         ],
     );
+    let png = dir.path().join("r.png");
+    on_gpu(
+        "gpu_raycast_shadows_through_the_cli",
+        &[
+            "render",
+            "meshes/box_wing.obj",
+            "--alpha",
+            "20",
+            "--beta",
+            "-30",
+            "--shadow",
+            "raycast",
+            "--out",
+            png.to_str().unwrap(),
+            "-q",
+        ],
+    );
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+    // Dumping rebuilds the shadows for every array angle: the GPU gives the CPU's table.
+    let dumping = [
+        "dumping",
+        "meshes/box_wing.obj",
+        "--cog",
+        "0.1,0,0",
+        "--shadow",
+        "raycast",
+        "--array",
+        "array@y>0:axis=0,1,0:point=0,0,0",
+        "--steps",
+        "3",
+        "--altitude-km",
+        "300",
+        "--format",
+        "json",
+    ];
+    let g = on_gpu("gpu_raycast_shadows_through_the_cli", &dumping).unwrap();
+    let c = fmfray(&[&dumping[..], &["--backend", "cpu"]].concat());
+    assert!(c.status.success(), "{}", stderr(&c));
+    let (g, c): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_slice(&g.stdout).unwrap(),
+        serde_json::from_slice(&c.stdout).unwrap(),
+    );
+    let nums = |v: &serde_json::Value| -> Vec<f64> {
+        fn walk(v: &serde_json::Value, out: &mut Vec<f64>) {
+            match v {
+                serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
+                serde_json::Value::Array(a) => a.iter().for_each(|x| walk(x, out)),
+                serde_json::Value::Object(o) => o.values().for_each(|x| walk(x, out)),
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        walk(v, &mut out);
+        out
+    };
+    let (ng, nc) = (nums(&g["axes"]), nums(&c["axes"]));
+    assert!(!nc.is_empty() && ng.len() == nc.len(), "{g}");
+    // Each value to 1e-5 of itself (torques ~1e-4 N·m, momenta, drag, angles), 1e-12 absolute
+    // for the ones that vanish by symmetry.
+    for (a, b) in ng.iter().zip(&nc) {
+        assert!(
+            (a - b).abs() <= 1e-5 * b.abs() + 1e-12,
+            "dumping GPU {a} vs CPU {b}"
+        );
+    }
 }
 
 /// `tpmc --backend gpu` writes the CPU's columns with results within 3 combined σ, and its

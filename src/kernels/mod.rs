@@ -8,7 +8,7 @@
 //! | `shaders/panel_forces.wgsl` | `panel_forces` | [`panel_forces::panel_forces`] | present |
 //! | `shaders/panel_forces.wgsl` | `reduce_sums` | [`panel_forces::reduce_sums`] | present |
 //! | `shaders/shadow_map.wgsl` | `shadow_map` (3 passes) | [`shadow_map::shadow_map`] | present |
-//! | `shaders/raytrace.wgsl` | `ray_shadow` | [`raytrace::ray_shadow`] | present |
+//! | `shaders/raytrace.wgsl` | `ray_shadow` | [`raytrace::shadow_panel`] (per panel) | present |
 //! | `shaders/raytrace.wgsl` | `tpmc` | [`raytrace::tpmc`] | present |
 #![expect(
     clippy::needless_range_loop,

@@ -319,28 +319,8 @@ pub fn cast_ray(nodes: &[GpuBvhNode], tris: &[GpuTri], q: &GpuRay) -> GpuHit {
     }
 }
 
-/// `ray_shadow`, invocation `(gx, att)`: for every `stride`-th panel from `gx`, writes
-/// [`shadow_panel`] to `out[att · n_panels + panel]`.
-#[expect(clippy::too_many_arguments, reason = "the shader's bindings")]
-pub fn ray_shadow(
-    p: &RayShadowParams,
-    flow_dirs: &[[f32; 4]],
-    nodes: &[GpuBvhNode],
-    tris: &[GpuTri],
-    panels: &[GpuRayPanel],
-    out: &mut [RayShadowOut],
-    gx: u32,
-    att: u32,
-) {
-    let mut i = gx;
-    while i < p.n_panels {
-        out[(att * p.n_panels + i) as usize] =
-            shadow_panel(p, flow_dirs[att as usize], nodes, tris, panels, i);
-        i += p.stride;
-    }
-}
-
-/// The body of `ray_shadow`'s loop for panel `i`: traces the panel's `m²` stratified samples
+/// `ray_shadow` for panel `i` (the body of the shader's grid-stride loop over panels; the
+/// loop itself is the dispatch): traces the panel's `m²` stratified samples
 /// upstream (`−u`) and returns the lit count and barycentric numerator sums. A panel facing away
 /// in f32 (`−u·n ≤ −1e-6`) is marked `u32::MAX` and not traced; the host applies its own f64
 /// back-face rule, so the two never disagree on which panels count.

@@ -54,6 +54,14 @@ pub struct Panels {
 }
 
 impl Panels {
+    /// Axis-aligned bounding box `(min, max)` of the corners \[m\], body frame.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        self.corners.iter().flatten().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
+        )
+    }
+
     /// A copy with the panels `selected` turned by `angle` \[rad\] about the axis `axis` (unit,
     /// body frame) through `point` \[m\] (body frame), right-handed (Rodrigues' formula): an
     /// articulated solar array at a hinge angle. Areas are unchanged; normals and centroids follow.

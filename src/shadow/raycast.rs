@@ -184,10 +184,7 @@ impl DeviceRayCast {
         device: Box<dyn crate::rays::RayDevice>,
     ) -> Result<Self> {
         let m = sample_side(samples)?;
-        let (lo, hi) = panels.corners.iter().flatten().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
-        );
+        let (lo, hi) = panels.bounds();
         let diag = (hi - lo).length().max(1e-9);
         Ok(Self {
             device,

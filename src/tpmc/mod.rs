@@ -200,10 +200,7 @@ impl<'a> Tpmc<'a> {
             .map(Kernel::from_law)
             .collect::<Result<Vec<_>>>()?;
         let s = laws[0].s;
-        let (mut lo, mut hi) = panels.corners.iter().flatten().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
-        );
+        let (mut lo, mut hi) = panels.bounds();
         let diag = (hi - lo).length();
         let margin = 1e-3 * diag.max(1e-9);
         lo -= DVec3::splat(margin);
@@ -614,16 +611,17 @@ impl<'a> Tpmc<'a> {
             .collect()
     }
 
-    /// The injection surface of gas direction `u` ([`Tpmc::inflow`]) as the `tpmc` kernel
-    /// reads it, in the BVH frame (`origin` subtracted): f64 here, rounded once.
+    /// The injection surface `inflow` of gas direction `u` ([`Tpmc::inflow`] with `injection`)
+    /// as the `tpmc` kernel reads it, in the BVH frame (`origin` subtracted): f64 here, rounded
+    /// once.
     pub fn gpu_attitude(
         &self,
         u: DVec3,
         stream: u32,
+        inflow: &Inflow,
         injection: Injection,
         origin: DVec3,
     ) -> crate::layout::TpmcAttitude {
-        let inflow = self.inflow(u, injection);
         let mut a = crate::layout::TpmcAttitude {
             flow_dir: u.as_vec3().to_array(),
             stream,
@@ -800,13 +798,19 @@ impl<'a> Tpmc<'a> {
             _pad: 0,
         };
         let scatter = self.gpu_scatter();
-        let gpu_atts: Vec<crate::layout::TpmcAttitude> = attitudes
+        let dirs: Vec<DVec3> = attitudes
             .iter()
+            .map(|&(al, be)| FlowAngles::from_degrees(al, be).flow_dir_body())
+            .collect();
+        let inflows: Vec<Inflow> = dirs
+            .par_iter()
+            .map(|&u| self.inflow(u, opts.injection))
+            .collect();
+        let gpu_atts: Vec<crate::layout::TpmcAttitude> = dirs
+            .iter()
+            .zip(&inflows)
             .enumerate()
-            .map(|(a, &(al, be))| {
-                let u = FlowAngles::from_degrees(al, be).flow_dir_body();
-                self.gpu_attitude(u, a as u32, opts.injection, bvh.origin)
-            })
+            .map(|(a, (&u, f))| self.gpu_attitude(u, a as u32, f, opts.injection, bvh.origin))
             .collect();
         // Enough attitudes per submission to fill a large GPU, few enough to show progress.
         // Dispatches of at most ~4M particles: up to 64 whole attitudes when they are small,
@@ -856,13 +860,7 @@ impl<'a> Tpmc<'a> {
             }
             accs.extend(by_slot.into_iter().flatten());
         }
-        let weights: Vec<f64> = attitudes
-            .iter()
-            .map(|&(al, be)| {
-                let u = FlowAngles::from_degrees(al, be).flow_dir_body();
-                self.inflow(u, opts.injection).total
-            })
-            .collect();
+        let weights: Vec<f64> = inflows.iter().map(|f| f.total).collect();
         // Per-panel loads: (positive − negative) fixed-point sums, scaled by the flux per particle.
         let loads = words.map(|w| {
             let per = weights[0] / n as f64 / f64::from(params.loads_scale);
