@@ -39,6 +39,9 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// The device limits in force.
     pub limits: wgpu::Limits,
+    /// `shaders/raytrace.wgsl`'s pipelines, compiled on first use and shared by every BVH
+    /// uploaded on this device (dumping rebuilds its shadows per array angle).
+    ray_pipelines: std::sync::OnceLock<std::result::Result<[wgpu::ComputePipeline; 3], String>>,
 }
 
 impl GpuContext {
@@ -108,6 +111,7 @@ impl GpuContext {
             queue,
             info,
             limits,
+            ray_pipelines: std::sync::OnceLock::new(),
         })
     }
 

@@ -27,7 +27,8 @@ pub struct RaysGpu {
 }
 
 impl RaysGpu {
-    /// Compiles the kernels and uploads `bvh`, each array in up to two storage bindings.
+    /// Uploads `bvh`, each array in up to two storage bindings (the kernels are compiled once per
+    /// context).
     pub fn new(ctx: Arc<GpuContext>, bvh: &Bvh) -> Result<Self> {
         Self::with_binding_limit(ctx, bvh, None)
     }
@@ -47,14 +48,19 @@ impl RaysGpu {
                 limit >> 20
             )));
         }
-        let [shadow_pipe, tpmc_pipe, cast_pipe]: [wgpu::ComputePipeline; 3] = ctx
-            .pipelines(
-                "shaders/raytrace.wgsl",
-                RAYTRACE_WGSL,
-                &["ray_shadow", "tpmc", "cast_rays"],
-            )?
-            .try_into()
-            .map_err(|_| Error::Gpu("pipeline count".into()))?;
+        let [shadow_pipe, tpmc_pipe, cast_pipe] = ctx
+            .ray_pipelines
+            .get_or_init(|| {
+                ctx.pipelines(
+                    "shaders/raytrace.wgsl",
+                    RAYTRACE_WGSL,
+                    &["ray_shadow", "tpmc", "cast_rays"],
+                )
+                .map_err(|e| e.to_string())
+                .and_then(|v| v.try_into().map_err(|_| "pipeline count".to_string()))
+            })
+            .clone()
+            .map_err(|e| Error::Gpu(e.replace("GPU: ", "")))?;
         let (shadow_bvh, tpmc_bvh, cast_bvh) = ctx.scoped(
             &format!(
                 "uploading the BVH ({} nodes, {} triangles, {:.1} MB)",
