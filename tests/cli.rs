@@ -362,6 +362,51 @@ fn mesh_generator_writes_loadable_obj() {
     let o = fmfray(&["info", out.to_str().unwrap()]);
     assert!(stdout(&o).contains("triangles: 320"));
     fails(&["mesh", "teapot"], &["KIND"]);
+    // Binary STL by extension; it reads back with the OBJ's topology and (f32) area, and
+    // `--timing` gives the load's stages on stderr, results unchanged on stdout.
+    let stl = d.path().join("ico.stl");
+    let o = fmfray(&[
+        "mesh",
+        "icosphere",
+        "--level",
+        "2",
+        "--out",
+        stl.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::metadata(&stl).unwrap().len(), 84 + 50 * 320);
+    let o = fmfray(&["info", stl.to_str().unwrap(), "--timing"]);
+    let (s, e) = (stdout(&o), stderr(&o));
+    assert!(
+        s.contains("triangles: 320") && s.contains("vertices: 162") && s.contains("closed: yes"),
+        "{s}"
+    );
+    assert!(
+        e.contains("timing: load")
+            && ["read", "parse", "weld", "checks"]
+                .iter()
+                .all(|k| e.contains(k)),
+        "{e}"
+    );
+    let area = |s: &str| -> f64 {
+        s.lines()
+            .find_map(|l| l.strip_prefix("total area: "))
+            .unwrap()
+            .trim_end_matches(" m²")
+            .parse()
+            .unwrap()
+    };
+    let obj_area = area(&stdout(&fmfray(&["info", out.to_str().unwrap()])));
+    assert!((area(&s) - obj_area).abs() < 1e-6 * obj_area, "{s}");
+    fails(
+        &[
+            "mesh",
+            "cube",
+            "--out",
+            d.path().join("c.ply").to_str().unwrap(),
+        ],
+        &["--out", ".stl"],
+    );
 }
 
 /// No adapter (`VK_ICD_FILENAMES=/nonexistent WGPU_BACKEND=vulkan`): `auto` gives the CPU answer

@@ -188,6 +188,9 @@ pub struct DumpingArgs {
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,
+    /// Print where the load spent its time (read, parse, weld, checks) on stderr.
+    #[arg(long)]
+    pub timing: bool,
 }
 
 /// `fmfray bench-shadow`.
@@ -230,6 +233,10 @@ pub struct MeshOpts {
     /// Drop zero-area triangles with a warning instead of failing.
     #[arg(long)]
     pub drop_degenerate: bool,
+    /// Drop faces that repeat an earlier face (same three vertices, same winding) with a
+    /// warning; without it they are kept and counted in the warning.
+    #[arg(long)]
+    pub drop_duplicates: bool,
     /// Report inconsistent winding as a warning instead of an error.
     #[arg(long)]
     pub lenient: bool,
@@ -367,6 +374,9 @@ pub struct InfoArgs {
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,
+    /// Print where the load spent its time (read, parse, weld, checks) on stderr.
+    #[arg(long)]
+    pub timing: bool,
 }
 
 /// `fmfray sweep`.
@@ -615,7 +625,8 @@ pub struct MeshGenArgs {
     /// What to generate: all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone,
     /// cubesat-3u-panels, box-wing, v-groove.
     pub kind: String,
-    /// Output file (.obj) for one mesh.
+    /// Output file for one mesh: .obj (Wavefront, with materials) or .stl (binary STL, f32);
+    /// OBJ on stdout without it.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Output folder for `all`.

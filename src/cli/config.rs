@@ -21,14 +21,20 @@ pub struct LoadedMesh {
 }
 
 impl MeshOpts {
-    /// Loads and checks the mesh.
-    pub fn load(&self) -> Result<LoadedMesh> {
-        let options = LoadOptions {
+    /// The load options these flags give.
+    pub fn options(&self) -> LoadOptions {
+        LoadOptions {
             scale: self.scale,
             flip_normals: self.flip_normals,
             drop_degenerate: self.drop_degenerate,
+            drop_duplicates: self.drop_duplicates,
             lenient: self.lenient,
-        };
+        }
+    }
+
+    /// Loads and checks the mesh.
+    pub fn load(&self) -> Result<LoadedMesh> {
+        let options = self.options();
         let (mesh, report) = load(&self.mesh, &options)?;
         let panels = mesh.panels();
         Ok(LoadedMesh {

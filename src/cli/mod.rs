@@ -38,6 +38,13 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// True when `path` ends in `.ext` (any case).
+fn has_extension(path: &std::path::Path, ext: &str) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+}
+
 pub(crate) fn emit(out: Option<&std::path::Path>, text: &str) -> Result<()> {
     match out {
         Some(p) => write_atomic(p, text.as_bytes()),
@@ -54,8 +61,15 @@ pub(crate) fn emit(out: Option<&std::path::Path>, text: &str) -> Result<()> {
 }
 
 fn info(a: InfoArgs) -> Result<()> {
-    let m = a.mesh.load()?;
-    let r = &m.report;
+    // No panels: `info` needs the checks only (panels would double the memory of a large mesh).
+    let (_, report, timing) = crate::mesh::load_timed(&a.mesh.mesh, &a.mesh.options())?;
+    if a.timing {
+        eprintln!(
+            "timing: load {:.3} s = read {:.3} s + parse {:.3} s + weld {:.3} s + checks {:.3} s",
+            timing.total_s, timing.read_s, timing.parse_s, timing.weld_s, timing.checks_s
+        );
+    }
+    let r = &report;
     let text = match a.format.as_str() {
         "json" => serde_json::to_string_pretty(r).map_err(|e| Error::Output(e.to_string()))? + "\n",
         "text" => {
@@ -661,6 +675,14 @@ fn mesh_gen(a: MeshGenArgs) -> Result<()> {
             ))
         }
     };
-    let text = generate::to_obj(&mesh, &format!("fmfray mesh {}", a.kind));
-    emit(a.out.as_deref(), &text)
+    let comment = format!("fmfray mesh {}", a.kind);
+    match a.out.as_deref() {
+        Some(p) if has_extension(p, "stl") => write_atomic(p, &generate::to_stl(&mesh, &comment)),
+        Some(p) if !has_extension(p, "obj") => Err(Error::parameter(
+            "--out",
+            p.display(),
+            "a file name ending in .obj (Wavefront OBJ) or .stl (binary STL)",
+        )),
+        out => emit(out, &generate::to_obj(&mesh, &comment)),
+    }
 }

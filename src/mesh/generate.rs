@@ -456,6 +456,31 @@ pub fn to_obj(mesh: &Mesh, comment: &str) -> String {
     s
 }
 
+/// Writes a mesh as binary STL: an 80-byte header naming the frame, the triangle count, and per
+/// triangle the unit normal and three corners as little-endian `f32` (file units = metres). STL
+/// has no materials: every face reads back as material `default`.
+pub fn to_stl(mesh: &Mesh, comment: &str) -> Vec<u8> {
+    let mut out = Vec::with_capacity(84 + 50 * mesh.triangles.len());
+    let mut header = format!("{comment}; fmfray mesh frame x fwd y left z up, metres").into_bytes();
+    // A binary STL must not start with "solid" (readers would take it for ASCII).
+    if header.starts_with(b"solid") {
+        header.insert(0, b' ');
+    }
+    header.resize(80, b' ');
+    out.extend_from_slice(&header);
+    out.extend_from_slice(&(mesh.triangles.len() as u32).to_le_bytes());
+    for i in 0..mesh.triangles.len() {
+        let n = mesh.area_vector(i).normalize_or_zero();
+        for v in std::iter::once(n).chain(mesh.triangle(i)) {
+            for c in v.to_array() {
+                out.extend_from_slice(&(c as f32).to_le_bytes());
+            }
+        }
+        out.extend_from_slice(&[0, 0]);
+    }
+    out
+}
+
 /// One shipped reference mesh: file name, description, and the generator.
 pub struct Shipped {
     /// File name under `meshes/`.

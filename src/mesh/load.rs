@@ -1,16 +1,17 @@
-//! Mesh import: Wavefront OBJ (tobj; `usemtl` groups become material ids) and STL (stl_io;
-//! binary and ASCII), followed by the checks of [`super::check`].
+//! Mesh import: Wavefront OBJ and STL (binary and ASCII; parsers in [`super::read`]), vertex
+//! welding ([`super::weld`]), then the checks of [`super::check`].
 //!
-//! OBJ files are first scanned line by line, so that a bad number or index is reported with its
-//! line; the triangles tobj produces keep file order, so later messages cite lines too.
+//! Every triangle of an OBJ file keeps its source line, so later messages cite lines too.
+//! Vertices are numbered in order of first use by the triangles (file order), whatever the
+//! order of the `v` lines, and unused vertices are dropped.
 
-use super::check::{check_topology, degenerate_triangles, describe, weld, MeshReport};
-use super::Mesh;
+use super::check::{analyse, degenerate_triangles, describe, Incidence, MeshReport};
+use super::read::{read_obj, read_stl, ReadTiming};
+use super::{weld, Mesh};
 use crate::error::{Error, Result};
 use glam::DVec3;
-use std::collections::HashMap;
-use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// How to read a mesh file.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
@@ -21,6 +22,8 @@ pub struct LoadOptions {
     pub flip_normals: bool,
     /// Drop zero-area triangles with a warning instead of failing.
     pub drop_degenerate: bool,
+    /// Drop faces that repeat an earlier face (same vertices, same winding) instead of warning.
+    pub drop_duplicates: bool,
     /// Report inconsistent winding as a warning instead of an error.
     pub lenient: bool,
 }
@@ -31,13 +34,35 @@ impl Default for LoadOptions {
             scale: 1.0,
             flip_normals: false,
             drop_degenerate: false,
+            drop_duplicates: false,
             lenient: false,
         }
     }
 }
 
+/// Where a load spent its time \[s\] (`fmfray info --timing`).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct LoadTiming {
+    /// Reading the file (time inside `read` calls).
+    pub read_s: f64,
+    /// Parsing the text or records into positions and triangles.
+    pub parse_s: f64,
+    /// Welding identical positions and numbering the vertices.
+    pub weld_s: f64,
+    /// Scale, flips, degenerate and duplicate faces, edges, components, volume, areas.
+    pub checks_s: f64,
+    /// The whole load.
+    pub total_s: f64,
+}
+
 /// Reads, scales and checks a mesh. The format follows the extension (`.obj`, `.stl`).
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<(Mesh, MeshReport)> {
+    load_timed(path, opts).map(|(m, r, _)| (m, r))
+}
+
+/// [`load`], also returning where the time went.
+pub fn load_timed(path: &Path, opts: &LoadOptions) -> Result<(Mesh, MeshReport, LoadTiming)> {
+    let t0 = Instant::now();
     if !(opts.scale.is_finite() && opts.scale > 0.0) {
         return Err(Error::parameter(
             "--scale",
@@ -49,13 +74,43 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<(Mesh, MeshReport)> {
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let (raw, lines) = match ext.as_deref() {
-        Some("obj") => read_obj(path, &bytes)?,
-        Some("stl") => (read_stl(path, &bytes)?, None),
+    let mut rt = ReadTiming::default();
+    let (mesh, lines, warnings, weld_time) = match ext.as_deref() {
+        Some("obj") => {
+            let d = read_obj(path, &mut rt)?;
+            let t = Instant::now();
+            let (class, n) = weld::classes(d.positions.iter().map(|&p| weld::key64(p)));
+            let mut triangles = d.triangles;
+            let order =
+                weld::number_by_first_use(&class, n, bytemuck::cast_slice_mut(&mut triangles));
+            drop(class);
+            let vertices = order.iter().map(|&i| d.positions[i as usize]).collect();
+            drop(d.positions);
+            let mut names = vec!["default".to_string()];
+            names.extend(d.material_names);
+            let mesh =
+                with_used_materials(path.to_path_buf(), vertices, triangles, d.material, names);
+            (mesh, Some(d.lines), d.warnings, t.elapsed())
+        }
+        Some("stl") => {
+            // The STL reader welds as it parses (no copy of the corners); its time is "parse".
+            let d = read_stl(path, &mut rt)?;
+            let t = Instant::now();
+            let vertices = d
+                .vertices
+                .iter()
+                .map(|k| DVec3::from_array(k.map(|b| f64::from(f32::from_bits(b)))))
+                .collect();
+            let count = d.triangles.len();
+            let mesh = Mesh {
+                vertices,
+                triangles: d.triangles,
+                material: vec![0; count],
+                material_names: vec!["default".into()],
+                source: path.to_path_buf(),
+            };
+            (mesh, d.lines, Vec::new(), t.elapsed())
+        }
         _ => {
             return Err(Error::mesh(
                 path,
@@ -63,7 +118,21 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<(Mesh, MeshReport)> {
             ))
         }
     };
-    finish(raw, lines, opts)
+    let t = Instant::now();
+    let (mesh, mut report) = finish(mesh, lines, opts)?;
+    if !warnings.is_empty() {
+        let mut w = warnings;
+        w.append(&mut report.warnings);
+        report.warnings = w;
+    }
+    let timing = LoadTiming {
+        read_s: rt.read.as_secs_f64(),
+        parse_s: rt.parse.as_secs_f64(),
+        weld_s: weld_time.as_secs_f64(),
+        checks_s: t.elapsed().as_secs_f64(),
+        total_s: t0.elapsed().as_secs_f64(),
+    };
+    Ok((mesh, report, timing))
 }
 
 /// Builds a checked mesh from raw parts (used by the loaders and the generators).
@@ -116,18 +185,7 @@ pub fn finish(
             "dropped {} degenerate (zero-area) triangle(s), first: {first}",
             bad.len()
         ));
-        let mut keep = vec![true; mesh.triangles.len()];
-        for &b in &bad {
-            keep[b] = false;
-        }
-        let mut k = 0;
-        mesh.triangles.retain(|_| (keep[k], k += 1).0);
-        k = 0;
-        mesh.material.retain(|_| (keep[k], k += 1).0);
-        if let Some(l) = lines.as_mut() {
-            k = 0;
-            l.retain(|_| (keep[k], k += 1).0);
-        }
+        drop_triangles(&mut mesh, lines.as_mut(), &bad);
         if mesh.triangles.is_empty() {
             return Err(Error::mesh(
                 path,
@@ -135,251 +193,59 @@ pub fn finish(
             ));
         }
     }
-    let mut report = check_topology(&mesh, lines.as_deref(), opts.lenient)?;
+    let inc = Incidence::new(&mesh)?;
+    let mut analysis = analyse(&mesh, &inc, lines.as_deref(), opts.lenient);
+    if let Some(&(f, g)) = analysis.duplicates.first() {
+        let n = analysis.duplicates.len();
+        let (f, g) = (describe(f, lines.as_deref()), describe(g, lines.as_deref()));
+        if opts.drop_duplicates {
+            warnings.push(format!(
+                "dropped {n} duplicated face(s) (same vertices and winding as an earlier face), first: {f}, a copy of {g}"
+            ));
+            let bad: Vec<usize> = analysis.duplicates.iter().map(|d| d.0).collect();
+            drop(inc);
+            drop_triangles(&mut mesh, lines.as_mut(), &bad);
+            let inc = Incidence::new(&mesh)?;
+            analysis = analyse(&mesh, &inc, lines.as_deref(), opts.lenient);
+        } else {
+            let hint = format!(
+                "{n} duplicated face(s): the same vertices and winding as an earlier face (first: {f}, a copy of {g}); \
+                 each copy adds its area, forces and volume again. Pass --drop-duplicates to drop them"
+            );
+            analysis.report = analysis.report.map_err(|e| match e {
+                Error::Mesh { path, message } => Error::Mesh {
+                    path,
+                    message: format!("{message} (also: {hint})"),
+                },
+                e => e,
+            });
+            warnings.push(hint);
+        }
+    }
+    let mut report = analysis.report?;
     warnings.append(&mut report.warnings);
     report.warnings = warnings;
     Ok((mesh, report))
 }
 
-/// The OBJ pre-scan: validates numbers and indices with line numbers, collects `usemtl` names
-/// in order of first use, and records the source line of every triangle tobj will produce.
-struct ObjScan {
-    usemtl: Vec<String>,
-    triangle_lines: Vec<u32>,
+/// Removes the triangles `bad` (sorted indices) with their materials and lines.
+fn drop_triangles(mesh: &mut Mesh, lines: Option<&mut Vec<u32>>, bad: &[usize]) {
+    let mut keep = vec![true; mesh.triangles.len()];
+    for &b in bad {
+        keep[b] = false;
+    }
+    let mut k = 0;
+    mesh.triangles.retain(|_| (keep[k], k += 1).0);
+    k = 0;
+    mesh.material.retain(|_| (keep[k], k += 1).0);
+    if let Some(l) = lines {
+        k = 0;
+        l.retain(|_| (keep[k], k += 1).0);
+    }
 }
 
-fn scan_obj(path: &Path, text: &str) -> Result<ObjScan> {
-    let err = |line: usize, msg: String| Error::mesh(path, format!("line {line}: {msg}"));
-    let mut nv = 0i64;
-    let mut usemtl: Vec<String> = Vec::new();
-    let mut triangle_lines = Vec::new();
-    let mut pending: Vec<(usize, i64)> = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let ln = i + 1;
-        let line = raw.trim();
-        let mut w = line.split_whitespace();
-        match w.next() {
-            Some("v") => {
-                let xs: Vec<&str> = w.take(3).collect();
-                if xs.len() < 3 {
-                    return Err(err(ln, format!("vertex needs 3 coordinates: '{line}'")));
-                }
-                for x in xs {
-                    match x.parse::<f64>() {
-                        Ok(v) if v.is_finite() => {}
-                        Ok(_) => {
-                            return Err(err(
-                                ln,
-                                format!(
-                                    "vertex {nv} has a non-finite coordinate '{x}'; fix the file"
-                                ),
-                            ))
-                        }
-                        Err(_) => return Err(err(ln, format!("'{x}' is not a number"))),
-                    }
-                }
-                nv += 1;
-            }
-            Some("f") => {
-                let idx: Vec<&str> = w.collect();
-                if idx.len() < 3 {
-                    return Err(err(
-                        ln,
-                        format!("a face needs at least 3 vertices: '{line}'"),
-                    ));
-                }
-                for tok in &idx {
-                    let first = tok.split('/').next().unwrap_or("");
-                    let k: i64 = first
-                        .parse()
-                        .map_err(|_| err(ln, format!("'{tok}' is not a vertex index")))?;
-                    match k {
-                        0 => return Err(err(ln, "vertex index 0 (OBJ indices start at 1)".into())),
-                        k if k < 0 && -k > nv => {
-                            return Err(err(
-                                ln,
-                                format!("relative vertex index {k} points before the first vertex"),
-                            ))
-                        }
-                        k if k > 0 => pending.push((ln, k)),
-                        _ => {}
-                    }
-                }
-                triangle_lines.extend(std::iter::repeat_n(ln as u32, idx.len() - 2));
-            }
-            Some("usemtl") => {
-                let name = line["usemtl".len()..].trim().to_string();
-                if !name.is_empty() && !usemtl.contains(&name) {
-                    usemtl.push(name);
-                }
-            }
-            _ => {}
-        }
-    }
-    if let Some(&(ln, k)) = pending.iter().find(|(_, k)| *k > nv) {
-        return Err(err(
-            ln,
-            format!("vertex index {k} is out of range: the file has {nv} vertices"),
-        ));
-    }
-    Ok(ObjScan {
-        usemtl,
-        triangle_lines,
-    })
-}
-
-const SENTINEL_MTL: &str = "__fmfray_usemtl_names__";
-
-fn read_obj(path: &Path, bytes: &[u8]) -> Result<(Mesh, Option<Vec<u32>>)> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        Error::mesh(
-            path,
-            format!(
-                "not a text OBJ file (invalid UTF-8 at byte {})",
-                e.valid_up_to()
-            ),
-        )
-    })?;
-    // Lone carriage returns (classic Mac line endings) end lines too; CRLF stays one break.
-    let normalized;
-    let text = if text.bytes().any(|b| b == b'\r') {
-        normalized = text.replace("\r\n", "\n").replace('\r', "\n");
-        normalized.as_str()
-    } else {
-        text
-    };
-    let bytes = text.as_bytes();
-    let scan = scan_obj(path, text)?;
-    // GSI parameters come from the command line, so .mtl contents are not needed; a synthetic
-    // material library made of the `usemtl` names keeps the groups even without the .mtl file.
-    let names = scan.usemtl.clone();
-    let loader = move |p: &Path| -> tobj::MTLLoadResult {
-        if p == Path::new(SENTINEL_MTL) {
-            let mats = names
-                .iter()
-                .map(|n| tobj::Material {
-                    name: n.clone(),
-                    ..Default::default()
-                })
-                .collect();
-            let map = names
-                .iter()
-                .enumerate()
-                .map(|(i, n)| (n.clone(), i))
-                .collect();
-            Ok((mats, map))
-        } else {
-            Err(tobj::LoadError::OpenFileFailed)
-        }
-    };
-    let header = format!("mtllib {SENTINEL_MTL}\n");
-    let mut reader = BufReader::new(header.as_bytes().chain(bytes));
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ..Default::default()
-    };
-    let (models, _) = tobj::load_obj_buf(&mut reader, &opts, loader)
-        .map_err(|e| Error::mesh(path, format!("OBJ parse error: {e}")))?;
-
-    // Material 0 is "default" (faces before any usemtl); usemtl names follow.
-    let mut positions = Vec::new();
-    let mut triangles = Vec::new();
-    let mut material = Vec::new();
-    for m in &models {
-        let base = (positions.len()) as u32;
-        for p in m.mesh.positions.chunks_exact(3) {
-            positions.push(DVec3::new(p[0], p[1], p[2]));
-        }
-        let mat = m.mesh.material_id.map_or(0, |i| i as u32 + 1);
-        for t in m.mesh.indices.chunks_exact(3) {
-            triangles.push([base + t[0], base + t[1], base + t[2]]);
-            material.push(mat);
-        }
-    }
-    let lines = (scan.triangle_lines.len() == triangles.len()).then_some(scan.triangle_lines);
-    let mut material_names = vec!["default".to_string()];
-    material_names.extend(scan.usemtl);
-    let mesh = assemble(
-        path.to_path_buf(),
-        positions,
-        triangles,
-        material,
-        material_names,
-    );
-    Ok((mesh, lines))
-}
-
-/// For a binary STL (80-byte header, u32 count, 50 bytes per triangle), an error unless the size
-/// matches the count exactly: a truncated file, or one holding more triangles than its header
-/// says, is refused with both numbers. A file that starts with `solid` and does not match a
-/// binary layout is left to the ASCII reader.
-fn check_binary_stl_size(path: &Path, bytes: &[u8]) -> Result<()> {
-    if bytes.len() < 84 {
-        if bytes.trim_ascii_start().starts_with(b"solid") {
-            return Ok(());
-        }
-        return Err(Error::mesh(
-            path,
-            format!(
-                "truncated: {} bytes, shorter than a binary STL's 84-byte header and count",
-                bytes.len()
-            ),
-        ));
-    }
-    let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
-    let expected = 84 + 50 * count;
-    let len = bytes.len() as u64;
-    if len == expected || bytes.trim_ascii_start().starts_with(b"solid") {
-        return Ok(());
-    }
-    let held = (len - 84) / 50;
-    Err(Error::mesh(
-        path,
-        if len < expected {
-            format!(
-                "truncated: header says {count} triangles, file holds {held} (expected {expected} bytes, found {len}); re-export or re-download the file"
-            )
-        } else {
-            format!(
-                "the header says {count} triangles but the file holds {held}{} ({len} bytes for {expected}); the file is corrupt: re-export it",
-                if (len - 84) % 50 == 0 { "" } else { " and a partial one" }
-            )
-        },
-    ))
-}
-
-fn read_stl(path: &Path, bytes: &[u8]) -> Result<Mesh> {
-    check_binary_stl_size(path, bytes)?;
-    let mut cur = std::io::Cursor::new(bytes);
-    let stl = stl_io::read_stl(&mut cur)
-        .map_err(|e| Error::mesh(path, format!("STL parse error: {e}")))?;
-    let positions: Vec<DVec3> = stl
-        .vertices
-        .iter()
-        .map(|v| DVec3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])))
-        .collect();
-    let mut triangles = Vec::with_capacity(stl.faces.len());
-    for (i, f) in stl.faces.iter().enumerate() {
-        if f.vertices.iter().any(|&k| k >= positions.len()) {
-            return Err(Error::mesh(
-                path,
-                format!("triangle {i} has a vertex index out of range"),
-            ));
-        }
-        triangles.push(f.vertices.map(|k| k as u32));
-    }
-    let n = triangles.len();
-    Ok(assemble(
-        path.to_path_buf(),
-        positions,
-        triangles,
-        vec![0; n],
-        vec!["default".into()],
-    ))
-}
-
-/// Welds identical positions, remaps triangles and drops unused material names.
+/// Welds identical positions (numbered in order of appearance), remaps triangles and drops
+/// unused material names (used by the generators).
 pub(crate) fn assemble(
     source: PathBuf,
     positions: Vec<DVec3>,
@@ -387,21 +253,37 @@ pub(crate) fn assemble(
     material: Vec<u32>,
     material_names: Vec<String>,
 ) -> Mesh {
-    let (vertices, remap) = weld(&positions);
+    let (vertices, remap) = super::check::weld(&positions);
     let triangles = triangles
         .into_iter()
         .map(|t| t.map(|k| remap[k as usize]))
         .collect();
-    let mut used: HashMap<u32, u32> = HashMap::new();
-    let mut names = Vec::new();
-    let mut ids: Vec<u32> = material.clone();
-    ids.sort_unstable();
-    ids.dedup();
-    for id in ids {
-        used.insert(id, names.len() as u32);
-        names.push(material_names[id as usize].clone());
+    with_used_materials(source, vertices, triangles, material, material_names)
+}
+
+/// A mesh whose material ids are renumbered over the materials its triangles use (in the order
+/// of `material_names`).
+fn with_used_materials(
+    source: PathBuf,
+    vertices: Vec<DVec3>,
+    triangles: Vec<[u32; 3]>,
+    mut material: Vec<u32>,
+    material_names: Vec<String>,
+) -> Mesh {
+    let mut id = vec![u32::MAX; material_names.len()];
+    for &m in &material {
+        id[m as usize] = 0;
     }
-    let material = material.iter().map(|m| used[m]).collect();
+    let mut names = Vec::new();
+    for (i, name) in material_names.into_iter().enumerate() {
+        if id[i] == 0 {
+            id[i] = names.len() as u32;
+            names.push(name);
+        }
+    }
+    for m in &mut material {
+        *m = id[*m as usize];
+    }
     Mesh {
         vertices,
         triangles,

@@ -8,9 +8,11 @@
 pub mod check;
 pub mod generate;
 pub mod load;
+mod read;
+mod weld;
 
 pub use check::MeshReport;
-pub use load::{load, LoadOptions};
+pub use load::{load, load_timed, LoadOptions, LoadTiming};
 
 use crate::frames::mesh_to_body;
 use glam::DVec3;
