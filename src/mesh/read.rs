@@ -651,6 +651,12 @@ fn read_binary_stl(
     timing: &mut ReadTiming,
 ) -> Result<StlData> {
     let count = u32::from_le_bytes([head[80], head[81], head[82], head[83]]) as usize;
+    if count >= 1 << 30 {
+        return Err(Error::mesh(
+            path,
+            format!("{count} triangles: at most 2^30 − 1 are supported"),
+        ));
+    }
     // A closed triangle mesh has about half as many vertices as triangles.
     let mut weld = Welder::new(count / 2);
     let mut triangles = Vec::with_capacity(count);
