@@ -349,31 +349,24 @@ fn info_reports_the_mesh() {
 #[test]
 fn mesh_generator_writes_loadable_obj() {
     let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("ico.obj");
-    let o = fmfray(&[
-        "mesh",
-        "icosphere",
-        "--level",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let (out, stl) = (d.path().join("ico.obj"), d.path().join("ico.stl"));
+    // OBJ or binary STL by extension.
+    for p in [&out, &stl] {
+        let o = fmfray(&[
+            "mesh",
+            "icosphere",
+            "--level",
+            "2",
+            "--out",
+            p.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
     let o = fmfray(&["info", out.to_str().unwrap()]);
     assert!(stdout(&o).contains("triangles: 320"));
     fails(&["mesh", "teapot"], &["KIND"]);
-    // Binary STL by extension; it reads back with the OBJ's topology and (f32) area, and
-    // `--timing` gives the load's stages on stderr, results unchanged on stdout.
-    let stl = d.path().join("ico.stl");
-    let o = fmfray(&[
-        "mesh",
-        "icosphere",
-        "--level",
-        "2",
-        "--out",
-        stl.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // The STL reads back with the OBJ's topology and (f32) area, and `--timing` gives the load's
+    // stages on stderr, results unchanged on stdout.
     assert_eq!(std::fs::metadata(&stl).unwrap().len(), 84 + 50 * 320);
     let o = fmfray(&["info", stl.to_str().unwrap(), "--timing"]);
     let (s, e) = (stdout(&o), stderr(&o));

@@ -927,29 +927,18 @@ mod tests {
             read(&p, 4096).unwrap().positions[0],
             DVec3::new(1.0, 2.0, 3.0)
         );
-        let p = write(d.path(), "w0.obj", "v 2 4 6 0\n");
-        assert!(read(&p, 4096)
-            .err()
-            .unwrap()
-            .to_string()
-            .contains("line 1: vertex weight"));
-        let p = write(d.path(), "v5.obj", "v 1 2 3 4 5\n");
-        assert!(read(&p, 4096)
-            .err()
-            .unwrap()
-            .to_string()
-            .contains("line 1: a vertex is"));
-        let p = write(d.path(), "vt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/x 2 3\n");
-        assert!(read(&p, 4096)
-            .err()
-            .unwrap()
-            .to_string()
-            .contains("line 4: '1/x' is not a vertex index"));
-        let p = write(d.path(), "u.obj", "usemtl\n");
-        assert!(read(&p, 4096)
-            .err()
-            .unwrap()
-            .to_string()
-            .contains("line 1: usemtl needs a material name"));
+        for (text, needle) in [
+            ("v 2 4 6 0\n", "line 1: vertex weight"),
+            ("v 1 2 3 4 5\n", "line 1: a vertex is"),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/x 2 3\n",
+                "line 4: '1/x' is not a vertex index",
+            ),
+            ("usemtl\n", "line 1: usemtl needs a material name"),
+        ] {
+            let p = write(d.path(), "bad.obj", text);
+            let e = read(&p, 4096).err().unwrap().to_string();
+            assert!(e.contains(needle), "{text:?}: {e}");
+        }
     }
 }
