@@ -20,6 +20,8 @@ fn main() -> ExitCode {
     {
         std::env::set_var("NODEVICE_SELECT", "1");
     }
+    // An interrupted run removes the temporary file of an output being written.
+    fmfray::output::install_signal_cleanup();
     let cli = fmfray::cli::args::Cli::parse();
     match fmfray::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -228,6 +228,40 @@ fn out_file_written_whole() {
         ],
         &["/nonexistent-dir/db.csv"],
     );
+    // Checked before any work: one file for two outputs, an extension that contradicts --format.
+    let x = d.path().join("x.png");
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--out",
+            x.to_str().unwrap(),
+            "--plot",
+            x.to_str().unwrap(),
+        ],
+        &["--out and --plot both name"],
+    );
+    let json = d.path().join("db.json");
+    fails(
+        &["sweep", "meshes/cube.obj", "--out", json.to_str().unwrap()],
+        &["--format json"],
+    );
+    assert!(!x.exists() && !json.exists());
+    // `--out /dev/stdout` reaches stdout (a pipe here) instead of being replaced by a file.
+    #[cfg(target_os = "linux")]
+    {
+        let o = fmfray(&[
+            "sweep",
+            "meshes/cube.obj",
+            "--alpha",
+            "0",
+            "--out",
+            "/dev/stdout",
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(rows(&stdout(&o)).len(), 1, "{}", stdout(&o));
+    }
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {

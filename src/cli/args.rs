@@ -188,9 +188,6 @@ pub struct DumpingArgs {
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,
-    /// Print where the load spent its time (read, parse, weld, checks) on stderr.
-    #[arg(long)]
-    pub timing: bool,
 }
 
 /// `fmfray bench-shadow`.

@@ -244,6 +244,15 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
     if !matches!(a.format.as_str(), "text" | "json") {
         return Err(Error::parameter("--format", &a.format, "text or json"));
     }
+    crate::output::check_outputs(
+        &[
+            ("--map", a.map.as_deref()),
+            ("--cog-scan-plot", a.cog_scan_plot.as_deref()),
+            ("--response", a.response.as_deref()),
+            ("--response-plot", a.response_plot.as_deref()),
+        ],
+        None,
+    )?;
     let scan_xs = a
         .cog_scan
         .as_deref()

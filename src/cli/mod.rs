@@ -179,6 +179,10 @@ fn sweep(a: SweepArgs) -> Result<()> {
     let t0 = Instant::now();
     let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
     check_database_format(&a.format)?;
+    crate::output::check_outputs(
+        &[("--out", a.out.as_deref()), ("--plot", a.plot.as_deref())],
+        Some(&a.format),
+    )?;
     let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
     let loaded = a.mesh.load()?;
     let t_load = t0.elapsed();

@@ -32,6 +32,14 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let t0 = Instant::now();
     let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
     check_database_format(&a.format)?;
+    crate::output::check_outputs(
+        &[
+            ("--out", a.out.as_deref()),
+            ("--plot", a.plot.as_deref()),
+            ("--panel-out", a.panel_out.as_deref()),
+        ],
+        Some(&a.format),
+    )?;
     if let Some(p) = &a.panel_out {
         if !matches!(
             p.extension().and_then(|e| e.to_str()),

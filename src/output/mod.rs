@@ -104,35 +104,201 @@ pub fn format_number(x: f64) -> String {
     }
 }
 
-/// Writes `contents` to `path` atomically: into a temporary file beside it, then renamed over
-/// it, so a failure leaves no partial file.
+/// Writes `contents` to `path` whole or not at all.
+///
+/// - A regular file (or a new name) is written to a temporary file beside it (`.fmf-PID-N.tmp`,
+///   short, so that names near the system's limit still work), synced, then renamed over it:
+///   readers never see half a file, and a failure leaves the old file as it was.
+/// - A symbolic link is followed: its final target is replaced the same way, and the link
+///   stays a link.
+/// - A FIFO, a character device or a terminal (`--out /dev/stdout`, a named pipe) cannot be
+///   replaced; the contents are streamed into it.
+///
+/// The temporary file is removed on failure and, through [`install_signal_cleanup`], when the
+/// program is interrupted (SIGINT, SIGTERM, SIGHUP). Only a SIGKILL or a power loss during the
+/// final write can leave one behind; it is never the output itself.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    let io = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| Error::Io { path: p, source }
     };
-    let dir = match path.parent() {
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() {
+            if meta.is_dir() {
+                return Err(Error::Output(format!(
+                    "{}: is a folder; give a file name",
+                    path.display()
+                )));
+            }
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(io(path))?;
+            return f
+                .write_all(contents)
+                .and_then(|_| f.flush())
+                .map_err(io(path));
+        }
+    }
+    let target = match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).map_err(io(path))?,
+        _ => path.to_path_buf(),
+    };
+    let dir = match target.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::Output(format!("{}: not a file name", path.display())))?;
+    if target.file_name().is_none() {
+        return Err(Error::Output(format!(
+            "{}: not a file name",
+            path.display()
+        )));
+    }
+    static SERIAL: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
+        ".fmf-{}-{}.tmp",
+        std::process::id(),
+        SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
     ));
+    #[cfg(unix)]
+    let guard = cleanup::Pending::new(&tmp);
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(contents)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, &target)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    result.map_err(io)
+    #[cfg(unix)]
+    drop(guard);
+    result.map_err(io(path))
+}
+
+/// Removes the temporary files of [`write_atomic`] when the program is interrupted, then lets
+/// the signal end it as usual. Call once, at start-up, before other threads exist.
+pub fn install_signal_cleanup() {
+    #[cfg(unix)]
+    cleanup::install();
+}
+
+#[cfg(unix)]
+/// The temporary files being written, for the signal handler: a few slots of C strings, so that
+/// the handler only loads pointers and calls `unlink` (both async-signal-safe).
+mod cleanup {
+    use std::ffi::CString;
+    use std::path::Path;
+    use std::sync::atomic::{AtomicPtr, Ordering::SeqCst};
+
+    const SLOTS: usize = 8;
+    static PENDING: [AtomicPtr<libc::c_char>; SLOTS] =
+        [const { AtomicPtr::new(std::ptr::null_mut()) }; SLOTS];
+
+    /// One registered temporary file; unregistered (and its string freed) on drop.
+    pub(super) struct Pending(Option<usize>);
+
+    impl Pending {
+        pub(super) fn new(path: &Path) -> Self {
+            use std::os::unix::ffi::OsStrExt;
+            let Ok(c) = CString::new(path.as_os_str().as_bytes()) else {
+                return Self(None);
+            };
+            let ptr = c.into_raw();
+            for (i, slot) in PENDING.iter().enumerate() {
+                if slot
+                    .compare_exchange(std::ptr::null_mut(), ptr, SeqCst, SeqCst)
+                    .is_ok()
+                {
+                    return Self(Some(i));
+                }
+            }
+            // SAFETY: `ptr` came from `CString::into_raw` just above and was not stored.
+            drop(unsafe { CString::from_raw(ptr) });
+            Self(None)
+        }
+    }
+
+    impl Drop for Pending {
+        fn drop(&mut self) {
+            if let Some(i) = self.0 {
+                let ptr = PENDING[i].swap(std::ptr::null_mut(), SeqCst);
+                if !ptr.is_null() {
+                    // SAFETY: the slot held a pointer from `CString::into_raw` (see `new`).
+                    drop(unsafe { CString::from_raw(ptr) });
+                }
+            }
+        }
+    }
+
+    extern "C" fn on_signal(sig: libc::c_int) {
+        for slot in &PENDING {
+            let ptr = slot.load(SeqCst);
+            if !ptr.is_null() {
+                // SAFETY: a NUL-terminated string owned by a live `Pending`; unlink is
+                // async-signal-safe.
+                unsafe {
+                    libc::unlink(ptr);
+                }
+            }
+        }
+        // SAFETY: restore the default action and re-raise, so the exit status says the signal.
+        unsafe {
+            libc::signal(sig, libc::SIG_DFL);
+            libc::raise(sig);
+        }
+    }
+
+    pub(super) fn install() {
+        for sig in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+            // SAFETY: installs a handler that only calls async-signal-safe functions.
+            unsafe {
+                libc::signal(
+                    sig,
+                    on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t,
+                );
+            }
+        }
+    }
+}
+
+/// Refuses two outputs of one command on the same file, and a database `--out` whose extension
+/// (`.csv`, `.json`) says another format than `--format`: the format is always `--format`'s,
+/// and a file named for the other one would be read wrongly by the next tool. `outputs` are
+/// (option, path) pairs; `format` is `--format`'s value for a database command.
+pub fn check_outputs(outputs: &[(&str, Option<&Path>)], format: Option<&str>) -> Result<()> {
+    let given: Vec<(&str, &Path)> = outputs
+        .iter()
+        .filter_map(|&(o, p)| p.map(|p| (o, p)))
+        .collect();
+    let key = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    for (i, &(o1, p1)) in given.iter().enumerate() {
+        for &(o2, p2) in &given[..i] {
+            let same = key(p1) == key(p2)
+                || matches!((std::fs::canonicalize(p1), std::fs::canonicalize(p2)), (Ok(a), Ok(b)) if a == b);
+            if same && std::fs::metadata(p1).map_or(true, |m| m.is_file()) {
+                return Err(Error::Output(format!(
+                    "{o2} and {o1} both name {}: give each output its own file",
+                    p1.display()
+                )));
+            }
+        }
+    }
+    if let (Some(fmt), Some(&(_, out))) = (format, given.iter().find(|(o, _)| *o == "--out")) {
+        let ext = out
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        if let Some(ext @ ("csv" | "json")) = ext.as_deref() {
+            if ext != fmt {
+                return Err(Error::Output(format!(
+                    "--out {} names a .{ext} file but --format is {fmt}: pass --format {ext}, or name the file .{fmt}",
+                    out.display()
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Four significant digits for labels (colour bars, tables): `0.0123`, `-1.235`, `1.2e-5`.
