@@ -46,7 +46,7 @@ impl Error {
     pub fn parameter(name: &str, value: impl ToString, expected: &str) -> Self {
         Error::Parameter {
             name: name.to_string(),
-            value: value.to_string(),
+            value: short_number(value.to_string()),
             expected: expected.to_string(),
         }
     }
@@ -62,3 +62,32 @@ impl Error {
 
 /// The crate's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A number in a message, short: Rust prints `1e155` as 156 digits, so a value that reads as a
+/// finite number and is that long is given in scientific notation (`1e155`, `-2.5e-300`);
+/// anything else is kept as given.
+fn short_number(v: String) -> String {
+    match v.parse::<f64>() {
+        Ok(x) if x.is_finite() && v.len() > 16 => format!("{x:e}"),
+        _ => v,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn numbers_in_messages_are_short() {
+        let e = super::Error::parameter("--speed-ratio", -1e155, "a speed ratio > 0");
+        assert_eq!(
+            e.to_string(),
+            "invalid --speed-ratio = -1e155: a speed ratio > 0"
+        );
+        let e = super::Error::parameter("--t-wall", 1e-300, "> 0");
+        assert!(e.to_string().contains("= 1e-300:"), "{e}");
+        // Ordinary values and text stay as given.
+        let e = super::Error::parameter("--t-wall", -5.0, "> 0");
+        assert!(e.to_string().contains("= -5:"), "{e}");
+        let e = super::Error::parameter("--model", "newtonian-flow-model-x", "a model");
+        assert!(e.to_string().contains("= newtonian-flow-model-x:"), "{e}");
+    }
+}
