@@ -36,9 +36,13 @@ pub enum Error {
     /// A GPU was required but none was usable.
     #[error("GPU: {0}")]
     Gpu(String),
-    /// Output could not be encoded.
+    /// Output could not be encoded or written where asked.
     #[error("output: {0}")]
     Output(String),
+    /// Inputs that are each in range but together give no finite answer (the message names
+    /// them and what to change).
+    #[error("{0}")]
+    Input(String),
 }
 
 impl Error {

@@ -2079,3 +2079,41 @@ fn closed_pipe_ends_quietly() {
 fn libc_sigpipe() -> i32 {
     13 // SIGPIPE on Linux and the BSDs
 }
+
+/// Issue 13, item 1: extreme but parseable inputs end with an error naming the input, never a
+/// database of NaN or inf with exit 0; nothing is written.
+#[test]
+fn non_finite_results_are_never_written() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("db.csv");
+    let o = out.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--speed-ratio", "1e-300"], "--speed-ratio"),
+        (vec!["--t-inf", "1e-300"], "--t-inf"),
+        (vec!["--t-wall", "1e155"], "--t-wall = 1e155"),
+        (vec!["--aref", "1e-320"], "--aref"),
+        (vec!["--scale", "1e300"], "--scale"),
+        (vec!["--arg-latitude", "nan"], "--arg-latitude"),
+        (
+            vec!["--altitude-km", "300", "--arg-latitude", "nan"],
+            "--arg-latitude",
+        ),
+    ] {
+        let mut a = vec![
+            "sweep",
+            "meshes/cube.obj",
+            "--alpha",
+            "0,30",
+            "--out",
+            o,
+            "-q",
+        ];
+        a.extend(&args);
+        fails(&a, &[needle]);
+        assert!(!out.exists(), "{args:?} wrote {o}");
+    }
+    fails(
+        &["info", "meshes/cube.obj", "--scale", "1e200"],
+        &["spans 1e200 m", "--scale"],
+    );
+}

@@ -26,6 +26,26 @@ impl EnvOpts {
 
     /// The environment, when `--altitude-km` is given.
     pub fn resolve(&self) -> Result<Option<Environment>> {
+        // Every number must be a number, also those only used with --altitude-km: a NaN that is
+        // ignored today is a wrong answer when the command line grows an altitude.
+        let given = [
+            ("--altitude-km", self.altitude_km),
+            ("--lat", Some(self.lat)),
+            ("--lon", Some(self.lon)),
+            ("--f107", self.f107),
+            ("--f107a", self.f107a),
+            ("--ap", self.ap),
+            ("--inclination", self.inclination),
+            ("--arg-latitude", Some(self.arg_latitude)),
+            ("--surface-mass", Some(self.surface_mass)),
+            ("--ks", Some(self.ks)),
+        ];
+        if let Some((name, Some(v))) = given
+            .iter()
+            .find(|(_, v)| v.is_some_and(|v| !v.is_finite()))
+        {
+            return Err(Error::parameter(name, v, "a finite number"));
+        }
         self.altitude_km
             .map(|h| compute(&self.inputs(h)))
             .transpose()

@@ -249,6 +249,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
         weighted.push((*w, rows));
     }
     let rows = crate::database::combine(&weighted);
+    crate::database::check_finite(&rows)?;
     let t_sweep = t0.elapsed();
     let q = environment.as_ref().map(|e| e.dynamic_pressure);
     let text = if a.format == "csv" {

@@ -123,6 +123,8 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         super::Backend::Cpu => job.run(&engine, Engine::Cpu, &tick)?,
     };
     drop(progress);
+    crate::database::check_finite(&result.rows.iter().map(|r| r.row).collect::<Vec<_>>())?;
+    crate::database::check_finite(&result.panel_rows)?;
     let (rows, panel_rows, total, elapsed) = (
         &result.rows,
         &result.panel_rows,

@@ -101,6 +101,37 @@ pub struct Row {
     pub coefficients: Coefficients,
 }
 
+/// The last check before a database is written: every coefficient of every row finite. The
+/// inputs are checked on their own (ranges, the panel law at every incidence, the mesh's
+/// extent); this catches what only their combination gives — e.g. a reference area or length
+/// so small that `F / (q A_ref)` overflows.
+pub fn check_finite(rows: &[Row]) -> Result<()> {
+    for r in rows {
+        let c = &r.coefficients;
+        let values = [
+            ("C_D", c.cd),
+            ("C_S", c.cs),
+            ("C_L", c.cl),
+            ("C_x", c.cx),
+            ("C_y", c.cy),
+            ("C_z", c.cz),
+            ("C_l", c.cmx),
+            ("C_m", c.cmy),
+            ("C_n", c.cmz),
+            ("aproj_m2", c.aproj_m2),
+        ];
+        if let Some((name, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::Input(format!(
+                "no finite result: {name} = {v} at α = {}°, β = {}°. The inputs combine into \
+                 overflow: check --aref / --lref (not far below the body's size), --scale, and \
+                 the flow (--speed-ratio, --t-wall, --t-inf); nothing was written",
+                r.alpha_deg, r.beta_deg
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Everything an attitude evaluation needs, built once per run.
 pub struct Case<'a> {
     /// Body-frame panels (computed once per mesh).

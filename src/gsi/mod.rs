@@ -155,6 +155,9 @@ impl FreeStream {
         Ok(fs)
     }
 
+    /// Ranges: `0.01 ≤ s ≤ 1e4` (the coefficients grow as 1/s below, so a slower flow is not a
+    /// free-molecular drag problem; Newton is the limit above) and `1 K ≤ T∞ ≤ 1e5 K`
+    /// (NRLMSISE-00's thermosphere stays within 100–3000 K).
     fn validate(&self) -> Result<()> {
         check_positive("--speed-ratio", self.speed_ratio, "a speed ratio > 0")?;
         if self.speed_ratio > 1e4 {
@@ -164,11 +167,20 @@ impl FreeStream {
                 "a speed ratio ≤ 1e4 (use --model newton for the hyperthermal limit)",
             ));
         }
+        if self.speed_ratio < 1e-2 {
+            return Err(Error::parameter(
+                "--speed-ratio",
+                self.speed_ratio,
+                "a speed ratio ≥ 0.01 (the coefficients grow as 1/s: near a gas at rest they \
+                 say nothing; with --velocity, check its units, m/s)",
+            ));
+        }
         check_positive(
             "--t-inf",
             self.temperature,
             "a free-stream temperature > 0 K",
-        )
+        )?;
+        check_range("--t-inf", self.temperature, 1.0, 1e5)
     }
 }
 
@@ -211,6 +223,13 @@ impl SurfaceParams {
             self.wall_temperature,
             "a wall temperature > 0 K",
         )?;
+        if self.wall_temperature > 1e4 {
+            return Err(Error::parameter(
+                "--t-wall",
+                self.wall_temperature,
+                "a wall temperature ≤ 1e4 K (no spacecraft surface survives more)",
+            ));
+        }
         check_range("--accommodation", self.accommodation, 0.0, 1.0)?;
         check_range("--sigma-n", self.sigma_n, 0.0, 2.0)?;
         check_range("--sigma-t", self.sigma_t, 0.0, 2.0)?;
@@ -284,7 +303,7 @@ impl PanelLaw {
         } else {
             [0.0; 4]
         };
-        Ok(Self {
+        let law = Self {
             model,
             s,
             tau_w,
@@ -296,7 +315,30 @@ impl PanelLaw {
                 params.tr_convention,
             ),
             cll_factor: cll::fit_factor(s, params.alpha_n, tau_w, cll_fit),
-        })
+        };
+        law.check_finite()?;
+        Ok(law)
+    }
+
+    /// The law must give finite `(c_p, c_τ)` at every incidence (checked on 81 values of `γ`
+    /// from −1 to 1, ends included): inputs that are each in range can still combine into
+    /// overflow, and a NaN database must never be written.
+    fn check_finite(&self) -> Result<()> {
+        for k in 0..=80 {
+            let gamma = -1.0 + 2.0 * f64::from(k) / 80.0;
+            let (cp, ct) = self.coefficients(gamma);
+            if !(cp.is_finite() && ct.is_finite()) {
+                return Err(Error::Input(format!(
+                    "the {} law gives c_p = {cp}, c_τ = {ct} at incidence γ = {gamma} for s = {:e}, \
+                     T_w/T∞ = {:e}: these inputs (--speed-ratio or --velocity, --t-wall, --t-inf, \
+                     accommodation) are beyond what it can evaluate",
+                    self.model.name(),
+                    self.s,
+                    self.tau_w
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// `(c_p, c_τ)` of one panel side at incidence `γ = cos δ` ∈ \[−1, 1\].

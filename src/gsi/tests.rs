@@ -237,3 +237,41 @@ fn speed_ratio_from_velocity() {
     assert!((fs.speed_ratio - expect).abs() < 1e-12);
     assert!((fs.speed_ratio - 7.65108).abs() < 1e-5);
 }
+
+/// Issue 13, item 1: the ranges that keep every law finite, and the law's own check of its
+/// coefficients at every incidence (reached here by building a law past the range checks).
+#[test]
+fn out_of_range_flows_and_non_finite_laws_are_refused() {
+    for (s, t) in [(1e-3, 1000.0), (1e5, 1000.0), (8.0, 0.5), (8.0, 1e6)] {
+        assert!(
+            FreeStream::from_speed_ratio(s, t, Species::O).is_err(),
+            "s {s}, T {t}"
+        );
+    }
+    assert!(FreeStream::from_speed_ratio(0.01, 1.0, Species::O).is_ok());
+    let hot = SurfaceParams {
+        wall_temperature: 2e4,
+        ..Default::default()
+    };
+    let fs = FreeStream::from_speed_ratio(8.0, 1000.0, Species::O).unwrap();
+    let e = PanelLaw::new(GsiModel::Sentman, &hot, &fs)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--t-wall") && e.contains("1e4"), "{e}");
+    for model in GsiModel::ALL {
+        let mut law = PanelLaw::new(model, &SurfaceParams::default(), &fs).unwrap();
+        assert!(law.check_finite().is_ok(), "{model:?}");
+        if model != GsiModel::Newton {
+            // s → 0 past the range check: every law's 1/s (Cook's T_w/T_i ∝ 1/s²) overflows.
+            law.s = 0.0;
+            let Err(e) = law.check_finite() else {
+                panic!("{model:?} finite with s = 0")
+            };
+            let e = e.to_string();
+            assert!(
+                e.contains("beyond what it can evaluate") && e.contains("--t-wall"),
+                "{model:?}: {e}"
+            );
+        }
+    }
+}

@@ -162,6 +162,20 @@ pub fn finish(
     for v in &mut mesh.vertices {
         *v *= opts.scale;
     }
+    // Areas and volumes are products of coordinates: keep them far from overflow and
+    // underflow (an area overflow is not a zero-area triangle).
+    let (lo, hi) = mesh.bounding_box();
+    let extent = (hi - lo).max_element();
+    if !(extent.is_finite() && extent <= 1e9) || (extent > 0.0 && extent < 1e-9) {
+        return Err(Error::mesh(
+            path,
+            format!(
+                "the mesh spans {extent:e} m (after --scale {:e}): outside 1e-9 … 1e9 m, where \
+                 its areas and volumes stay exact; check the file's units and --scale",
+                opts.scale
+            ),
+        ));
+    }
     if opts.flip_normals {
         for t in &mut mesh.triangles {
             t.swap(1, 2);
