@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
         )]
         let mut methods: Vec<(&str, Box<dyn ShadowMethod>)> = vec![
             ("none", Box::new(BackFaceOnly)),
-            ("panel", Box::new(PanelTest)),
+            ("panel", Box::new(PanelTest::ADBSAT)),
             ("map-cpu", Box::new(map_cpu)),
         ];
         #[cfg(feature = "gpu")]

@@ -22,7 +22,8 @@ fn methods(p: &Panels) -> Vec<Box<dyn ShadowMethod>> {
         expect(unused_mut, reason = "the GPU map is added only with the gpu feature")
     )]
     let mut v: Vec<Box<dyn ShadowMethod>> = vec![
-        Box::new(panel::PanelTest),
+        Box::new(panel::PanelTest::ADBSAT),
+        Box::new(panel::PanelTest::STRICT),
         Box::new(RayCastShadow::new(p, 16).unwrap()),
         Box::new(ShadowMap::new(Box::new(CpuRaster), None).unwrap()),
     ];
@@ -51,6 +52,13 @@ fn convex_bodies_equal_the_back_face_rule() {
     for m in &bodies {
         let p = m.panels();
         for method in methods(&p) {
+            // ADBSat's rule calls a back triangle "upstream" when its centroid is, and a long
+            // lateral triangle of the cylinder has its centroid upstream of front panels it
+            // does not hide: the faithful `panel` shadows some of them (shown in
+            // `adbsat_rule_differs_where_adbsat_does`); `panel-strict` does not.
+            if method.name() == "panel" && m.source.to_string_lossy().starts_with("cylinder") {
+                continue;
+            }
             for (a, b) in [(0.0, 0.0), (17.0, -23.0), (-50.0, 70.0), (90.0, 0.0)] {
                 let u = FlowAngles::from_degrees(a, b).flow_dir_body();
                 let lit = method.lit(&p, u).unwrap();
@@ -93,10 +101,21 @@ fn thesis_test_grid_equals_brute_force() {
         for a in (-60..=60).step_by(15) {
             for b in (-60..=60).step_by(20) {
                 let u = FlowAngles::from_degrees(a as f64, b as f64).flow_dir_body();
-                let fast = panel::PanelTest.lit(&p, u).unwrap().unwrap();
-                let slow = panel::brute_force(&p, u);
-                assert_eq!(fast, slow, "α={a} β={b}");
-                shadowed += fast.iter().filter(|l| l.fraction == 0.0).count();
+                for t in [panel::PanelTest::ADBSAT, panel::PanelTest::STRICT] {
+                    let slow = panel::brute_force(&p, u, t.rule);
+                    // `None`: nothing can shadow (ADBSat's pre-filters may leave no candidate).
+                    let fast = t.lit(&p, u).unwrap().unwrap_or_else(|| {
+                        p.panels
+                            .iter()
+                            .map(|q| fmfray::shadow::LitPanel {
+                                fraction: 1.0,
+                                centroid: q.centroid,
+                            })
+                            .collect()
+                    });
+                    assert_eq!(fast, slow, "{:?} α={a} β={b}", t.rule);
+                    shadowed += fast.iter().filter(|l| l.fraction == 0.0).count();
+                }
             }
         }
         assert!(
@@ -487,4 +506,173 @@ fn map_default_resolution_is_accurate() {
             path.display()
         );
     }
+}
+
+/// `shadowAnaly.m` transcribed from its description, in wind axes (x_w against the flow): the
+/// 90.0001° split, the two pre-filters on the upstream extents (1e-4), the sign pre-filter,
+/// `insidetri` (u ≥ 0, v ≥ 0, u + v < 1) and the centroid comparison (1e-5). Independent of the
+/// library's grid and projection; returns the shadowed panels.
+fn shadow_analy(p: &Panels, u: DVec3) -> Vec<bool> {
+    let xw = -u;
+    let yw = if xw.x.abs() < 0.9 { DVec3::X } else { DVec3::Y }
+        .cross(xw)
+        .normalize();
+    let zw = xw.cross(yw);
+    let w = |v: DVec3| [xw.dot(v), yw.dot(v), zw.dot(v)];
+    let delta: Vec<f64> = p
+        .panels
+        .iter()
+        .map(|q| (-u.dot(q.normal)).clamp(-1.0, 1.0).acos().to_degrees())
+        .collect();
+    let back: Vec<usize> = (0..p.panels.len())
+        .filter(|&i| delta[i] > 90.0001)
+        .collect();
+    let front: Vec<usize> = (0..p.panels.len())
+        .filter(|&i| delta[i] <= 90.0001)
+        .collect();
+    let xmin = |i: usize| {
+        p.corners[i]
+            .iter()
+            .map(|&v| w(v)[0])
+            .fold(f64::INFINITY, f64::min)
+    };
+    let xmax = |i: usize| {
+        p.corners[i]
+            .iter()
+            .map(|&v| w(v)[0])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let mut shad = vec![false; p.panels.len()];
+    if front.is_empty() || back.is_empty() {
+        return shad;
+    }
+    let min_f = front.iter().map(|&i| xmin(i)).fold(f64::INFINITY, f64::min);
+    let max_b = back
+        .iter()
+        .map(|&i| xmin(i))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let f_pot: Vec<usize> = front
+        .into_iter()
+        .filter(|&i| xmin(i) - max_b < 1e-4)
+        .collect();
+    let b_pot: Vec<usize> = back
+        .into_iter()
+        .filter(|&j| xmax(j) - min_f > 1e-4)
+        .collect();
+    for &i in &f_pot {
+        let c = w(p.panels[i].centroid);
+        shad[i] = b_pot.iter().any(|&j| {
+            let t = p.corners[j].map(|v| {
+                let q = w(v);
+                [q[1] - c[1], q[2] - c[2]]
+            });
+            let straddles = |k: usize| {
+                t.iter()
+                    .map(|q| q[k].signum() * f64::from(q[k] != 0.0))
+                    .sum::<f64>()
+                    .abs()
+                    < 3.0
+            };
+            if !(straddles(0) && straddles(1)) {
+                return false;
+            }
+            let (a, b, cc) = (t[0], t[1], t[2]);
+            let v0 = [cc[0] - a[0], cc[1] - a[1]];
+            let v1 = [b[0] - a[0], b[1] - a[1]];
+            let v2 = [-a[0], -a[1]];
+            let d = |x: [f64; 2], y: [f64; 2]| x[0] * y[0] + x[1] * y[1];
+            let inv = 1.0 / (d(v0, v0) * d(v1, v1) - d(v0, v1) * d(v0, v1));
+            let uu = (d(v1, v1) * d(v0, v2) - d(v0, v1) * d(v1, v2)) * inv;
+            let vv = (d(v0, v0) * d(v1, v2) - d(v0, v1) * d(v0, v2)) * inv;
+            uu >= 0.0 && vv >= 0.0 && uu + vv < 1.0 && w(p.panels[j].centroid)[0] - c[0] > 1e-5
+        });
+    }
+    shad
+}
+
+/// `--shadow panel` is ADBSat's rule, decision for decision (against the transcription above),
+/// and it differs from the strict rule where ADBSat's does: a box behind a shield, whose faces
+/// parallel to the flow ADBSat shadows — equal for Newton (they carry no Newton load), lower
+/// Sentman drag (they lose their thermal shear); and long triangles of a convex cylinder, whose
+/// upstream centroids shadow front panels they do not hide.
+#[test]
+fn adbsat_rule_differs_where_adbsat_does() {
+    let mut b = MeshBuilder::default();
+    b.closed_box(DVec3::splat(-0.5), DVec3::splat(0.5), [2, 2, 2]);
+    // The shield: a two-sided 3 m × 3 m plate 1 m upstream (mesh x forward).
+    b.two_sided_grid(
+        DVec3::new(1.0, -1.5, -1.5),
+        DVec3::Y * 3.0,
+        DVec3::Z * 3.0,
+        3,
+        3,
+    );
+    let (m, _) = b.build("shielded_box").unwrap();
+    let cyl = generate::cylinder(0.5, 2.0, 48, 3).unwrap().0;
+    for (mesh, attitudes) in [
+        (&m, vec![(0.0, 0.0), (5.0, 0.0), (10.0, -10.0)]),
+        (&cyl, vec![(17.0, -23.0), (-50.0, 70.0), (0.0, 0.0)]),
+    ] {
+        let p = mesh.panels();
+        for (a, bb) in attitudes {
+            let u = FlowAngles::from_degrees(a, bb).flow_dir_body();
+            let want = shadow_analy(&p, u);
+            let got: Vec<bool> = match panel::PanelTest::ADBSAT.lit(&p, u).unwrap() {
+                Some(l) => l.iter().map(|x| x.fraction == 0.0).collect(),
+                None => vec![false; p.panels.len()],
+            };
+            assert_eq!(got, want, "{:?} α={a} β={bb}", mesh.source);
+        }
+    }
+    // The shielded box at α = β = 0: the four side faces (γ = 0) are shadowed by ADBSat's rule
+    // only; the front face by both.
+    let p = m.panels();
+    let u = FlowAngles::from_degrees(0.0, 0.0).flow_dir_body();
+    let adb = panel::PanelTest::ADBSAT.lit(&p, u).unwrap().unwrap();
+    let strict = panel::PanelTest::STRICT.lit(&p, u).unwrap().unwrap();
+    let side = |i: usize| {
+        let q = &p.panels[i];
+        q.centroid.x.abs() < 0.5 && q.normal.x.abs() < 1e-12
+    };
+    let sides: Vec<usize> = (0..p.panels.len()).filter(|&i| side(i)).collect();
+    assert_eq!(sides.len(), 4 * 8);
+    assert!(sides
+        .iter()
+        .all(|&i| adb[i].fraction == 0.0 && strict[i].fraction == 1.0));
+    let reference = Reference {
+        area: 1.0,
+        length: 1.0,
+        point_body: [0.0; 3],
+    };
+    let cd = |l: fmfray::gsi::PanelLaw, t: &panel::PanelTest| {
+        Case {
+            panels: &p,
+            laws: vec![l; m.material_names.len()],
+            shadow: t,
+            reference,
+        }
+        .evaluate(FlowAngles::from_degrees(0.0, 0.0))
+        .unwrap()
+        .cd
+    };
+    let newton = law(GsiModel::Newton, 8.0, |_| {});
+    let (na, ns) = (
+        cd(newton, &panel::PanelTest::ADBSAT),
+        cd(newton, &panel::PanelTest::STRICT),
+    );
+    assert!((na - ns).abs() < 1e-12, "Newton {na} vs {ns}");
+    let sentman = law(GsiModel::Sentman, 8.0, |_| {});
+    let (sa, ss) = (
+        cd(sentman, &panel::PanelTest::ADBSAT),
+        cd(sentman, &panel::PanelTest::STRICT),
+    );
+    let rel = (ss - sa) / ss;
+    eprintln!(
+        "shielded box, Sentman s = 8: C_D ADBSat rule {sa:.6}, strict {ss:.6} ({:.2} %)",
+        100.0 * rel
+    );
+    assert!(
+        rel > 0.003 && rel < 0.05,
+        "Sentman: ADBSat {sa}, strict {ss} ({rel:.4})"
+    );
 }

@@ -76,7 +76,7 @@ pub struct BodyOpts {
     /// Reference length L_ref [m] [default: body length along x].
     #[arg(long)]
     pub lref: Option<f64>,
-    /// Shadow method: none, panel, raycast, map.
+    /// Shadow method: none, panel (ADBSat's rule), panel-strict, raycast, map.
     #[arg(long, default_value = "none")]
     pub shadow: String,
     /// Where raycast and map shadows run: cpu, gpu (any adapter; fails without one), auto (a
@@ -474,7 +474,7 @@ pub struct TpmcArgs {
     /// then goes only to --out).
     #[arg(long)]
     pub compare: bool,
-    /// Shadow method of the panel method in --compare: none, panel, raycast, map.
+    /// Shadow method of the panel method in --compare: none, panel, panel-strict, raycast, map.
     #[arg(long, default_value = "raycast")]
     pub shadow: String,
     /// Per-panel TPMC loads for a single attitude: .csv, or .vtu/.vtk for ParaView (the

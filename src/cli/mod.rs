@@ -596,7 +596,8 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
         )]
         let mut methods: Vec<(String, &dyn ShadowMethod, Option<usize>)> = vec![
             ("none".into(), &crate::shadow::BackFaceOnly, None),
-            ("panel".into(), &PanelTest, None),
+            ("panel".into(), &PanelTest::ADBSAT, None),
+            ("panel-strict".into(), &PanelTest::STRICT, None),
             ("raycast".into(), &ray, Some(k)),
             ("raycast-twin".into(), &ray_twin, Some(k)),
             ("map-cpu".into(), &map_cpu, None),

@@ -70,8 +70,10 @@ impl ShadowMethod for BackFaceOnly {
 pub enum ShadowKind {
     /// Back-face rule only.
     None,
-    /// The thesis's binary panel test.
+    /// The thesis's binary panel test, as ADBSat applies it.
     Panel,
+    /// The binary panel test without ADBSat's 90.0001° split and centroid tolerances.
+    PanelStrict,
     /// BVH ray casting.
     Raycast,
     /// Orthographic shadow map.
@@ -116,7 +118,8 @@ impl ShadowKind {
         };
         Ok(match self {
             ShadowKind::None => Box::new(BackFaceOnly),
-            ShadowKind::Panel => Box::new(panel::PanelTest),
+            ShadowKind::Panel => Box::new(panel::PanelTest::ADBSAT),
+            ShadowKind::PanelStrict => Box::new(panel::PanelTest::STRICT),
             ShadowKind::Raycast => match accel.rays {
                 Some(open) => {
                     let bvh = crate::bvh::Bvh::build(panels, &crate::bvh::twins(panels))?;
@@ -144,12 +147,13 @@ impl FromStr for ShadowKind {
         match s {
             "none" => Ok(ShadowKind::None),
             "panel" => Ok(ShadowKind::Panel),
+            "panel-strict" => Ok(ShadowKind::PanelStrict),
             "raycast" => Ok(ShadowKind::Raycast),
             "map" => Ok(ShadowKind::Map),
             _ => Err(Error::parameter(
                 "--shadow",
                 s,
-                "none, panel, raycast or map",
+                "none, panel, panel-strict, raycast or map",
             )),
         }
     }

@@ -1,12 +1,26 @@
-//! `--shadow panel`: the thesis's binary test (Mostaza-Prieto 2017 §3.2.3, App. A.2;
-//! ADBSat `shadowAnaly.m`; docs/physics.md §3.1). A forward-facing panel (γ > 0) is shadowed when
-//! its centroid, projected along the flow, falls inside a backward-facing triangle (γ < 0) that
-//! lies upstream of it. Shadowed panels get lit fraction 0, the others 1; the lit centroid is
-//! the panel centroid.
+//! `--shadow panel`: the thesis's binary test exactly as ADBSat applies it (Mostaza-Prieto 2017
+//! §3.2.3, App. A.2; ADBSat `shadowAnaly.m` and `insidetri.m`; docs/physics.md §3.1), and
+//! `--shadow panel-strict`, the same idea without ADBSat's tolerances.
 //!
-//! The search is accelerated with a uniform 2-D grid over the projection plane (about one cell
-//! per back-facing triangle); [`brute_force`] gives the same answers in O(N²) and the tests
-//! check that.
+//! **ADBSat's rule** ([`PanelRule::Adbsat`]). With δ the angle between the panel normal and the
+//! direction the body moves (cos δ = γ): panels with δ ≤ 90.0001° are *forward-facing* and can be
+//! shadowed, those with δ > 90.0001° are *backward-facing* and shadow. A forward panel is
+//! shadowed (lit fraction 0: it loses every load, thermal ones included) when its centroid,
+//! projected along the flow, falls inside a backward triangle — barycentric `u ≥ 0, v ≥ 0,
+//! u + v < 1` — whose centroid lies more than 1e-5 (file units, metres here) upstream of its
+//! own; ADBSat's two pre-filters on the upstream extents (1e-4) are kept, so the decisions are
+//! the same, panel for panel. The 90.0001° split makes panels parallel to the flow (δ = 90°)
+//! forward-facing, so such a panel behind an upstream body is shadowed and loses the thermal
+//! pressure and shear that a gas at rest relative to it would still exert: not physical, but
+//! what ADBSat's databases contain (for Sentman on a box behind a shield it moves C_D by about 1 %).
+//!
+//! **Strict** ([`PanelRule::Strict`]): forward is γ > 0, backward γ < 0 (a panel exactly
+//! parallel to the flow is neither, so it keeps its loads), and "upstream" is the intersection
+//! of the line along the flow through the centroid with the triangle's plane (relative
+//! tolerance 1e-9 of the mesh size) rather than a comparison of centroids.
+//!
+//! Both are accelerated with a uniform 2-D grid over the projection plane (about one cell per
+//! backward triangle); [`brute_force`] gives the same answers in O(N²) and the tests check that.
 
 use super::view::View;
 use super::{LitPanel, ShadowMethod};
@@ -15,9 +29,38 @@ use crate::mesh::Panels;
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// Which panels can shadow and be shadowed, and what "upstream" means (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PanelRule {
+    /// ADBSat's `shadowAnaly.m`, decision for decision (`--shadow panel`).
+    #[default]
+    Adbsat,
+    /// γ > 0 shadowed by γ < 0, upstream by plane intersection (`--shadow panel-strict`).
+    Strict,
+}
+
 /// The thesis's panel test.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct PanelTest;
+pub struct PanelTest {
+    /// The rule.
+    pub rule: PanelRule,
+}
+
+impl PanelTest {
+    /// ADBSat's rule (`--shadow panel`).
+    pub const ADBSAT: PanelTest = PanelTest {
+        rule: PanelRule::Adbsat,
+    };
+    /// The strict rule (`--shadow panel-strict`).
+    pub const STRICT: PanelTest = PanelTest {
+        rule: PanelRule::Strict,
+    };
+}
+
+/// `cos 90.0001°`: ADBSat's forward/backward split on γ = cos δ.
+fn adbsat_split() -> f64 {
+    (90.0001f64).to_radians().cos()
+}
 
 struct Projected {
     /// 2-D corners.
@@ -25,6 +68,8 @@ struct Projected {
     /// 3-D corner and normal, for the depth test.
     v0: DVec3,
     n: DVec3,
+    /// Upstream coordinate `−u·c` of the centroid (ADBSat's x_w).
+    upstream: f64,
 }
 
 /// Is the 2-D point inside (or on the boundary of) the triangle?
@@ -45,6 +90,27 @@ fn inside(t: &[[f64; 2]; 3], q: [f64; 2]) -> bool {
     w0 >= tol && w1 >= tol && w2 >= tol
 }
 
+/// ADBSat's `insidetri` with the point at the origin of `t`'s coordinates relative to it
+/// (`t` already translated): barycentric `u ≥ 0, v ≥ 0, u + v < 1` with `A, B, C` the corners
+/// in order, in its arithmetic order (so that the boundary cases fall the same way).
+fn inside_adbsat(t: &[[f64; 2]; 3]) -> bool {
+    let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+    let sub = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
+    let (a, b, c) = (t[0], t[1], t[2]);
+    let (v0, v1, v2) = (sub(c, a), sub(b, a), sub([0.0, 0.0], a));
+    let (d00, d01, d02, d11, d12) = (
+        dot(v0, v0),
+        dot(v0, v1),
+        dot(v0, v2),
+        dot(v1, v1),
+        dot(v1, v2),
+    );
+    let inv = 1.0 / (d00 * d11 - d01 * d01);
+    let u = (d11 * d02 - d01 * d12) * inv;
+    let v = (d00 * d12 - d01 * d02) * inv;
+    u >= 0.0 && v >= 0.0 && u + v < 1.0
+}
+
 /// Is triangle `t` upstream of point `c` along the line through `c` parallel to the flow?
 fn upstream_of(t: &Projected, c: DVec3, view: &View, eps: f64) -> bool {
     let denom = -t.n.dot(view.u);
@@ -56,30 +122,75 @@ fn upstream_of(t: &Projected, c: DVec3, view: &View, eps: f64) -> bool {
     s > eps
 }
 
-fn setup(panels: &Panels, u: DVec3) -> (View, Vec<usize>, Vec<Projected>, f64) {
+/// The view, the panels that may be shadowed, the triangles that may shadow, and the strict
+/// rule's depth tolerance.
+fn setup(panels: &Panels, u: DVec3, rule: PanelRule) -> (View, Vec<usize>, Vec<Projected>, f64) {
     let view = View::new(u);
+    let split = match rule {
+        PanelRule::Adbsat => adbsat_split(),
+        PanelRule::Strict => 0.0,
+    };
     let mut front = Vec::new();
     let mut back = Vec::new();
+    // Upstream extents (min, max of −u·corner) for ADBSat's pre-filters.
+    let mut front_extent = Vec::new();
+    let mut back_extent = Vec::new();
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     for (i, p) in panels.panels.iter().enumerate() {
         let g = -u.dot(p.normal);
-        if g > 0.0 {
+        let c = panels.corners[i];
+        let w = c.map(|v| -u.dot(v));
+        let extent = (w[0].min(w[1]).min(w[2]), w[0].max(w[1]).max(w[2]));
+        let is_front = match rule {
+            PanelRule::Adbsat => g >= split,
+            PanelRule::Strict => g > 0.0,
+        };
+        if is_front {
             front.push(i);
-        } else if g < 0.0 {
-            let c = panels.corners[i];
+            front_extent.push(extent);
+        } else if g < split {
             back.push(Projected {
                 p: c.map(|v| view.project(v)),
                 v0: c[0],
                 n: p.normal,
+                upstream: -u.dot(p.centroid),
             });
+            back_extent.push(extent);
         }
-        for v in panels.corners[i] {
+        for v in c {
             lo = lo.min(v);
             hi = hi.max(v);
         }
     }
+    if rule == PanelRule::Adbsat && !front.is_empty() && !back.is_empty() {
+        // shadowAnaly.m: candidates that reach below the most upstream back-triangle minimum,
+        // back triangles that reach above the lowest candidate minimum (tolerance 1e-4).
+        let min_front = front_extent
+            .iter()
+            .map(|e| e.0)
+            .fold(f64::INFINITY, f64::min);
+        let max_back = back_extent
+            .iter()
+            .map(|e| e.0)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let mut k = 0;
+        front.retain(|_| (front_extent[k].0 - max_back < 1e-4, k += 1).0);
+        k = 0;
+        back.retain(|_| (back_extent[k].1 - min_front > 1e-4, k += 1).0);
+    }
     let eps = 1e-9 * (hi - lo).length();
     (view, front, back, eps)
+}
+
+/// Does back triangle `t` shadow the panel with centroid `c` (projected: `q`)?
+fn shadows(rule: PanelRule, t: &Projected, c: DVec3, q: [f64; 2], view: &View, eps: f64) -> bool {
+    match rule {
+        PanelRule::Strict => inside(&t.p, q) && upstream_of(t, c, view, eps),
+        PanelRule::Adbsat => {
+            let moved = t.p.map(|v| [v[0] - q[0], v[1] - q[1]]);
+            inside_adbsat(&moved) && t.upstream - (-view.u.dot(c)) > 1e-5
+        }
+    }
 }
 
 fn result(panels: &Panels, shadowed: &[bool]) -> Vec<LitPanel> {
@@ -95,26 +206,28 @@ fn result(panels: &Panels, shadowed: &[bool]) -> Vec<LitPanel> {
 }
 
 /// The O(N²) reference version of the test (same answers as [`PanelTest`]).
-pub fn brute_force(panels: &Panels, u: DVec3) -> Vec<LitPanel> {
-    let (view, front, back, eps) = setup(panels, u);
+pub fn brute_force(panels: &Panels, u: DVec3, rule: PanelRule) -> Vec<LitPanel> {
+    let (view, front, back, eps) = setup(panels, u, rule);
     let mut shadowed = vec![false; panels.panels.len()];
     for &i in &front {
         let c = panels.panels[i].centroid;
         let q = view.project(c);
-        shadowed[i] = back
-            .iter()
-            .any(|t| inside(&t.p, q) && upstream_of(t, c, &view, eps));
+        shadowed[i] = back.iter().any(|t| shadows(rule, t, c, q, &view, eps));
     }
     result(panels, &shadowed)
 }
 
 impl ShadowMethod for PanelTest {
     fn name(&self) -> &'static str {
-        "panel"
+        match self.rule {
+            PanelRule::Adbsat => "panel",
+            PanelRule::Strict => "panel-strict",
+        }
     }
 
     fn lit(&self, panels: &Panels, u: DVec3) -> Result<Option<Vec<LitPanel>>> {
-        let (view, front, back, eps) = setup(panels, u);
+        let rule = self.rule;
+        let (view, front, back, eps) = setup(panels, u, rule);
         if back.is_empty() || front.is_empty() {
             return Ok(None);
         }
@@ -160,10 +273,7 @@ impl ShadowMethod for PanelTest {
                 }
                 cells[cell(q[0], 0) * side + cell(q[1], 1)]
                     .iter()
-                    .any(|&j| {
-                        let t = &back[j as usize];
-                        inside(&t.p, q) && upstream_of(t, c, &view, eps)
-                    })
+                    .any(|&j| shadows(rule, &back[j as usize], c, q, &view, eps))
             })
             .collect();
         let mut shadowed = vec![false; panels.panels.len()];
