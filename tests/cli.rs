@@ -247,6 +247,26 @@ fn out_file_written_whole() {
         &["--format json"],
     );
     assert!(!x.exists() && !json.exists());
+    // A bad or unwritable --plot is found before the sweep, and the database is not written.
+    let db = d.path().join("db2.csv");
+    for (plot, needle) in [
+        ("p.txt", ".png or .svg"),
+        ("missing/p.png", "does not exist"),
+    ] {
+        let plot = d.path().join(plot);
+        fails(
+            &[
+                "sweep",
+                "meshes/cube.obj",
+                "--out",
+                db.to_str().unwrap(),
+                "--plot",
+                plot.to_str().unwrap(),
+            ],
+            &["--plot", needle],
+        );
+        assert!(!db.exists(), "{needle}");
+    }
     // `--out /dev/stdout` reaches stdout (a pipe here) instead of being replaced by a file.
     #[cfg(target_os = "linux")]
     {

@@ -90,3 +90,28 @@ fn two_outputs_on_one_file_and_mismatched_extensions_are_refused() {
     check_outputs(&[("--out", Some(&d.path().join("db.txt")))], Some("csv")).unwrap();
     check_outputs(&[("--out", None), ("--plot", None)], Some("csv")).unwrap();
 }
+
+#[test]
+fn several_outputs_are_written_all_or_none() {
+    let d = tempfile::tempdir().unwrap();
+    let a = d.path().join("db.csv");
+    std::fs::write(&a, b"old\n").unwrap();
+    let missing = d.path().join("no-such-folder").join("plot.png");
+    assert!(fmfray::output::write_all(&[(&a, b"new\n"), (&missing, b"png")]).is_err());
+    assert_eq!(
+        std::fs::read(&a).unwrap(),
+        b"old\n",
+        "the first file is untouched"
+    );
+    assert!(leftovers(d.path()).is_empty());
+    let b = d.path().join("plot.svg");
+    fmfray::output::write_all(&[(&a, b"new\n"), (&b, b"<svg/>")]).unwrap();
+    assert_eq!(std::fs::read(&a).unwrap(), b"new\n");
+    assert_eq!(std::fs::read(&b).unwrap(), b"<svg/>");
+    // The up-front check names the option and the missing folder.
+    let e = check_outputs(&[("--plot", Some(&missing))], None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--plot") && e.contains("does not exist"), "{e}");
+    assert!(leftovers(d.path()).is_empty(), "the write probe is removed");
+}

@@ -183,6 +183,13 @@ fn sweep(a: SweepArgs) -> Result<()> {
         &[("--out", a.out.as_deref()), ("--plot", a.plot.as_deref())],
         Some(&a.format),
     )?;
+    if let Some(p) = &a.plot {
+        crate::plot::ImageFormat::of(
+            p,
+            "--plot",
+            &[crate::plot::ImageFormat::Png, crate::plot::ImageFormat::Svg],
+        )?;
+    }
     let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
     let loaded = a.mesh.load()?;
     let t_load = t0.elapsed();
@@ -265,17 +272,36 @@ fn sweep(a: SweepArgs) -> Result<()> {
         });
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
     };
-    emit(a.out.as_deref(), &text)?;
-    if let Some(plot) = &a.plot {
-        let title = format!(
-            "{} — {} model",
-            a.mesh
-                .mesh
-                .file_name()
-                .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
-            flow.model.name()
-        );
-        visual::write_plot(&visual::plot_rows(&rows, None), &title, plot, (1200, 900))?;
+    // Every output is made before any is written, then all are written together.
+    let image = match &a.plot {
+        Some(plot) => {
+            let title = format!(
+                "{} — {} model",
+                a.mesh
+                    .mesh
+                    .file_name()
+                    .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+                flow.model.name()
+            );
+            Some(visual::plot_image(
+                &visual::plot_rows(&rows, None),
+                &title,
+                plot,
+                (1200, 900),
+            )?)
+        }
+        None => None,
+    };
+    let mut files: Vec<(&std::path::Path, &[u8])> = Vec::new();
+    if let Some(out) = &a.out {
+        files.push((out, text.as_bytes()));
+    }
+    if let (Some(p), Some(bytes)) = (&a.plot, &image) {
+        files.push((p, bytes));
+    }
+    crate::output::write_all(&files)?;
+    if a.out.is_none() {
+        emit(None, &text)?;
     }
     if a.timing {
         let t_out = t0.elapsed();

@@ -40,6 +40,10 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         ],
         Some(&a.format),
     )?;
+    if let Some(p) = &a.plot {
+        use crate::plot::ImageFormat;
+        ImageFormat::of(p, "--plot", &[ImageFormat::Png, ImageFormat::Svg])?;
+    }
     if let Some(p) = &a.panel_out {
         if !matches!(
             p.extension().and_then(|e| e.to_str()),
@@ -171,31 +175,41 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         });
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
     };
-    if a.compare {
-        if let Some(out) = &a.out {
-            write_atomic(out, data.as_bytes())?;
+    // The database and the plot are made before either is written, then written together
+    // (the per-panel file, checked up front, follows).
+    let image = match &a.plot {
+        Some(plot) => {
+            let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
+            let errors: Vec<_> = rows.iter().map(|r| r.error).collect();
+            let title = format!(
+                "{} — TPMC, {} kernel, ± 1σ",
+                a.mesh
+                    .mesh
+                    .file_name()
+                    .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+                flow.model.name()
+            );
+            Some(super::visual::plot_image(
+                &super::visual::plot_rows(&plain, Some(&errors)),
+                &title,
+                plot,
+                (1200, 900),
+            )?)
         }
-        emit(None, &comparison(rows, panel_rows, shadow.name()))?;
-    } else {
-        emit(a.out.as_deref(), &data)?;
+        None => None,
+    };
+    let mut files: Vec<(&std::path::Path, &[u8])> = Vec::new();
+    if let Some(out) = &a.out {
+        files.push((out, data.as_bytes()));
     }
-    if let Some(plot) = &a.plot {
-        let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
-        let errors: Vec<_> = rows.iter().map(|r| r.error).collect();
-        let title = format!(
-            "{} — TPMC, {} kernel, ± 1σ",
-            a.mesh
-                .mesh
-                .file_name()
-                .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
-            flow.model.name()
-        );
-        super::visual::write_plot(
-            &super::visual::plot_rows(&plain, Some(&errors)),
-            &title,
-            plot,
-            (1200, 900),
-        )?;
+    if let (Some(p), Some(bytes)) = (&a.plot, &image) {
+        files.push((p, bytes));
+    }
+    crate::output::write_all(&files)?;
+    if a.compare {
+        emit(None, &comparison(rows, panel_rows, shadow.name()))?;
+    } else if a.out.is_none() {
+        emit(None, &data)?;
     }
     if let (Some(path), Some((fields, hits))) = (&a.panel_out, &result.fields) {
         let (al, be) = grid.attitudes()[0];

@@ -10,7 +10,7 @@ use crate::frames::FlowAngles;
 use crate::output::vtk::{panel_vtk, VtkFormat};
 use crate::output::write_atomic;
 use crate::plot::render::{render as render_picture, Camera};
-use crate::plot::{read_database, write_image, DatabasePlot, ImageFormat, PlotRow};
+use crate::plot::{read_database, DatabasePlot, ImageFormat, PlotRow};
 use crate::shadow::ShadowKind;
 use std::path::Path;
 
@@ -86,6 +86,7 @@ pub(super) fn attitude_fields(o: &AttitudeOpts, command: &str) -> Result<Attitud
 
 pub(super) fn panels(a: PanelsArgs) -> Result<()> {
     let format = VtkFormat::of(&a.out)?;
+    crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
     let r = attitude_fields(&a.at, "panels")?;
     let title = format!(
         "fmfray panels {} alpha_deg={} beta_deg={} model={}{}",
@@ -156,15 +157,27 @@ pub(super) fn write_plot(
     out: &Path,
     size: (u32, u32),
 ) -> Result<()> {
+    crate::output::write_atomic(out, &plot_image(rows, title, out, size)?)
+}
+
+/// The database plot's file contents for `out` (`.png` or `.svg` by its extension).
+pub(super) fn plot_image(
+    rows: &[PlotRow],
+    title: &str,
+    out: &Path,
+    (width, height): (u32, u32),
+) -> Result<Vec<u8>> {
     if rows.is_empty() {
         return Err(Error::Output("nothing to plot: no rows".into()));
     }
-    write_image(out, "--plot/--out", &DatabasePlot { rows, title }, size)
+    let format = ImageFormat::of(out, "--plot/--out", &[ImageFormat::Png, ImageFormat::Svg])?;
+    crate::plot::draw_image(format, width, height, &DatabasePlot { rows, title })
 }
 
 pub(super) fn plot(a: PlotArgs) -> Result<()> {
     let size = parse_size(&a.size)?;
     ImageFormat::of(&a.out, "--out", &[ImageFormat::Png, ImageFormat::Svg])?;
+    crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
     let rows = read_database(&a.database)?;
     let title = a.title.unwrap_or_else(|| {
         a.database
@@ -193,6 +206,7 @@ pub(super) fn render(a: RenderArgs) -> Result<()> {
         ));
     };
     ImageFormat::of(&a.out, "--out", &[ImageFormat::Png])?;
+    crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
     let range = match &a.range {
         None => None,
         Some(t) => {

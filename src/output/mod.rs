@@ -118,35 +118,96 @@ pub fn format_number(x: f64) -> String {
 /// program is interrupted (SIGINT, SIGTERM, SIGHUP). Only a SIGKILL or a power loss during the
 /// final write can leave one behind; it is never the output itself.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    write_all(&[(path, contents)])
+}
+
+/// Writes several outputs of one command, all or none (as far as a file system allows): every
+/// regular target is first written and synced to its temporary file; only when all of them
+/// succeeded are they renamed over their targets (a rename does not fail for want of space),
+/// and pipes or devices streamed into. On any failure the temporary files are removed and no
+/// target is touched. The rules of [`write_atomic`] apply to each.
+pub fn write_all(files: &[(&Path, &[u8])]) -> Result<()> {
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| Error::Io { path: p, source }
+    };
+    // (target, temporary) of each regular file; streams for later.
+    let mut staged: Vec<(std::path::PathBuf, std::path::PathBuf, usize)> = Vec::new();
+    let mut streams = Vec::new();
+    #[cfg(unix)]
+    let mut guards = Vec::new();
+    let mut fail = None;
+    for (k, &(path, contents)) in files.iter().enumerate() {
+        match stage(path, contents) {
+            Ok(Staged::Stream) => streams.push(k),
+            Ok(Staged::File(target, tmp)) => {
+                #[cfg(unix)]
+                guards.push(cleanup::Pending::new(&tmp));
+                staged.push((target, tmp, k));
+            }
+            Err(e) => {
+                fail = Some(e);
+                break;
+            }
+        }
+    }
+    if let Some(e) = fail {
+        for (_, tmp, _) in &staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+        return Err(e);
+    }
+    for (target, tmp, k) in &staged {
+        if let Err(e) = std::fs::rename(tmp, target) {
+            for (_, t, _) in &staged {
+                let _ = std::fs::remove_file(t);
+            }
+            return Err(io(files[*k].0)(e));
+        }
+    }
+    #[cfg(unix)]
+    drop(guards);
+    for k in streams {
+        let (path, contents) = files[k];
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(io(path))?;
+        f.write_all(contents)
+            .and_then(|_| f.flush())
+            .map_err(io(path))?;
+    }
+    Ok(())
+}
+
+/// How one output will be written.
+enum Staged {
+    /// A pipe or device: streamed into after the files are in place.
+    Stream,
+    /// A regular file (or new name): its final target and the synced temporary beside it.
+    File(std::path::PathBuf, std::path::PathBuf),
+}
+
+/// Writes `contents` to a temporary file beside `path`'s final target (or notes a stream).
+fn stage(path: &Path, contents: &[u8]) -> Result<Staged> {
     let io = |p: &Path| {
         let p = p.to_path_buf();
         move |source| Error::Io { path: p, source }
     };
     if let Ok(meta) = std::fs::metadata(path) {
+        if meta.is_dir() {
+            return Err(Error::Output(format!(
+                "{}: is a folder; give a file name",
+                path.display()
+            )));
+        }
         if !meta.is_file() {
-            if meta.is_dir() {
-                return Err(Error::Output(format!(
-                    "{}: is a folder; give a file name",
-                    path.display()
-                )));
-            }
-            let mut f = std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .map_err(io(path))?;
-            return f
-                .write_all(contents)
-                .and_then(|_| f.flush())
-                .map_err(io(path));
+            return Ok(Staged::Stream);
         }
     }
     let target = match std::fs::symlink_metadata(path) {
         Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).map_err(io(path))?,
         _ => path.to_path_buf(),
-    };
-    let dir = match target.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
     };
     if target.file_name().is_none() {
         return Err(Error::Output(format!(
@@ -154,26 +215,33 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
             path.display()
         )));
     }
-    static SERIAL: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let tmp = dir.join(format!(
-        ".fmf-{}-{}.tmp",
-        std::process::id(),
-        SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
-    ));
-    #[cfg(unix)]
-    let guard = cleanup::Pending::new(&tmp);
+    let tmp = temporary_beside(&target);
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, &target)
+        f.sync_all()
     })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    match result {
+        Ok(()) => Ok(Staged::File(target, tmp)),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(io(path)(e))
+        }
     }
-    #[cfg(unix)]
-    drop(guard);
-    result.map_err(io(path))
+}
+
+/// A short, unique temporary name in `target`'s folder: `.fmf-PID-N.tmp`.
+fn temporary_beside(target: &Path) -> std::path::PathBuf {
+    static SERIAL: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let dir = match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    dir.join(format!(
+        ".fmf-{}-{}.tmp",
+        std::process::id(),
+        SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+    ))
 }
 
 /// Removes the temporary files of [`write_atomic`] when the program is interrupted, then lets
@@ -262,8 +330,49 @@ mod cleanup {
     }
 }
 
-/// Refuses two outputs of one command on the same file, and a database `--out` whose extension
-/// (`.csv`, `.json`) says another format than `--format`: the format is always `--format`'s,
+/// Checks, before any work, that output `p` of option `o` can be written: an existing pipe or
+/// device, or a file name in an existing folder where a file can be created (tried with a
+/// temporary file, removed at once).
+fn writable(o: &str, p: &Path) -> Result<()> {
+    match std::fs::metadata(p) {
+        Ok(m) if m.is_dir() => {
+            return Err(Error::Output(format!(
+                "{o} {}: is a folder; give a file name",
+                p.display()
+            )))
+        }
+        Ok(m) if !m.is_file() => return Ok(()),
+        _ => {}
+    }
+    let target = std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let dir = match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(Error::Output(format!(
+            "{o} {}: the folder {} does not exist; create it first",
+            p.display(),
+            dir.display()
+        )));
+    }
+    let probe = temporary_beside(&target);
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(Error::Output(format!(
+            "{o} {}: cannot write in {} ({e})",
+            p.display(),
+            dir.display()
+        ))),
+    }
+}
+
+/// Refuses, before any work: an output whose folder is missing or not writable, two outputs of
+/// one command on the same file, and a database `--out` whose extension (`.csv`, `.json`) says
+/// another format than `--format`: the format is always `--format`'s,
 /// and a file named for the other one would be read wrongly by the next tool. `outputs` are
 /// (option, path) pairs; `format` is `--format`'s value for a database command.
 pub fn check_outputs(outputs: &[(&str, Option<&Path>)], format: Option<&str>) -> Result<()> {
@@ -283,6 +392,9 @@ pub fn check_outputs(outputs: &[(&str, Option<&Path>)], format: Option<&str>) ->
                 )));
             }
         }
+    }
+    for &(o, p) in &given {
+        writable(o, p)?;
     }
     if let (Some(fmt), Some(&(_, out))) = (format, given.iter().find(|(o, _)| *o == "--out")) {
         let ext = out
