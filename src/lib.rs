@@ -49,6 +49,7 @@ pub mod frames;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod gsi;
+pub mod input;
 pub mod kernels;
 pub mod layout;
 pub mod mesh;

@@ -464,9 +464,16 @@ fn backend_fallback_without_adapter() {
         ("VK_ICD_FILENAMES", "/nonexistent"),
         ("WGPU_BACKEND", "vulkan"),
     ];
-    let args = ["sweep", "meshes/box_wing.obj", "--alpha", "0,20", "-q"];
-    let cpu = fmfray_env(&[&args[..], &["--backend", "cpu"]].concat(), &none);
+    let args = ["sweep", "meshes/box_wing.obj", "--alpha", "0,20"];
+    let cpu = fmfray_env(&[&args[..], &["--backend", "cpu", "-q"]].concat(), &none);
     let auto = fmfray_env(&[&args[..], &["--backend", "auto"]].concat(), &none);
+    // `-q` silences the notice too (issue 13 item 8).
+    let quiet = fmfray_env(&[&args[..], &["--backend", "auto", "-q"]].concat(), &none);
+    assert!(
+        quiet.status.success() && !stderr(&quiet).contains("using the CPU"),
+        "{}",
+        stderr(&quiet)
+    );
     assert!(auto.status.success(), "{}", stderr(&auto));
     assert_eq!(
         stdout(&auto),
@@ -847,13 +854,7 @@ fn per_species_versus_mean_gas() {
 /// one line saying why: no adapter, or only a software one such as lavapipe.
 #[test]
 fn auto_backend_prefers_hardware_or_exact_cpu() {
-    let args = [
-        "sweep",
-        "meshes/cubesat_3u_panels.obj",
-        "--alpha",
-        "0,15",
-        "-q",
-    ];
+    let args = ["sweep", "meshes/cubesat_3u_panels.obj", "--alpha", "0,15"];
     let auto = fmfray_env(&[&args[..], &["--backend", "auto"]].concat(), &[]);
     assert!(auto.status.success(), "{}", stderr(&auto));
     let e = stderr(&auto);
@@ -2135,5 +2136,74 @@ fn non_finite_results_are_never_written() {
     fails(
         &["info", "meshes/cube.obj", "--scale", "1e200"],
         &["spans 1e200 m", "--scale"],
+    );
+}
+
+/// Issue 13, item 7: requests beyond a stated bound are refused up front with the size and the
+/// bound; inputs that are not regular files are refused before they are read.
+#[test]
+fn work_is_bounded_up_front() {
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--alpha",
+            "-180:180:0.01",
+            "--beta",
+            "-180:180:0.1",
+        ],
+        &["36001 × 3601 = 129639601 attitudes", "at most 4000000"],
+    );
+    fails(
+        &["mesh", "cylinder", "--segments", "100000000"],
+        &["--segments", "1048576"],
+    );
+    fails(
+        &["tpmc", "meshes/cube.obj", "--particles", "100000000000"],
+        &["--particles", "1e9"],
+    );
+    fails(
+        &["bench-shadow", "--attitudes", "1000000"],
+        &["--attitudes", "1 to 1000"],
+    );
+    fails(
+        &[
+            "response",
+            "--inertia",
+            "1,2,3",
+            "--a-p",
+            "1e12",
+            "--a-y",
+            "1",
+        ],
+        &["integration steps", "bound 2e9"],
+    );
+    let d = tempfile::tempdir().unwrap();
+    let folder = d.path().join("case.toml");
+    std::fs::create_dir(&folder).unwrap();
+    fails(&["run", folder.to_str().unwrap()], &["not a regular file"]);
+    let db = d.path().join("db.csv");
+    std::fs::create_dir(&db).unwrap();
+    let png = d.path().join("p.png");
+    fails(
+        &["plot", db.to_str().unwrap(), "--out", png.to_str().unwrap()],
+        &["not a regular file"],
+    );
+    // A TOML error quotes at most a short excerpt of a long line.
+    let long = d.path().join("long.toml");
+    std::fs::write(
+        &long,
+        format!(
+            "mesh = \"meshes/cube.obj\"\nmodel = [{}\n",
+            "1, ".repeat(5000)
+        ),
+    )
+    .unwrap();
+    let o = fmfray(&["run", long.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("malformed TOML") && e.lines().all(|l| l.chars().count() < 400),
+        "{e}"
     );
 }

@@ -605,7 +605,8 @@ pub struct RenderArgs {
 pub struct RunArgs {
     /// The case file (TOML).
     pub case: PathBuf,
-    /// Folder for relative output paths [default: the case file's folder].
+    /// Folder for relative output paths (out, plot, panel-out, map, …) and the [plot] database
+    /// [default: the current folder; `mesh` is relative to the case file's folder].
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
     /// Print the commands the case expands to, without running them.

@@ -149,6 +149,18 @@ fn run_response(
             "0 < orbits ≤ 1e4 and 16…1e6 samples per orbit",
         ));
     }
+    // About 10 M RK4 steps a second here: refuse what would take more than a few minutes.
+    const MAX_STEPS: f64 = 2e9;
+    let work = sys.work_estimate(o.orbits, o.samples_per_orbit);
+    if work > MAX_STEPS {
+        return Err(Error::parameter(
+            "--orbits",
+            o.orbits,
+            &format!(
+                "fewer orbits: this stiffness needs about {work:.1e} integration steps (bound {MAX_STEPS:.0e}, minutes); the linear response of so stiff a system is a fast oscillation whose envelope the Floquet multipliers already give"
+            ),
+        ));
+    }
     let r0 = three(
         "--initial-rates",
         &o.initial_rates,

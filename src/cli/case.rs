@@ -35,12 +35,16 @@ fn case_error(path: &Path, what: impl std::fmt::Display) -> Error {
 
 /// Reads and parses a case file; TOML syntax errors name the line and column.
 pub fn read_case(path: &Path) -> Result<toml::Table> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    text.parse::<toml::Table>()
-        .map_err(|e| case_error(path, format!("malformed TOML: {e}")))
+    let text = crate::input::read_text(path, "case file (TOML)", 16 << 20)?;
+    text.parse::<toml::Table>().map_err(|e| {
+        case_error(
+            path,
+            format!(
+                "malformed TOML: {}",
+                crate::input::short_lines(&e.to_string(), 160)
+            ),
+        )
+    })
 }
 
 /// The record of a case for JSON outputs: its path and contents.

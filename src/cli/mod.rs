@@ -485,8 +485,7 @@ pub enum Backend {
 
 /// Resolves `--backend`: `gpu` fails without a usable adapter, `auto` falls back to the CPU with
 /// a one-line notice when there is none or only a software one (lavapipe/llvmpipe, which shares
-/// the CPU cores and computes in f32). Either way the choice is said on stderr (unless `quiet`, for `auto`/`gpu`
-/// successes).
+/// the CPU cores and computes in f32). Either way the choice is said on stderr, unless `quiet`.
 pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
     match name {
         "cpu" => Ok(Backend::Cpu),
@@ -498,10 +497,12 @@ pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
                         if name == "auto"
                             && ctx.info.device_type == crate::gpu::wgpu::DeviceType::Cpu =>
                     {
-                        eprintln!(
+                        if !quiet {
+                            eprintln!(
                             "fmfray: only a software GPU adapter ({}) is available; using the CPU (f64 reference), which is faster and exact here (--backend gpu uses it anyway)",
                             ctx.info.name
                         );
+                        }
                         Ok(Backend::Cpu)
                     }
                     Ok(ctx) => {
@@ -514,7 +515,9 @@ pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
                         if name == "auto"
                             && !matches!(&e, Error::Gpu(m) if m.contains("WGPU_ADAPTER_NAME")) =>
                     {
-                        eprintln!("fmfray: no usable GPU ({e}); using the CPU (f64 reference)");
+                        if !quiet {
+                            eprintln!("fmfray: no usable GPU ({e}); using the CPU (f64 reference)");
+                        }
                         Ok(Backend::Cpu)
                     }
                     Err(e) => Err(Error::Gpu(
@@ -528,10 +531,11 @@ pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
                 if name == "gpu" {
                     Err(Error::Gpu("this fmfray was built without the `gpu` feature; rebuild with default features or use --backend cpu".into()))
                 } else {
-                    let _ = quiet;
-                    eprintln!(
-                        "fmfray: built without the `gpu` feature; using the CPU (f64 reference)"
-                    );
+                    if !quiet {
+                        eprintln!(
+                            "fmfray: built without the `gpu` feature; using the CPU (f64 reference)"
+                        );
+                    }
                     Ok(Backend::Cpu)
                 }
             }
@@ -545,11 +549,18 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
     use crate::shadow::{
         panel::PanelTest, raycast::RayCastShadow, shadow_map::ShadowMap, ShadowMethod,
     };
-    if a.time_cap.is_nan() || a.time_cap <= 0.0 || a.attitudes == 0 {
+    if !(a.time_cap.is_finite() && a.time_cap > 0.0 && a.time_cap <= 3600.0) {
         return Err(Error::parameter(
-            "--time-cap/--attitudes",
-            format!("{} / {}", a.time_cap, a.attitudes),
-            "a positive time cap and at least one attitude",
+            "--time-cap",
+            a.time_cap,
+            "a time cap per attitude in (0, 3600] s",
+        ));
+    }
+    if !(1..=1000).contains(&a.attitudes) {
+        return Err(Error::parameter(
+            "--attitudes",
+            a.attitudes,
+            "1 to 1000 attitudes per mesh (each method runs every one of them)",
         ));
     }
     let backend = choose_backend(&a.backend, false)?;
@@ -659,6 +670,20 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
     emit(None, &bench::markdown(&rows, &note))
 }
 
+/// `--segments` of the cylinder and cone generators: 3 to 2^20 (a million segments is already
+/// 16M triangles, 1.5 GB of panels).
+fn segments(n: usize) -> Result<usize> {
+    if (3..=1 << 20).contains(&n) {
+        Ok(n)
+    } else {
+        Err(Error::parameter(
+            "--segments",
+            n,
+            "3 to 1048576 segments around",
+        ))
+    }
+}
+
 fn mesh_gen(a: MeshGenArgs) -> Result<()> {
     if a.kind == "all" {
         std::fs::create_dir_all(&a.dir).map_err(|source| Error::Io {
@@ -688,13 +713,13 @@ fn mesh_gen(a: MeshGenArgs) -> Result<()> {
             if !(a.length_over_diameter.is_finite() && a.length_over_diameter > 0.0) {
                 return Err(Error::parameter("--length-over-diameter", a.length_over_diameter, "a value > 0"));
             }
-            generate::cylinder(0.5, a.length_over_diameter, a.segments.max(3), 4)?
+            generate::cylinder(0.5, a.length_over_diameter, segments(a.segments)?, 4)?
         }
         "cone" => {
             if !(a.half_angle > 0.0 && a.half_angle < 90.0) {
                 return Err(Error::parameter("--half-angle", a.half_angle, "a half-angle in (0, 90) degrees"));
             }
-            generate::cone(a.half_angle.to_radians(), 0.5, a.segments.max(3), 4)?
+            generate::cone(a.half_angle.to_radians(), 0.5, segments(a.segments)?, 4)?
         }
         "cubesat-3u-panels" => generate::cubesat_3u_panels()?,
         "box-wing" => generate::box_wing()?,

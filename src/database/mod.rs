@@ -62,6 +62,10 @@ pub fn parse_range(name: &str, text: &str) -> Result<Vec<f64>> {
     Ok(out)
 }
 
+/// The most attitudes one run takes (a 0.1° grid over ±90° × ±45° is 1.6M): each costs a row of
+/// about 200 bytes in memory and in the output, and at least one pass over the panels.
+pub const MAX_ATTITUDES: u64 = 4_000_000;
+
 /// The α/β grid of a sweep \[deg\]; rows run over α for each β in turn.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AngleGrid {
@@ -74,10 +78,26 @@ pub struct AngleGrid {
 impl AngleGrid {
     /// The grid of `--alpha` and `--beta` texts (`start:end:step` or `a,b,c`, degrees).
     pub fn parse(alpha: &str, beta: &str) -> Result<Self> {
-        Ok(Self {
+        let grid = Self {
             alpha_deg: parse_angles("--alpha", alpha)?,
             beta_deg: parse_angles("--beta", beta)?,
-        })
+        };
+        let n = grid.alpha_deg.len() as u64 * grid.beta_deg.len() as u64;
+        if n > MAX_ATTITUDES {
+            return Err(Error::parameter(
+                "--alpha × --beta",
+                format!(
+                    "{} × {} = {n} attitudes",
+                    grid.alpha_deg.len(),
+                    grid.beta_deg.len()
+                ),
+                &format!(
+                    "at most {MAX_ATTITUDES} attitudes per run (about {} MB of rows); use a coarser step, or split the grid over runs",
+                    MAX_ATTITUDES * 200 / 1_000_000
+                ),
+            ));
+        }
+        Ok(grid)
     }
 
     /// Every `(α, β)` pair \[deg\], β-major.

@@ -144,6 +144,7 @@ impl FreeStream {
         check_positive("--velocity", velocity, "a relative speed > 0 m/s")?;
         check_positive("--molar-mass", molar_mass, "a molar mass > 0 g/mol")?;
         check_positive("--t-inf", temperature, "a free-stream temperature > 0 K")?;
+        check_range("--molar-mass", molar_mass, 1.0, 1000.0)?;
         let r = R_UNIVERSAL / (molar_mass * 1e-3);
         let fs = Self {
             speed_ratio: velocity / (2.0 * r * temperature).sqrt(),
@@ -151,7 +152,18 @@ impl FreeStream {
             species,
             molar_mass,
         };
-        fs.validate()?;
+        // The speed ratio is derived here: name the options the user gave, not --speed-ratio.
+        fs.validate().map_err(|e| match e {
+            Error::Parameter { name, expected, .. } if name == "--speed-ratio" => Error::parameter(
+                "--velocity/--molar-mass/--t-inf",
+                format!(
+                    "{velocity}/{molar_mass}/{temperature}, giving s = {:e}",
+                    fs.speed_ratio
+                ),
+                &expected,
+            ),
+            e => e,
+        })?;
         Ok(fs)
     }
 

@@ -56,15 +56,13 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 
 /// Opens a mesh file, refusing what is not a regular file before reading any of it.
 pub(crate) fn open(path: &Path) -> Result<(std::fs::File, u64)> {
-    let file = std::fs::File::open(path).map_err(io_err(path))?;
-    let meta = file.metadata().map_err(io_err(path))?;
-    if !meta.is_file() {
-        return Err(Error::mesh(
+    crate::input::open_regular(path, "mesh (.obj or .stl)").map_err(|e| match e {
+        Error::Input(m) => Error::mesh(
             path,
-            "not a regular file (a folder, device or pipe): give the path of an .obj or .stl file",
-        ));
-    }
-    Ok((file, meta.len()))
+            m.split_once(": ").map_or(m.clone(), |x| x.1.to_string()),
+        ),
+        e => e,
+    })
 }
 
 /// Fills `buf` from `file` (until full or end of file), counting the time into `t`.

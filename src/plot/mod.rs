@@ -175,12 +175,9 @@ pub const QUANTITIES: [(&str, &str); 4] = [
 /// Reads a database CSV written by `sweep` or `tpmc` (columns found by name; `*_err` columns
 /// give error bars).
 pub fn read_database(path: &Path) -> Result<Vec<PlotRow>> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::input::read_text(path, "database CSV", 4 << 30)?;
     let bad = |line: usize, what: String| {
-        Error::Output(format!(
+        Error::Input(format!(
             "{}:{line}: {what} (expected a database CSV from `fmfray sweep` or `fmfray tpmc`)",
             path.display()
         ))

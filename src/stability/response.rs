@@ -82,6 +82,28 @@ impl Linear {
         ]
     }
 
+    /// About how many RK4 steps [`Linear::integrate`] takes: at least one per sample, and about
+    /// 300 per radian of the fastest natural frequency `ω = √max|stiffness|` (per unit τ), which
+    /// the error control needs at [`RTOL`]. Used to refuse runs of hours up front.
+    pub fn work_estimate(&self, orbits: f64, samples_per_orbit: usize) -> f64 {
+        let g = match &self.modulation {
+            Modulation::Constant => 1.0,
+            Modulation::DayNight { ratio } => 1.0 + ((ratio - 1.0) / (ratio + 1.0)).abs(),
+            Modulation::Table { values } => values.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+        };
+        let [k1, k2, k3] = self.k;
+        let stiff = [
+            3.0 * k2.abs() + self.a_p.abs() * g,
+            4.0 * k1.abs() + (k1 - 1.0).abs(),
+            k3.abs() + self.a_y.abs() * g + (1.0 - k3).abs(),
+        ]
+        .into_iter()
+        .fold(1.0f64, f64::max);
+        let per_orbit =
+            (samples_per_orbit as f64).max(300.0 * 2.0 * std::f64::consts::PI * stiff.sqrt());
+        orbits * per_orbit
+    }
+
     /// Integrates from `τ = 0` over `orbits` orbits, returning `(τ, state)` at
     /// `samples_per_orbit` equal intervals per orbit (and τ = 0). Between samples, classical RK4
     /// with step-doubling error control: a step `h` is compared with two steps `h/2`, the local

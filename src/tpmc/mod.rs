@@ -114,6 +114,10 @@ impl Default for TpmcOptions {
 /// bodies (tests/tpmc.rs measures it).
 pub const DEFAULT_PARTICLES: usize = 400_000;
 
+/// The most particles one attitude takes: 10⁹ is minutes on a GPU and hours on a CPU, and its
+/// 1-σ error (≈ 1e-5 of C_D) is below any surface model's uncertainty.
+pub const MAX_PARTICLES: usize = 1_000_000_000;
+
 /// Counts of one attitude.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct TpmcStats {
@@ -452,6 +456,8 @@ impl<'a> Tpmc<'a> {
         acc
     }
 
+    /// Checks the options: at least 2 batches of 10 particles, at most [`MAX_PARTICLES`], at
+    /// least one bounce.
     fn check(opts: &TpmcOptions) -> Result<()> {
         if opts.batches < 2 {
             return Err(Error::parameter(
@@ -473,6 +479,15 @@ impl<'a> Tpmc<'a> {
         }
         if opts.max_bounces == 0 {
             return Err(Error::parameter("--max-bounces", 0, "at least 1"));
+        }
+        if opts.particles > MAX_PARTICLES {
+            return Err(Error::parameter(
+                "--particles",
+                opts.particles,
+                &format!(
+                    "at most {MAX_PARTICLES:e} per attitude (hours per attitude on a CPU; the error falls only as 1/√N — split the run over seeds instead)"
+                ),
+            ));
         }
         Ok(())
     }
