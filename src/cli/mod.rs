@@ -116,11 +116,12 @@ fn info(a: InfoArgs) -> Result<()> {
 }
 
 /// A progress bar on stderr (indicatif) for work that takes more than a second: hidden for the
-/// first second, when stderr is not a terminal, and with `--quiet`.
+/// first second, when stderr is not a terminal, and with `--quiet`; after the first second it is
+/// drawn (and its elapsed time kept moving) even before the first unit is done.
 pub(crate) struct Progress {
     bar: indicatif::ProgressBar,
     start: Instant,
-    shown: std::sync::atomic::AtomicBool,
+    shown: std::sync::Arc<std::sync::atomic::AtomicBool>,
     enabled: bool,
 }
 
@@ -136,11 +137,27 @@ impl Progress {
         )) {
             bar.set_style(style);
         }
+        let enabled = !quiet && std::io::stderr().is_terminal();
+        let shown = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        if enabled {
+            // Shown from the first second on even when no unit has finished yet (one TPMC batch
+            // of a billion particles takes minutes): the elapsed time keeps moving.
+            let (weak, flag) = (bar.downgrade(), shown.clone());
+            std::thread::spawn(move || {
+                std::thread::sleep(std::time::Duration::from_secs(1));
+                if let Some(b) = weak.upgrade() {
+                    if !b.is_finished() && !flag.swap(true, std::sync::atomic::Ordering::Relaxed) {
+                        b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                    }
+                    b.enable_steady_tick(std::time::Duration::from_millis(500));
+                }
+            });
+        }
         Self {
             bar,
             start: Instant::now(),
-            shown: false.into(),
-            enabled: !quiet && std::io::stderr().is_terminal(),
+            shown,
+            enabled,
         }
     }
 
