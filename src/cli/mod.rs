@@ -290,33 +290,22 @@ fn sweep(a: SweepArgs) -> Result<()> {
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
     };
     // Every output is made before any is written, then all are written together.
-    let image = match &a.plot {
-        Some(plot) => {
-            let title = format!(
-                "{} — {} model",
-                a.mesh
-                    .mesh
-                    .file_name()
-                    .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
-                flow.model.name()
-            );
-            Some(visual::plot_image(
-                &visual::plot_rows(&rows, None),
-                &title,
-                plot,
-                (1200, 900),
-            )?)
-        }
-        None => None,
-    };
-    let mut files: Vec<(&std::path::Path, &[u8])> = Vec::new();
-    if let Some(out) = &a.out {
-        files.push((out, text.as_bytes()));
-    }
-    if let (Some(p), Some(bytes)) = (&a.plot, &image) {
-        files.push((p, bytes));
-    }
-    crate::output::write_all(&files)?;
+    let title = format!(
+        "{} — {} model",
+        a.mesh
+            .mesh
+            .file_name()
+            .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+        flow.model.name()
+    );
+    let plot_rows = visual::plot_rows(&rows, None);
+    visual::write_database_and_plot(
+        a.out.as_deref(),
+        &text,
+        a.plot
+            .as_deref()
+            .map(|p| (p, &plot_rows[..], title.as_str())),
+    )?;
     if a.out.is_none() {
         emit(None, &text)?;
     }

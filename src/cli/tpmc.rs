@@ -177,35 +177,24 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     };
     // The database and the plot are made before either is written, then written together
     // (the per-panel file, checked up front, follows).
-    let image = match &a.plot {
-        Some(plot) => {
-            let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
-            let errors: Vec<_> = rows.iter().map(|r| r.error).collect();
-            let title = format!(
-                "{} — TPMC, {} kernel, ± 1σ",
-                a.mesh
-                    .mesh
-                    .file_name()
-                    .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
-                flow.model.name()
-            );
-            Some(super::visual::plot_image(
-                &super::visual::plot_rows(&plain, Some(&errors)),
-                &title,
-                plot,
-                (1200, 900),
-            )?)
-        }
-        None => None,
-    };
-    let mut files: Vec<(&std::path::Path, &[u8])> = Vec::new();
-    if let Some(out) = &a.out {
-        files.push((out, data.as_bytes()));
-    }
-    if let (Some(p), Some(bytes)) = (&a.plot, &image) {
-        files.push((p, bytes));
-    }
-    crate::output::write_all(&files)?;
+    let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
+    let errors: Vec<_> = rows.iter().map(|r| r.error).collect();
+    let title = format!(
+        "{} — TPMC, {} kernel, ± 1σ",
+        a.mesh
+            .mesh
+            .file_name()
+            .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+        flow.model.name()
+    );
+    let plot_rows = super::visual::plot_rows(&plain, Some(&errors));
+    super::visual::write_database_and_plot(
+        a.out.as_deref(),
+        &data,
+        a.plot
+            .as_deref()
+            .map(|p| (p, &plot_rows[..], title.as_str())),
+    )?;
     if a.compare {
         emit(None, &comparison(rows, panel_rows, shadow.name()))?;
     } else if a.out.is_none() {

@@ -160,6 +160,27 @@ pub(super) fn write_plot(
     crate::output::write_atomic(out, &plot_image(rows, title, out, size)?)
 }
 
+/// Writes a database (`out`, when given) and its plot (`plot`, when given) together, all or none:
+/// the plot is drawn first, then both are written by [`crate::output::write_all`].
+pub(super) fn write_database_and_plot(
+    out: Option<&Path>,
+    text: &str,
+    plot: Option<(&Path, &[PlotRow], &str)>,
+) -> Result<()> {
+    let image = match plot {
+        Some((p, rows, title)) => Some((p, plot_image(rows, title, p, (1200, 900))?)),
+        None => None,
+    };
+    let mut files: Vec<(&Path, &[u8])> = Vec::new();
+    if let Some(out) = out {
+        files.push((out, text.as_bytes()));
+    }
+    if let Some((p, bytes)) = &image {
+        files.push((p, bytes));
+    }
+    crate::output::write_all(&files)
+}
+
 /// The database plot's file contents for `out` (`.png` or `.svg` by its extension).
 pub(super) fn plot_image(
     rows: &[PlotRow],
