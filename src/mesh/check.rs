@@ -359,8 +359,20 @@ fn report(
     let comp = |comps: &[(f64, u32, usize, bool)], r: u32| {
         comps.binary_search_by_key(&r, |c| c.1).unwrap_or(0)
     };
+    // Areas per material and in total, summed in triangle order in the same pass.
+    let mut materials: Vec<(String, usize, f64)> = mesh
+        .material_names
+        .iter()
+        .map(|n| (n.clone(), 0, 0.0))
+        .collect();
+    let mut total = 0.0;
     let mut last = (u32::MAX, 0usize);
     for (t, &r) in root.iter().enumerate() {
+        let area = mesh.area_vector(t).length();
+        let m = &mut materials[mesh.material[t] as usize];
+        m.1 += 1;
+        m.2 += area;
+        total += area;
         let c = if r == t as u32 {
             comps.push((0.0, r, 0, false));
             comps.len() - 1
@@ -402,20 +414,6 @@ fn report(
         }
     }
     let closed = !comps.iter().any(|c| c.3);
-
-    let mut materials: Vec<(String, usize, f64)> = mesh
-        .material_names
-        .iter()
-        .map(|n| (n.clone(), 0, 0.0))
-        .collect();
-    let mut total = 0.0;
-    for t in 0..nt {
-        let a = mesh.area_vector(t).length();
-        let m = &mut materials[mesh.material[t] as usize];
-        m.1 += 1;
-        m.2 += a;
-        total += a;
-    }
     Ok(MeshReport {
         triangles: nt,
         vertices: mesh.vertices.len(),
