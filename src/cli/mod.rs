@@ -123,6 +123,9 @@ pub(crate) struct Progress {
     start: Instant,
     shown: std::sync::Arc<std::sync::atomic::AtomicBool>,
     enabled: bool,
+    /// Without a terminal (a log, CI) and not quiet: one line estimating the whole run's time
+    /// at the first finished unit, when it will take more than 30 s.
+    estimate: Option<(usize, String, std::sync::atomic::AtomicBool)>,
 }
 
 impl Progress {
@@ -153,16 +156,33 @@ impl Progress {
                 }
             });
         }
+        let estimate = (!quiet && !enabled).then(|| {
+            (
+                total,
+                what.to_string(),
+                std::sync::atomic::AtomicBool::new(false),
+            )
+        });
         Self {
             bar,
             start: Instant::now(),
             shown,
             enabled,
+            estimate,
         }
     }
 
     /// Reports `done` units finished (from any thread).
     pub(crate) fn tick(&self, done: usize) {
+        if let Some((total, what, said)) = &self.estimate {
+            let t = self.start.elapsed().as_secs_f64();
+            let whole = t * *total as f64 / done.max(1) as f64;
+            if done > 0 && whole > 30.0 && !said.swap(true, std::sync::atomic::Ordering::Relaxed) {
+                eprintln!(
+                    "fmfray: {done} of {total} {what} in {t:.1} s: about {whole:.0} s in all"
+                );
+            }
+        }
         if !self.enabled {
             return;
         }
