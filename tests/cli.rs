@@ -1881,24 +1881,21 @@ fn gpu_raycast_shadows_through_the_cli() {
         }
     }
     let dir = tempfile::tempdir().unwrap();
-    let vtu = dir.path().join("p.vtu");
-    on_gpu(
-        "gpu_raycast_shadows_through_the_cli",
-        &[
-            "panels",
-            "meshes/box_wing.obj",
-            "--alpha",
-            "20",
-            "--beta",
-            "-30",
-            "--shadow",
-            "raycast",
-            "--out",
-            vtu.to_str().unwrap(),
-            "-q",
-        ],
-    );
-    assert!(std::fs::metadata(&vtu).unwrap().len() > 1000);
+    let at = [
+        "meshes/box_wing.obj",
+        "--alpha",
+        "20",
+        "--beta",
+        "-30",
+        "--shadow",
+        "raycast",
+    ];
+    for (command, file) in [("panels", "p.vtu"), ("render", "r.png")] {
+        let out = dir.path().join(file);
+        let args = [&[command][..], &at, &["--out", out.to_str().unwrap(), "-q"]].concat();
+        on_gpu("gpu_raycast_shadows_through_the_cli", &args);
+        assert!(std::fs::metadata(&out).unwrap().len() > 1000, "{command}");
+    }
     on_gpu(
         "gpu_raycast_shadows_through_the_cli",
         &[
@@ -1912,24 +1909,6 @@ fn gpu_raycast_shadows_through_the_cli() {
             "raycast",
         ],
     );
-    let png = dir.path().join("r.png");
-    on_gpu(
-        "gpu_raycast_shadows_through_the_cli",
-        &[
-            "render",
-            "meshes/box_wing.obj",
-            "--alpha",
-            "20",
-            "--beta",
-            "-30",
-            "--shadow",
-            "raycast",
-            "--out",
-            png.to_str().unwrap(),
-            "-q",
-        ],
-    );
-    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     // Dumping rebuilds the shadows for every array angle: the GPU gives the CPU's table.
     let dumping = [
         "dumping",

@@ -318,12 +318,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
         (true, false) => "marginally stable in the linear model (all roots imaginary); the sufficient conditions do not all hold",
         (false, _) => "unstable",
     };
-    let mesh_name = a
-        .body
-        .mesh
-        .mesh
-        .file_name()
-        .map_or("mesh".into(), |n| n.to_string_lossy().into_owned());
+    let mesh_name = a.body.mesh.label();
     let scan = match &scan_xs {
         Some(xs) => Some(cog_scan(&case, a0, b0, xs)?),
         None => None,

@@ -21,6 +21,13 @@ pub struct LoadedMesh {
 }
 
 impl MeshOpts {
+    /// The mesh's file name, for titles.
+    pub fn label(&self) -> String {
+        self.mesh
+            .file_name()
+            .map_or("mesh".into(), |n| n.to_string_lossy().into_owned())
+    }
+
     /// The load options these flags give.
     pub fn options(&self) -> LoadOptions {
         LoadOptions {

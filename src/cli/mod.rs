@@ -310,14 +310,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
     };
     // Every output is made before any is written, then all are written together.
-    let title = format!(
-        "{} — {} model",
-        a.mesh
-            .mesh
-            .file_name()
-            .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
-        flow.model.name()
-    );
+    let title = format!("{} — {} model", a.mesh.label(), flow.model.name());
     let plot_rows = visual::plot_rows(&rows, None);
     visual::write_database_and_plot(
         a.out.as_deref(),

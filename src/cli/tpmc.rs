@@ -127,8 +127,6 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         super::Backend::Cpu => job.run(&engine, Engine::Cpu, &tick)?,
     };
     drop(progress);
-    crate::database::check_finite(&result.rows.iter().map(|r| r.row).collect::<Vec<_>>())?;
-    crate::database::check_finite(&result.panel_rows)?;
     let (rows, panel_rows, total, elapsed) = (
         &result.rows,
         &result.panel_rows,
@@ -152,8 +150,8 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         eprintln!("fmfray: warning: {w}");
     }
     let q = environment.as_ref().map(|e| e.dynamic_pressure);
+    let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
     let data = if a.format == "csv" {
-        let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
         let extra: Vec<Vec<f64>> = rows.iter().map(extra_columns).collect();
         to_csv_with(
             &plain,
@@ -177,14 +175,10 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     };
     // The database and the plot are made before either is written, then written together
     // (the per-panel file, checked up front, follows).
-    let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
     let errors: Vec<_> = rows.iter().map(|r| r.error).collect();
     let title = format!(
         "{} — TPMC, {} kernel, ± 1σ",
-        a.mesh
-            .mesh
-            .file_name()
-            .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+        a.mesh.label(),
         flow.model.name()
     );
     let plot_rows = super::visual::plot_rows(&plain, Some(&errors));

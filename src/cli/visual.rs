@@ -265,10 +265,7 @@ pub(super) fn render(a: RenderArgs) -> Result<()> {
     let camera = Camera::parse(&a.view, r.angles.flow_dir_body())?;
     let title = format!(
         "{} — {label} at α = {}°, β = {}°, {} model, view {}",
-        a.at.mesh
-            .mesh
-            .file_name()
-            .map_or("mesh".into(), |n| n.to_string_lossy().into_owned()),
+        a.at.mesh.label(),
         a.at.alpha,
         a.at.beta,
         a.at.flow.model,

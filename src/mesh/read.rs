@@ -419,6 +419,8 @@ struct ObjMerge {
     current: u32,
     /// `l` elements: count and first line.
     line_elements: (usize, u32),
+    /// Material id (1-based) of each `usemtl` name seen (a file may hold thousands of groups).
+    material_ids: std::collections::HashMap<String, u32>,
 }
 
 impl ObjMerge {
@@ -462,15 +464,10 @@ impl ObjMerge {
             .usemtl
             .iter()
             .map(|name| {
-                let i = d
-                    .material_names
-                    .iter()
-                    .position(|n| n == name)
-                    .unwrap_or_else(|| {
-                        d.material_names.push(name.clone());
-                        d.material_names.len() - 1
-                    });
-                i as u32 + 1
+                *self.material_ids.entry(name.clone()).or_insert_with(|| {
+                    d.material_names.push(name.clone());
+                    d.material_names.len() as u32
+                })
             })
             .collect();
         let current = self.current;
@@ -516,6 +513,7 @@ fn read_obj_chunked(path: &Path, chunk: usize, timing: &mut ReadTiming) -> Resul
         line_base: 0,
         current: 0,
         line_elements: (0, 0),
+        material_ids: Default::default(),
     };
     let pieces_per_chunk = 4 * rayon::current_num_threads();
     let mut first = true;

@@ -133,6 +133,10 @@ impl Job<'_> {
         for (t, p) in rows.iter_mut().zip(&panel_rows) {
             t.row.coefficients.aproj_m2 = p.coefficients.aproj_m2;
         }
+        // No database of NaN or inf leaves the job (docs/physics.md: the inputs are checked on
+        // their own; this catches their combination).
+        crate::database::check_finite(&rows.iter().map(|r| r.row).collect::<Vec<_>>())?;
+        crate::database::check_finite(&panel_rows)?;
         let mut total = TpmcStats::default();
         for row in &rows {
             total += row.stats;
