@@ -671,8 +671,15 @@ fn adbsat_rule_differs_where_adbsat_does() {
         "shielded box, Sentman s = 8: C_D ADBSat rule {sa:.6}, strict {ss:.6} ({:.2} %)",
         100.0 * rel
     );
+    // The difference is the four 1 m² side faces' thermal shear, lost under ADBSat's rule: at
+    // γ = 0 Sentman's shear is c_τ = sδ h(0) = 1/(s√π) per unit area (docs/physics.md §4.5; its
+    // pressure adds no drag), so ΔC_D = 4/(s√π) = 0.282095 at s = 8, A_ref = 1 m² — closed form,
+    // to 1e-9, which pins the README's 1.45 %.
+    let exact = 4.0 / (8.0 * std::f64::consts::PI.sqrt());
     assert!(
-        rel > 0.003 && rel < 0.05,
-        "Sentman: ADBSat {sa}, strict {ss} ({rel:.4})"
+        ((ss - sa) - exact).abs() < 1e-9 * exact,
+        "Sentman: ADBSat {sa}, strict {ss}: ΔC_D {} vs 4/(s√π) = {exact}",
+        ss - sa
     );
+    assert!((100.0 * rel - 1.45).abs() < 0.005, "README: 1.45 % ({rel})");
 }
