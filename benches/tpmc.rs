@@ -10,6 +10,10 @@
 //!
 //! `tpmc_device`: the same particles on the ray engine's f32 twin and, when an adapter exists,
 //! on the GPU (`shaders/raytrace.wgsl`), rays per second.
+//!
+//! `tpmc_stack`: box_wing.obj as shipped and with 40,000 exact copies of its largest
+//! front-facing face added (a stack an exporter can leave): the same time, since a stack is one
+//! triangle in the BVH (`bvh::Coincident`).
 #![expect(missing_docs, reason = "criterion_group! generates undocumented items")]
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -223,5 +227,34 @@ fn device(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, cost, device);
+fn stack(c: &mut Criterion) {
+    let law = sentman();
+    let (reference, grid, opts) = throughput_case();
+    let plain = generate::box_wing().unwrap().0.panels();
+    let u = fmfray::frames::FlowAngles::from_degrees(20.0, 30.0).flow_dir_body();
+    let k = (0..plain.panels.len())
+        .max_by(|&i, &j| {
+            let f = |i: usize| -plain.panels[i].area * plain.panels[i].normal.dot(u);
+            f(i).total_cmp(&f(j))
+        })
+        .unwrap();
+    let mut stacked = plain.clone();
+    for _ in 0..40_000 {
+        stacked.panels.push(plain.panels[k]);
+        stacked.corners.push(plain.corners[k]);
+    }
+    let mut g = c.benchmark_group("tpmc_stack");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(3));
+    for (name, p) in [("plain", &plain), ("40k_copies", &stacked)] {
+        let t = Tpmc::new(p, &[law, law]).unwrap();
+        g.bench_with_input(BenchmarkId::new("cpu", name), &t, |b, t| {
+            b.iter(|| black_box(t.run(&grid, &reference, &opts, &|_| {}).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, cost, device, stack);
 criterion_main!(benches);

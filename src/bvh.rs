@@ -64,14 +64,14 @@ impl Aabb {
 }
 
 impl Bvh {
-    /// Builds the BVH of `panels` (triangle `i` is panel `i`), with `twins` the coincident
-    /// reversed panel of each (`u32::MAX`: none).
-    pub fn build(panels: &Panels, twins: &[u32]) -> Result<Self> {
-        Self::build_with(panels, twins, true)
+    /// Builds the BVH of `panels` with `co` their coincident panels ([`Coincident::of`]): one
+    /// triangle per [`Coincident::unique`] panel, each copy in a stack pointing at its first.
+    pub fn build(panels: &Panels, co: &Coincident) -> Result<Self> {
+        Self::build_with(panels, co, true)
     }
 
     /// [`Bvh::build`], the upper levels' subtrees in parallel or not (the same nodes either way).
-    fn build_with(panels: &Panels, twins: &[u32], parallel: bool) -> Result<Self> {
+    fn build_with(panels: &Panels, co: &Coincident, parallel: bool) -> Result<Self> {
         let n = panels.corners.len();
         if n == 0 {
             return Err(Error::parameter("mesh", "empty", "at least one triangle"));
@@ -86,10 +86,16 @@ impl Bvh {
         let (lo, hi) = panels.bounds();
         let origin = 0.5 * (lo + hi);
         use rayon::prelude::*;
-        let corners: Vec<[Vec3; 3]> = panels
-            .corners
+        if co.first.len() != n {
+            return Err(Error::Output(format!(
+                "BVH: coincidence table of {} panels for a mesh of {n}",
+                co.first.len()
+            )));
+        }
+        let corners: Vec<[Vec3; 3]> = co
+            .unique
             .par_iter()
-            .map(|c| c.map(|v| (v - origin).as_vec3()))
+            .map(|&i| panels.corners[i as usize].map(|v| (v - origin).as_vec3()))
             .collect();
         let boxes: Vec<Aabb> = corners
             .par_iter()
@@ -100,15 +106,16 @@ impl Bvh {
             })
             .collect();
         let centroids: Vec<Vec3> = boxes.par_iter().map(|b| 0.5 * (b.lo + b.hi)).collect();
-        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut order: Vec<u32> = (0..corners.len() as u32).collect();
         let (nodes, depth) = subtree(&boxes, &centroids, &mut order, 0, 0, parallel);
         let mut tri_of_panel = vec![0u32; n];
         let tris: Vec<GpuTri> = order
             .iter()
             .enumerate()
-            .map(|(k, &i)| {
+            .map(|(k, &u)| {
+                let i = co.unique[u as usize];
                 tri_of_panel[i as usize] = k as u32;
-                let c = &corners[i as usize];
+                let c = &corners[u as usize];
                 GpuTri {
                     v0: c[0].to_array(),
                     panel: i,
@@ -126,8 +133,8 @@ impl Bvh {
             .map(|(i, p)| GpuRayPanel {
                 normal: p.normal.as_vec3().to_array(),
                 material: p.material,
-                twin: twins.get(i).copied().unwrap_or(u32::MAX),
-                tri: tri_of_panel[i],
+                twin: co.twin[i],
+                tri: tri_of_panel[co.first[i] as usize],
                 _pad: [0; 2],
             })
             .collect();
@@ -337,50 +344,89 @@ impl Builder<'_> {
     }
 }
 
-/// For each panel, a coincident panel with the same corners and the opposite normal (the back
-/// face of a two-sided sheet), or `u32::MAX`: the first such panel in index order. Panels are
-/// grouped by their sorted exact corner coordinates with a parallel sort (no hash map: 5M
-/// triangles take about a second), so a group's members stay in index order.
-pub fn twins(panels: &Panels) -> Vec<u32> {
-    use rayon::prelude::*;
-    let keys: Vec<[[u64; 3]; 3]> = panels
-        .corners
-        .par_iter()
-        .map(|c| {
-            let mut k = c.map(|v| v.to_array().map(f64::to_bits));
-            k.sort_unstable();
-            k
-        })
-        .collect();
-    let mut order: Vec<u32> = (0..keys.len() as u32).collect();
-    order.par_sort_unstable_by(|&a, &b| keys[a as usize].cmp(&keys[b as usize]).then(a.cmp(&b)));
-    let mut twin = vec![u32::MAX; panels.panels.len()];
-    let mut start = 0;
-    while start < order.len() {
-        let key = &keys[order[start] as usize];
-        let mut end = start + 1;
-        while end < order.len() && keys[order[end] as usize] == *key {
-            end += 1;
-        }
-        let ids = &order[start..end];
-        if ids.len() > 1 {
-            // Same corners, same plane: every normal is ±n0. Each side's twin is the first
-            // panel (in index order) of the other side — linear in the group, however many
-            // coincident copies a mesh stacks.
-            let n0 = panels.panels[ids[0] as usize].normal;
-            let side = |j: u32| panels.panels[j as usize].normal.dot(n0);
-            let up = ids.iter().copied().find(|&j| side(j) > 0.999);
-            let down = ids.iter().copied().find(|&j| side(j) < -0.999);
-            for &i in ids {
-                let other = if side(i) > 0.0 { down } else { up };
-                if let Some(j) = other {
-                    twin[i as usize] = j;
+/// The coincident panels of a mesh: faces that share all three corners (exact coordinates).
+///
+/// Two uses. A two-sided sheet pairs each face with its reverse ([`Coincident::twin`]): a ray
+/// that meets a face from behind is taken by its twin. And a *stack* of copies (a face written
+/// many times by an exporter, or `--drop-duplicates` not given) must not cost each ray a test per
+/// copy: the ray structures (this BVH and parry3d's, [`crate::shadow::raycast::body_bvh`]) hold
+/// one triangle per exact corner sequence ([`Coincident::unique`]), the copies stand behind the
+/// first, and a hit on a stack goes to its first panel in index order. Copies with the same
+/// corners in the same order are the same triangle bit for bit, so nothing else changes: a stack
+/// holds at most six distinct sequences (three rotations of two windings), whatever its height.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Coincident {
+    /// Per panel, the first panel (in index order) with the same corners and the opposite
+    /// normal, or `u32::MAX`: none.
+    pub twin: Vec<u32>,
+    /// Per panel, the first panel with exactly its corner sequence (itself when no earlier panel
+    /// repeats it): the one that stands for it in the ray structures.
+    pub first: Vec<u32>,
+    /// The panels that stand for themselves (`first[i] == i`), increasing: triangle `k` of the
+    /// ray structures is panel `unique[k]`.
+    pub unique: Vec<u32>,
+}
+
+impl Coincident {
+    /// Finds the coincident panels of `panels`. Panels are grouped by their sorted exact corner
+    /// coordinates with a parallel sort (no hash map: 5M triangles take about a second), so a
+    /// group's members stay in index order and the work is linear in each group.
+    pub fn of(panels: &Panels) -> Self {
+        use rayon::prelude::*;
+        let bits = |c: &[DVec3; 3]| c.map(|v| v.to_array().map(f64::to_bits));
+        let keys: Vec<[[u64; 3]; 3]> = panels
+            .corners
+            .par_iter()
+            .map(|c| {
+                let mut k = bits(c);
+                k.sort_unstable();
+                k
+            })
+            .collect();
+        let mut order: Vec<u32> = (0..keys.len() as u32).collect();
+        order
+            .par_sort_unstable_by(|&a, &b| keys[a as usize].cmp(&keys[b as usize]).then(a.cmp(&b)));
+        let n = panels.panels.len();
+        let mut twin = vec![u32::MAX; n];
+        let mut first: Vec<u32> = (0..n as u32).collect();
+        let mut start = 0;
+        while start < order.len() {
+            let key = &keys[order[start] as usize];
+            let mut end = start + 1;
+            while end < order.len() && keys[order[end] as usize] == *key {
+                end += 1;
+            }
+            let ids = &order[start..end];
+            if ids.len() > 1 {
+                // Same corners, same plane: every normal is ±n0. Each side's twin is the first
+                // panel (in index order) of the other side.
+                let n0 = panels.panels[ids[0] as usize].normal;
+                let side = |j: u32| panels.panels[j as usize].normal.dot(n0);
+                let up = ids.iter().copied().find(|&j| side(j) > 0.999);
+                let down = ids.iter().copied().find(|&j| side(j) < -0.999);
+                // At most six distinct corner sequences share the sorted corners.
+                let mut seen: Vec<([[u64; 3]; 3], u32)> = Vec::new();
+                for &i in ids {
+                    let other = if side(i) > 0.0 { down } else { up };
+                    if let Some(j) = other {
+                        twin[i as usize] = j;
+                    }
+                    let seq = bits(&panels.corners[i as usize]);
+                    match seen.iter().find(|(s, _)| *s == seq) {
+                        Some(&(_, j)) => first[i as usize] = j,
+                        None => seen.push((seq, i)),
+                    }
                 }
             }
+            start = end;
         }
-        start = end;
+        let unique = (0..n as u32).filter(|&i| first[i as usize] == i).collect();
+        Self {
+            twin,
+            first,
+            unique,
+        }
     }
-    twin
 }
 
 #[cfg(test)]
@@ -394,7 +440,7 @@ mod tests {
         let (m, _) = crate::mesh::generate::box_wing_refined(60).unwrap();
         let p = m.panels();
         assert!(p.panels.len() > 4 * PAR_MIN);
-        let t = twins(&p);
+        let t = Coincident::of(&p);
         let (a, b) = (
             Bvh::build_with(&p, &t, true).unwrap(),
             Bvh::build_with(&p, &t, false).unwrap(),
@@ -414,8 +460,13 @@ mod tests {
         b.material("sheet");
         b.two_sided_grid(DVec3::ZERO, DVec3::X, DVec3::Y, 2, 1);
         let p = b.build("sheet").unwrap().0.panels();
-        let t = twins(&p);
-        for (i, &j) in t.iter().enumerate() {
+        let co = Coincident::of(&p);
+        assert_eq!(
+            co.unique.len(),
+            p.panels.len(),
+            "reversed faces are distinct triangles"
+        );
+        for (i, &j) in co.twin.iter().enumerate() {
             assert_ne!(j, u32::MAX, "panel {i} has no twin");
             assert_eq!(
                 p.corners[i]
@@ -443,15 +494,28 @@ mod tests {
             ..up
         };
         let rev = [tri[0], tri[2], tri[1]];
+        let rot = [tri[1], tri[2], tri[0]];
         let stack = Panels {
-            panels: vec![up, down, up, down, up],
-            corners: vec![tri, rev, tri, rev, tri],
+            panels: vec![up, down, up, down, up, up],
+            corners: vec![tri, rev, tri, rev, tri, rot],
         };
-        assert_eq!(twins(&stack), vec![1, 0, 1, 0, 1]);
+        let co = Coincident::of(&stack);
+        assert_eq!(co.twin, vec![1, 0, 1, 0, 1, 1]);
+        // Exact copies stand behind their first; the rotated copy is its own triangle.
+        assert_eq!(co.first, vec![0, 1, 0, 1, 0, 5]);
+        assert_eq!(co.unique, vec![0, 1, 5]);
+        // The BVH holds the three distinct triangles; every copy points at its first's.
+        let bvh = Bvh::build(&stack, &co).unwrap();
+        assert_eq!(bvh.tris.len(), 3);
+        for (i, gp) in bvh.panels.iter().enumerate() {
+            assert_eq!(bvh.tris[gp.tri as usize].panel, co.first[i], "panel {i}");
+        }
         let closed = crate::mesh::generate::cuboid(DVec3::ONE, [2, 2, 2], "m", "c")
             .unwrap()
             .0
             .panels();
-        assert!(twins(&closed).iter().all(|&j| j == u32::MAX));
+        let co = Coincident::of(&closed);
+        assert!(co.twin.iter().all(|&j| j == u32::MAX));
+        assert_eq!(co.unique.len(), closed.panels.len());
     }
 }

@@ -1125,6 +1125,26 @@ fn tpmc_command() {
         e.contains("M casts/s") && e.contains("hits per particle"),
         "{e}"
     );
+    // The up-front estimate (a pilot of 3000 particles, before the run) and the measured time:
+    // a guide within a factor of 20 either way even on a loaded test machine.
+    let between = |a: &str, b: &str| -> f64 {
+        let l = e
+            .lines()
+            .find(|l| l.contains(a) && l.contains(b))
+            .unwrap_or_else(|| panic!("{e}"));
+        let rest = &l[l.find(a).unwrap() + a.len()..];
+        rest[..rest.find(b).unwrap()].trim().parse().unwrap()
+    };
+    let estimate = between("tpmc: about", " s on");
+    let measured = between("ray casts in", " s =");
+    assert!(
+        e.contains("estimated from a pilot of 3000 particles"),
+        "{e}"
+    );
+    assert!(
+        estimate > measured / 20.0 && estimate < measured * 20.0,
+        "estimate {estimate} s, measured {measured} s"
+    );
 
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("db.csv");

@@ -122,7 +122,7 @@ fn watertight_on(device_for: &dyn Fn(Arc<Bvh>) -> Box<dyn RayDevice>, what: &str
     let per_mesh = WATERTIGHT_RAYS.div_ceil(meshes.len());
     let mut total = 0;
     for (name, panels) in &meshes {
-        let bvh = Arc::new(Bvh::build(panels, &fmfray::bvh::twins(panels)).unwrap());
+        let bvh = Arc::new(Bvh::build(panels, &fmfray::bvh::Coincident::of(panels)).unwrap());
         let size = (bvh.bounds[1] - bvh.bounds[0]).length() as f32;
         let dev = device_for(bvh.clone());
         let mut leaked = 0;
@@ -167,7 +167,7 @@ fn watertight_gpu() {
 
 /// Random rays through the box of a mesh: (rays, BVH).
 fn random_rays(panels: &Panels, n: usize, seed: u64) -> (Vec<GpuRay>, Arc<Bvh>) {
-    let bvh = Arc::new(Bvh::build(panels, &fmfray::bvh::twins(panels)).unwrap());
+    let bvh = Arc::new(Bvh::build(panels, &fmfray::bvh::Coincident::of(panels)).unwrap());
     let [lo, hi] = bvh.bounds;
     let size = (hi - lo).length();
     let mut rng = Rng::new(seed, 1, 0);
@@ -210,7 +210,13 @@ fn twin_closest_hits_match_parry() {
     ] {
         let panels = shipped(name);
         let (rays, bvh) = random_rays(&panels, 200_000, 7);
-        let (parry, _) = fmfray::shadow::raycast::body_bvh(&panels).unwrap();
+        let co = fmfray::bvh::Coincident::of(&panels);
+        assert_eq!(
+            co.unique.len(),
+            panels.panels.len(),
+            "{name}: no stacked copies"
+        );
+        let (parry, _) = fmfray::shadow::raycast::body_bvh(&panels, &co).unwrap();
         let hits = TwinRays::new(bvh.clone()).cast(&rays).unwrap();
         let size = (bvh.bounds[1] - bvh.bounds[0]).length() as f32;
         let mut differ = 0;
@@ -363,7 +369,7 @@ fn every_shipped_mesh() -> Vec<(String, Panels, usize)> {
 
 fn assert_shadow_parity(what: &str, device_for: &dyn Fn(Arc<Bvh>) -> Box<dyn RayDevice>) {
     for (name, panels, nm) in every_shipped_mesh() {
-        let bvh = Arc::new(Bvh::build(&panels, &fmfray::bvh::twins(&panels)).unwrap());
+        let bvh = Arc::new(Bvh::build(&panels, &fmfray::bvh::Coincident::of(&panels)).unwrap());
         let (differ, traced, worst, dark) =
             shadow_parity(&panels, nm, device_for(bvh), &SHADOW_ATTITUDES);
         eprintln!("{what} {name}: {differ} of {traced} samples differ ({dark} shadowed), worst ΔC {worst:.1e} C_D");
@@ -412,7 +418,7 @@ fn shadow_gpu_matches_parry_on_million_triangles() {
     let (m, _) = generate::box_wing_refined(189).unwrap();
     let panels = m.panels();
     assert!(panels.panels.len() >= 1_000_000);
-    let bvh = Arc::new(Bvh::build(&panels, &fmfray::bvh::twins(&panels)).unwrap());
+    let bvh = Arc::new(Bvh::build(&panels, &fmfray::bvh::Coincident::of(&panels)).unwrap());
     let dev = Box::new(fmfray::gpu::RaysGpu::new(Arc::new(ctx), &bvh).unwrap());
     let (differ, traced, worst, dark) = shadow_parity(
         &panels,

@@ -740,3 +740,73 @@ fn tight_injection_errors_are_honest() {
         boxed.row.coefficients.cd
     );
 }
+
+/// A stack of exact copies (issue 13: 20,000 copies of one deployed-panel face, as an exporter
+/// that writes a face many times leaves, `--drop-duplicates` not given) is one triangle in both
+/// BVHs: TPMC rows, errors and statistics are bit-identical to the mesh without the copies on the
+/// CPU engine and on the ray engine, every hit on the stack goes to its first panel, and the
+/// copies cost no ray a test each (the BVH holds the original triangle count).
+#[test]
+fn stacked_copies_change_nothing_and_cost_nothing() {
+    let (m, _) = generate::cubesat_3u_panels().unwrap();
+    let plain = m.panels();
+    // The face of the deployed panels with the largest area facing the flow at α = 0.
+    let k = (0..plain.panels.len())
+        .max_by(|&i, &j| {
+            let f = |i: usize| plain.panels[i].area * plain.panels[i].normal.x.max(0.0);
+            f(i).total_cmp(&f(j))
+        })
+        .unwrap();
+    let mut stacked = plain.clone();
+    const COPIES: usize = 20_000;
+    for _ in 0..COPIES {
+        stacked.panels.push(plain.panels[k]);
+        stacked.corners.push(plain.corners[k]);
+    }
+    let law = maxwell(6.0, 0.3, 0.8);
+    let r = reference(0.01, 0.34);
+    let grid = AngleGrid {
+        alpha_deg: vec![0.0, 30.0],
+        beta_deg: vec![10.0],
+    };
+    let opts = TpmcOptions {
+        particles: 20_000,
+        ..Default::default()
+    };
+    let (tp, ts) = (
+        Tpmc::new(&plain, &[law, law]).unwrap(),
+        Tpmc::new(&stacked, &[law, law]).unwrap(),
+    );
+    let (bp, bs) = (tp.bvh().unwrap(), ts.bvh().unwrap());
+    assert_eq!(
+        bs.tris.len(),
+        plain.panels.len(),
+        "the copies are one triangle"
+    );
+    assert_eq!(bs.nodes, bp.nodes);
+    let same = |a: &[TpmcRow], b: &[TpmcRow], engine: &str| {
+        for (x, y) in a.iter().zip(b) {
+            assert_eq!(
+                to_array(&x.row.coefficients),
+                to_array(&y.row.coefficients),
+                "{engine}"
+            );
+            assert_eq!(to_array(&x.error), to_array(&y.error), "{engine}");
+            assert_eq!(x.stats, y.stats, "{engine}");
+        }
+    };
+    let (rp, lp) = tp.run_with_loads(&grid, &r, &opts, &|_| {}).unwrap();
+    let (rs, ls) = ts.run_with_loads(&grid, &r, &opts, &|_| {}).unwrap();
+    same(&rp, &rs, "cpu");
+    assert!(lp.hits[k] > 0, "the stacked face is hit");
+    assert_eq!(ls.hits[..plain.panels.len()], lp.hits[..]);
+    assert!(ls.hits[plain.panels.len()..].iter().all(|&h| h == 0));
+    let (bp, bs) = (std::sync::Arc::new(bp), std::sync::Arc::new(bs));
+    let dp = fmfray::rays::TwinRays::new(bp.clone());
+    let ds = fmfray::rays::TwinRays::new(bs.clone());
+    same(
+        &tp.run_on(&bp, &dp, &grid, &r, &opts, &|_| {}).unwrap(),
+        &ts.run_on(&bs, &ds, &grid, &r, &opts, &|_| {}).unwrap(),
+        "ray engine",
+    );
+}

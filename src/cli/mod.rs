@@ -115,6 +115,19 @@ fn info(a: InfoArgs) -> Result<()> {
     emit(None, &text)
 }
 
+/// A duration for people: `0.42 s`, `12 s`, `3.5 min`, `2.1 h`.
+pub(crate) fn duration(secs: f64) -> String {
+    if secs < 10.0 {
+        format!("{secs:.2} s")
+    } else if secs < 120.0 {
+        format!("{secs:.0} s")
+    } else if secs < 7200.0 {
+        format!("{:.1} min", secs / 60.0)
+    } else {
+        format!("{:.1} h", secs / 3600.0)
+    }
+}
+
 /// A progress bar on stderr (indicatif) for work that takes more than a second: hidden for the
 /// first second, when stderr is not a terminal, and with `--quiet`; after the first second it is
 /// drawn (and its elapsed time kept moving) even before the first unit is done.
@@ -179,7 +192,8 @@ impl Progress {
             let whole = t * *total as f64 / done.max(1) as f64;
             if done > 0 && whole > 30.0 && !said.swap(true, std::sync::atomic::Ordering::Relaxed) {
                 eprintln!(
-                    "fmfray: {done} of {total} {what} in {t:.1} s: about {whole:.0} s in all"
+                    "fmfray: {done} of {total} {what} in {t:.1} s: about {} in all",
+                    duration(whole)
                 );
             }
         }
@@ -623,7 +637,7 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
         // The ray engine's BVH (watertight, f32): its CPU twin, and the GPU below.
         let bvh = std::sync::Arc::new(crate::bvh::Bvh::build(
             &panels,
-            &crate::bvh::twins(&panels),
+            &crate::bvh::Coincident::of(&panels),
         )?);
         let ray_twin = crate::shadow::raycast::DeviceRayCast::new(
             &panels,

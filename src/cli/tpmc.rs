@@ -124,7 +124,16 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
                 &tick,
             )?
         }
-        super::Backend::Cpu => job.run(&engine, Engine::Cpu, &tick)?,
+        super::Backend::Cpu => {
+            if let (false, Some((secs, pilot))) = (a.quiet, job.estimate(&engine, &Engine::Cpu)?) {
+                eprintln!(
+                    "  tpmc: about {} on {} CPU threads (estimated from a pilot of {pilot} particles)",
+                    super::duration(secs),
+                    rayon::current_num_threads()
+                );
+            }
+            job.run(&engine, Engine::Cpu, &tick)?
+        }
     };
     drop(progress);
     let (rows, panel_rows, total, elapsed) = (

@@ -122,7 +122,7 @@ impl ShadowKind {
             ShadowKind::PanelStrict => Box::new(panel::PanelTest::STRICT),
             ShadowKind::Raycast => match accel.rays {
                 Some(open) => {
-                    let bvh = crate::bvh::Bvh::build(panels, &crate::bvh::twins(panels))?;
+                    let bvh = crate::bvh::Bvh::build(panels, &crate::bvh::Coincident::of(panels))?;
                     Box::new(raycast::DeviceRayCast::new(
                         panels,
                         samples(),

@@ -43,14 +43,15 @@ fn sample_side(samples: usize) -> Result<usize> {
     Ok(m)
 }
 
-/// The parry3d BVH of every panel (body frame, f32; triangle `i` is panel `i`) and the panels'
-/// bounding box `[lo, hi]` \[m\], body frame. Shared by this shadow method and TPMC.
-pub fn body_bvh(panels: &Panels) -> Result<(TriMesh, [DVec3; 2])> {
-    let mut vertices = Vec::with_capacity(panels.corners.len() * 3);
-    let mut indices = Vec::with_capacity(panels.corners.len());
+/// The parry3d BVH of the panels (body frame, f32; triangle `k` is panel `co.unique[k]`: a stack
+/// of exact copies is one triangle, [`crate::bvh::Coincident`]) and the panels' bounding box
+/// `[lo, hi]` \[m\], body frame. Shared by this shadow method and TPMC.
+pub fn body_bvh(panels: &Panels, co: &crate::bvh::Coincident) -> Result<(TriMesh, [DVec3; 2])> {
+    let mut vertices = Vec::with_capacity(co.unique.len() * 3);
+    let mut indices = Vec::with_capacity(co.unique.len());
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for (k, c) in panels.corners.iter().enumerate() {
-        for v in c {
+    for (k, &i) in co.unique.iter().enumerate() {
+        for v in &panels.corners[i as usize] {
             vertices.push(v.as_vec3());
             lo = lo.min(*v);
             hi = hi.max(*v);
@@ -90,7 +91,8 @@ impl RayCastShadow {
             }
         }
         debug_assert_eq!(pattern.len(), samples);
-        let (bvh, [lo, hi]) = body_bvh(panels)?;
+        // A copy in a stack blocks exactly the rays its first blocks: one of them is enough.
+        let (bvh, [lo, hi]) = body_bvh(panels, &crate::bvh::Coincident::of(panels))?;
         let diag = (hi - lo).length();
         Ok(Self {
             bvh,

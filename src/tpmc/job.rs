@@ -155,6 +155,20 @@ impl Job<'_> {
         })
     }
 
+    /// The run's wall time estimated before it starts, and the pilot's particles
+    /// ([`Tpmc::estimate_seconds`]); `None` on a ray device (its batches are short, and its
+    /// progress reports the rest).
+    pub fn estimate(&self, tpmc: &Tpmc<'_>, engine: &Engine<'_>) -> Result<Option<(f64, usize)>> {
+        match engine {
+            Engine::Cpu => Ok(Some(tpmc.estimate_seconds(
+                self.grid,
+                &self.reference,
+                &self.opts,
+            )?)),
+            Engine::Device { .. } => Ok(None),
+        }
+    }
+
     /// TPMC's per-panel loads as panel fields at the grid's first attitude.
     fn fields(&self, loads: &PanelLoads) -> Result<(Vec<PanelField>, Vec<u64>)> {
         let (al, be) = self.grid.attitudes()[0];

@@ -118,6 +118,9 @@ pub const DEFAULT_PARTICLES: usize = 400_000;
 /// 1-σ error (≈ 1e-5 of C_D) is below any surface model's uncertainty.
 pub const MAX_PARTICLES: usize = 1_000_000_000;
 
+/// Particles traced by [`Tpmc::estimate_seconds`] before a run (over its three attitudes).
+pub const PILOT_PARTICLES: usize = 3000;
+
 /// Counts of one attitude.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct TpmcStats {
@@ -174,8 +177,8 @@ pub struct Tpmc<'a> {
     panels: &'a Panels,
     /// parry3d's BVH, built on first use by the CPU engine (the ray engine has its own).
     bvh: std::sync::OnceLock<std::result::Result<TriMesh, String>>,
-    /// Coincident reversed twin of each panel (`u32::MAX`: none).
-    twin: Vec<u32>,
+    /// Coincident panels: reversed twins, and stacks of copies (one triangle in the BVHs).
+    co: crate::bvh::Coincident,
     kernels: Vec<Kernel>,
     s: f64,
     lo: DVec3,
@@ -209,12 +212,12 @@ impl<'a> Tpmc<'a> {
         let margin = 1e-3 * diag.max(1e-9);
         lo -= DVec3::splat(margin);
         hi += DVec3::splat(margin);
-        let twin = crate::bvh::twins(panels);
+        let co = crate::bvh::Coincident::of(panels);
         let nodes = injection_tree(panels, margin);
         Ok(Self {
             panels,
             bvh: std::sync::OnceLock::new(),
-            twin,
+            co,
             kernels,
             s,
             lo,
@@ -229,7 +232,7 @@ impl<'a> Tpmc<'a> {
     fn parry(&self) -> Result<&TriMesh> {
         self.bvh
             .get_or_init(|| {
-                crate::shadow::raycast::body_bvh(self.panels)
+                crate::shadow::raycast::body_bvh(self.panels, &self.co)
                     .map(|b| b.0)
                     .map_err(|e| e.to_string())
             })
@@ -417,10 +420,11 @@ impl<'a> Tpmc<'a> {
                     break;
                 };
                 let p = pos + dir * toi as f64;
-                let mut id = tri as usize;
+                // A stack of copies is one triangle: the hit goes to its first panel.
+                let mut id = self.co.unique[tri as usize] as usize;
                 let mut n = self.panels.panels[id].normal;
                 if v.dot(n) > 0.0 {
-                    let t = self.twin[id];
+                    let t = self.co.twin[id];
                     if t != u32::MAX {
                         id = t as usize;
                         n = self.panels.panels[id].normal;
@@ -490,6 +494,45 @@ impl<'a> Tpmc<'a> {
             ));
         }
         Ok(())
+    }
+
+    /// An estimate of [`Tpmc::run`]'s wall time on the current rayon pool \[s\], made before it
+    /// starts: [`PILOT_PARTICLES`] particles (at most one batch's worth) are traced on one thread
+    /// at the grid's first, middle and last attitudes (results discarded; a few milliseconds
+    /// on small meshes), and their mean cost is scaled to every particle of every attitude
+    /// over the pool's threads. It assumes the threads scale perfectly (SMT siblings do not) and
+    /// that the three attitudes stand for the others, so it is a guide, not a bound. Also
+    /// returns the pilot's particle count.
+    pub fn estimate_seconds(
+        &self,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+    ) -> Result<(f64, usize)> {
+        Self::check(opts)?;
+        self.parry()?;
+        let attitudes = grid.attitudes();
+        let Some(last) = attitudes.len().checked_sub(1) else {
+            return Ok((0.0, 0));
+        };
+        let mut picks = vec![0, last / 2, last];
+        picks.dedup();
+        let m = (opts.particles / opts.batches).clamp(1, PILOT_PARTICLES / picks.len());
+        let ref_point = DVec3::from_array(reference.point_body);
+        let t = std::time::Instant::now();
+        for &a in &picks {
+            let (al, be) = attitudes[a];
+            let u = FlowAngles::from_degrees(al, be).flow_dir_body();
+            let inflow = self.inflow(u, opts.injection);
+            self.trace(u, &inflow, a as u64, 0..m, opts, ref_point, None);
+        }
+        let traced = m * picks.len();
+        let per_particle = t.elapsed().as_secs_f64() / traced as f64;
+        let all = opts.particles as f64 * attitudes.len() as f64;
+        Ok((
+            per_particle * all / rayon::current_num_threads() as f64,
+            traced,
+        ))
     }
 
     /// Runs every attitude of `grid` (β-major, as `sweep`); `progress` gets the number of
@@ -673,7 +716,7 @@ impl<'a> Tpmc<'a> {
 
     /// The GPU BVH of the same panels and twins, for [`Tpmc::run_on`].
     pub fn bvh(&self) -> Result<crate::bvh::Bvh> {
-        crate::bvh::Bvh::build(self.panels, &self.twin)
+        crate::bvh::Bvh::build(self.panels, &self.co)
     }
 
     /// Particles per invocation of the `tpmc` kernel.
