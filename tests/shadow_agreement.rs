@@ -683,3 +683,78 @@ fn adbsat_rule_differs_where_adbsat_does() {
     );
     assert!((100.0 * rel - 1.45).abs() < 0.005, "README: 1.45 % ({rel})");
 }
+
+/// Stacks of exact copies (issue 13): `ShadowKind::build` runs the method on the distinct faces
+/// and gives each copy its first's lit part. For the panel tests and ray casting that is exactly
+/// what the method gives on the whole stacked mesh (a copy decides and blocks what its first
+/// does); for every method, the distinct faces' results equal those of the mesh without copies,
+/// and the copies equal their first. 30 copies each of five faces of the shielded box (both
+/// sides of one shield face among them) at three attitudes.
+#[test]
+fn stacked_copies_take_their_firsts_lit_part() {
+    use fmfray::shadow::{ShadowKind, ShadowOptions};
+    let mut b = MeshBuilder::default();
+    b.closed_box(DVec3::splat(-0.5), DVec3::splat(0.5), [2, 2, 2]);
+    b.two_sided_grid(
+        DVec3::new(1.0, -1.5, -1.5),
+        DVec3::Y * 3.0,
+        DVec3::Z * 3.0,
+        3,
+        3,
+    );
+    let plain = b.build("shielded_box").unwrap().0.panels();
+    let n = plain.panels.len();
+    let mut stacked = plain.clone();
+    let picked = [0, 5, n - 1, n - 2, n / 2];
+    for _ in 0..30 {
+        for &k in &picked {
+            stacked.panels.push(plain.panels[k]);
+            stacked.corners.push(plain.corners[k]);
+        }
+    }
+    let first = |i: usize| {
+        if i < n {
+            i
+        } else {
+            picked[(i - n) % picked.len()]
+        }
+    };
+    let opts = ShadowOptions {
+        samples: Some(16),
+        map_res: None,
+    };
+    for kind in [
+        ShadowKind::Panel,
+        ShadowKind::PanelStrict,
+        ShadowKind::Raycast,
+        ShadowKind::Map,
+    ] {
+        let on_stack = kind.build(&stacked, &opts, Default::default()).unwrap();
+        let on_plain = kind.build(&plain, &opts, Default::default()).unwrap();
+        let direct: Option<Box<dyn ShadowMethod>> = match kind {
+            ShadowKind::Panel => Some(Box::new(panel::PanelTest::ADBSAT)),
+            ShadowKind::PanelStrict => Some(Box::new(panel::PanelTest::STRICT)),
+            ShadowKind::Raycast => Some(Box::new(RayCastShadow::new(&stacked, 16).unwrap())),
+            _ => None,
+        };
+        for (a, bb) in [(0.0, 0.0), (12.0, -7.0), (-30.0, 40.0)] {
+            let u = FlowAngles::from_degrees(a, bb).flow_dir_body();
+            let got = on_stack.lit(&stacked, u).unwrap().unwrap();
+            let want = on_plain.lit(&plain, u).unwrap().unwrap();
+            for (i, g) in got.iter().enumerate() {
+                assert_eq!(*g, want[first(i)], "{kind:?} α={a} β={bb} panel {i}");
+            }
+            if let Some(d) = &direct {
+                assert_eq!(
+                    got,
+                    d.lit(&stacked, u).unwrap().unwrap(),
+                    "{kind:?} α={a} β={bb}"
+                );
+            }
+        }
+        // Asked about other panels than it was built for: an error, not a wrong answer.
+        assert!(on_stack
+            .lit(&plain, FlowAngles::from_degrees(0.0, 0.0).flow_dir_body())
+            .is_err());
+    }
+}

@@ -106,9 +106,46 @@ pub struct Accel<'a> {
 impl ShadowKind {
     /// Builds the method for a mesh's panels. The map uses `accel.raster` (the GPU when given,
     /// else the CPU twin); `raycast` uses `accel.rays` (the GPU BVH when given, else parry3d).
+    ///
+    /// A mesh with stacks of exact copies ([`crate::bvh::Coincident`]) gets the method of its
+    /// distinct faces, each copy taking its first's lit part ([`Stacked`]): the panel tests
+    /// compare every candidate with every shadower in a grid cell, so a stack of `k` copies
+    /// would cost `k²` there, and a shadow map would split a stack's pixels among its copies.
     pub fn build(
         self,
         panels: &Panels,
+        opts: &ShadowOptions,
+        accel: Accel<'_>,
+    ) -> Result<Box<dyn ShadowMethod>> {
+        if self == ShadowKind::None {
+            return Ok(Box::new(BackFaceOnly));
+        }
+        let co = crate::bvh::Coincident::of(panels);
+        if co.unique.len() == panels.panels.len() {
+            return self.build_distinct(panels, &co, opts, accel);
+        }
+        let distinct = Stacked::gather(panels, &co.unique);
+        let inner_co = crate::bvh::Coincident::of(&distinct);
+        let inner = self.build_distinct(&distinct, &inner_co, opts, accel)?;
+        let mut slot = vec![0u32; panels.panels.len()];
+        for (k, &i) in co.unique.iter().enumerate() {
+            slot[i as usize] = k as u32;
+        }
+        for i in 0..slot.len() {
+            slot[i] = slot[co.first[i] as usize];
+        }
+        Ok(Box::new(Stacked {
+            inner,
+            unique: co.unique,
+            slot,
+        }))
+    }
+
+    /// [`ShadowKind::build`] for panels with no stacked copies (`co` their coincidences).
+    fn build_distinct(
+        self,
+        panels: &Panels,
+        co: &crate::bvh::Coincident,
         opts: &ShadowOptions,
         accel: Accel<'_>,
     ) -> Result<Box<dyn ShadowMethod>> {
@@ -122,7 +159,7 @@ impl ShadowKind {
             ShadowKind::PanelStrict => Box::new(panel::PanelTest::STRICT),
             ShadowKind::Raycast => match accel.rays {
                 Some(open) => {
-                    let bvh = crate::bvh::Bvh::build(panels, &crate::bvh::Coincident::of(panels))?;
+                    let bvh = crate::bvh::Bvh::build(panels, co)?;
                     Box::new(raycast::DeviceRayCast::new(
                         panels,
                         samples(),
@@ -138,6 +175,61 @@ impl ShadowKind {
                 opts.map_res,
             )?),
         })
+    }
+}
+
+/// A shadow method run on a mesh's distinct faces, for a mesh with stacks of exact copies: each
+/// copy is the same triangle as its first, so it takes the first's lit fraction and centroid
+/// (what the panel tests and ray casting give it on the whole mesh, since a copy decides and
+/// blocks exactly what its first does), and the method's work does not grow with the stacks.
+pub struct Stacked {
+    inner: Box<dyn ShadowMethod>,
+    /// The distinct panels ([`crate::bvh::Coincident::unique`]).
+    unique: Vec<u32>,
+    /// Per panel, its first's index among the distinct panels.
+    slot: Vec<u32>,
+}
+
+impl Stacked {
+    fn gather(panels: &Panels, ids: &[u32]) -> Panels {
+        Panels {
+            panels: ids.iter().map(|&i| panels.panels[i as usize]).collect(),
+            corners: ids.iter().map(|&i| panels.corners[i as usize]).collect(),
+        }
+    }
+
+    fn expand(&self, lit: Option<Vec<LitPanel>>) -> Option<Vec<LitPanel>> {
+        lit.map(|l| self.slot.iter().map(|&k| l[k as usize]).collect())
+    }
+
+    fn distinct(&self, panels: &Panels) -> Result<Panels> {
+        if panels.panels.len() != self.slot.len() {
+            return Err(Error::Output(format!(
+                "shadow method built for {} panels asked about {}",
+                self.slot.len(),
+                panels.panels.len()
+            )));
+        }
+        Ok(Self::gather(panels, &self.unique))
+    }
+}
+
+impl ShadowMethod for Stacked {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn lit(&self, panels: &Panels, flow_dir_body: DVec3) -> Result<Option<Vec<LitPanel>>> {
+        let d = self.distinct(panels)?;
+        Ok(self.expand(self.inner.lit(&d, flow_dir_body)?))
+    }
+    fn lit_many(&self, panels: &Panels, flow_dirs: &[DVec3]) -> Result<Vec<Option<Vec<LitPanel>>>> {
+        let d = self.distinct(panels)?;
+        Ok(self
+            .inner
+            .lit_many(&d, flow_dirs)?
+            .into_iter()
+            .map(|l| self.expand(l))
+            .collect())
     }
 }
 
