@@ -60,6 +60,21 @@ fn render_orientation_and_colours() {
         );
         assert_eq!(at(12 + 200, y_mid), viridis(0.5), "{view}: bus");
     }
+    // 500 exact copies of every fifth panel, each with its first's value: the same picture
+    // (a copy ties with its first at every pixel, and the first is drawn).
+    let mut stacked = p.clone();
+    let mut stacked_values = values.clone();
+    for _ in 0..500 {
+        for k in (0..p.panels.len()).step_by(5) {
+            stacked.panels.push(p.panels[k]);
+            stacked.corners.push(p.corners[k]);
+            stacked_values.push(values[k]);
+        }
+    }
+    let cam = Camera::parse("30,20", u).unwrap();
+    let one = render(&p, &values, &cam, 300, "t", "v", None).unwrap();
+    let many = render(&stacked, &stacked_values, &cam, 300, "t", "v", None).unwrap();
+    assert!(one.png == many.png, "stacked copies change the picture");
     // Bad view names are refused.
     assert!(Camera::parse("sideways", u).is_err());
     assert!(Camera::parse("30,", u).is_err());

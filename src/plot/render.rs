@@ -115,11 +115,13 @@ pub fn render(
     // z-buffer: nearest key and its triangle.
     let mut zbuf = vec![u32::MAX; (rw * rh) as usize];
     let mut id = vec![u32::MAX; (rw * rh) as usize];
-    for (t, tri) in setup.tris.iter().enumerate() {
-        raster(tri, setup.res, |pix, _, _, key| {
+    // Exact copies of a face tie with it at every pixel and the first drawn keeps it, so only
+    // the distinct faces are drawn: the same picture, and a stack of copies costs one.
+    for &t in &crate::bvh::Coincident::of(panels).unique {
+        raster(&setup.tris[t as usize], setup.res, |pix, _, _, key| {
             if key < zbuf[pix] {
                 zbuf[pix] = key;
-                id[pix] = t as u32;
+                id[pix] = t;
             }
         });
     }
