@@ -77,6 +77,11 @@ fn short_number(v: String) -> String {
     }
 }
 
+/// `x` as a message prints it ([`Error::parameter`]'s rule): `1e155`, not 156 digits.
+pub fn short(x: f64) -> String {
+    short_number(x.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -91,6 +96,8 @@ mod tests {
         // Ordinary values and text stay as given.
         let e = super::Error::parameter("--t-wall", -5.0, "> 0");
         assert!(e.to_string().contains("= -5:"), "{e}");
+        assert_eq!(super::short(1e300), "1e300");
+        assert_eq!(super::short(15.9994), "15.9994");
         let e = super::Error::parameter("--model", "newtonian-flow-model-x", "a model");
         assert!(e.to_string().contains("= newtonian-flow-model-x:"), "{e}");
     }

@@ -2111,7 +2111,18 @@ fn non_finite_results_are_never_written() {
         (vec!["--speed-ratio", "1e-300"], "--speed-ratio"),
         (vec!["--t-inf", "1e-300"], "--t-inf"),
         (vec!["--t-wall", "1e155"], "--t-wall = 1e155"),
-        (vec!["--aref", "1e-320"], "--aref"),
+        (
+            vec!["--aref", "1e-320"],
+            "--aref = 1e-320: a reference area from 1e-18 to 1e18 m²",
+        ),
+        (
+            vec!["--lref", "1e300"],
+            "--lref = 1e300: a reference length from 1e-9 to 1e9 m",
+        ),
+        (
+            vec!["--velocity", "1e300"],
+            "--velocity/--molar-mass/--t-inf = 1e300/15.9994/1000, giving s = 9.8",
+        ),
         (vec!["--scale", "1e300"], "--scale"),
         (vec!["--arg-latitude", "nan"], "--arg-latitude"),
         (

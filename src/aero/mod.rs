@@ -33,6 +33,42 @@ pub struct Reference {
     pub point_body: [f64; 3],
 }
 
+impl Reference {
+    /// Accepted reference lengths \[m\]: the mesh extents `mesh::load` accepts.
+    pub const LENGTH_RANGE: (f64, f64) = (1e-9, 1e9);
+    /// Accepted reference areas \[m²\]: the squares of [`Reference::LENGTH_RANGE`].
+    pub const AREA_RANGE: (f64, f64) = (1e-18, 1e18);
+
+    /// Checks a reference length given as `option`: inside [`Reference::LENGTH_RANGE`], where
+    /// moment coefficients stay normal numbers (a length of 1e300 m leaves them denormal).
+    pub fn check_length(option: &str, l: f64) -> crate::error::Result<f64> {
+        let (lo, hi) = Self::LENGTH_RANGE;
+        if l.is_finite() && (lo..=hi).contains(&l) {
+            Ok(l)
+        } else {
+            Err(crate::error::Error::parameter(
+                option,
+                l,
+                "a reference length from 1e-9 to 1e9 m",
+            ))
+        }
+    }
+
+    /// Checks a reference area given as `option`: inside [`Reference::AREA_RANGE`].
+    pub fn check_area(option: &str, a: f64) -> crate::error::Result<f64> {
+        let (lo, hi) = Self::AREA_RANGE;
+        if a.is_finite() && (lo..=hi).contains(&a) {
+            Ok(a)
+        } else {
+            Err(crate::error::Error::parameter(
+                option,
+                a,
+                "a reference area from 1e-18 to 1e18 m²",
+            ))
+        }
+    }
+}
+
 /// Dimensional panel sums of one attitude, divided by the dynamic pressure.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PanelSums {

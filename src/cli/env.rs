@@ -170,13 +170,7 @@ pub fn flows(flow: &FlowOpts, env_opts: &EnvOpts, mesh: &Mesh) -> Result<SweepFl
 
 /// `fmfray env`.
 pub fn env_command(a: EnvArgs) -> Result<()> {
-    if !(a.lref.is_finite() && a.lref > 0.0) {
-        return Err(Error::parameter(
-            "--lref",
-            a.lref,
-            "a reference length > 0 m",
-        ));
-    }
+    crate::aero::Reference::check_length("--lref", a.lref)?;
     let heights = match (&a.profile, a.env.altitude_km) {
         (Some(p), _) => parse_range("--profile", p).map_err(|_| {
             Error::parameter("--profile", p, "start:end:step in km, e.g. 150:600:10")

@@ -242,8 +242,10 @@ pub fn default_reference(
 ) -> Result<ReferenceChoice> {
     let total: f64 = panels.panels.iter().map(|p| p.area).sum();
     let (area, area_note) = match area {
-        Some(a) if a.is_finite() && a > 0.0 => (a, "given (--aref)".to_string()),
-        Some(a) => return Err(Error::parameter("--aref", a, "a reference area > 0 m²")),
+        Some(a) => (
+            Reference::check_area("--aref", a)?,
+            "given (--aref)".to_string(),
+        ),
         None => {
             let frontal: f64 = panels
                 .panels
@@ -265,8 +267,10 @@ pub fn default_reference(
     };
     let (lo, hi) = mesh.bounding_box();
     let (length, length_note) = match length {
-        Some(l) if l.is_finite() && l > 0.0 => (l, "given (--lref)".to_string()),
-        Some(l) => return Err(Error::parameter("--lref", l, "a reference length > 0 m")),
+        Some(l) => (
+            Reference::check_length("--lref", l)?,
+            "given (--lref)".to_string(),
+        ),
         None => {
             let l = hi.x - lo.x;
             if l > 0.0 {

@@ -157,7 +157,10 @@ impl FreeStream {
             Error::Parameter { name, expected, .. } if name == "--speed-ratio" => Error::parameter(
                 "--velocity/--molar-mass/--t-inf",
                 format!(
-                    "{velocity}/{molar_mass}/{temperature}, giving s = {:e}",
+                    "{}/{}/{}, giving s = {:e}",
+                    crate::error::short(velocity),
+                    crate::error::short(molar_mass),
+                    crate::error::short(temperature),
                     fs.speed_ratio
                 ),
                 &expected,
