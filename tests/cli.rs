@@ -2217,3 +2217,86 @@ fn work_is_bounded_up_front() {
         "{e}"
     );
 }
+
+/// Issue 17: `-q/--quiet` is one global flag: every command takes it, before or after the
+/// command name, and with it a successful run prints nothing on stderr (these runs have no
+/// warnings).
+#[test]
+fn every_command_takes_the_global_quiet_flag() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |name: &str| d.path().join(name).to_str().unwrap().to_string();
+    let (db, vtu, png, plot, obj) = (
+        p("db.csv"),
+        p("p.vtu"),
+        p("r.png"),
+        p("plot.svg"),
+        p("m.obj"),
+    );
+    let o = fmfray(&[
+        "sweep",
+        "meshes/cube.obj",
+        "--alpha",
+        "0,10",
+        "--out",
+        &db,
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let commands: Vec<Vec<&str>> = vec![
+        vec!["info", "meshes/cube.obj"],
+        vec!["sweep", "meshes/cube.obj", "--alpha", "0"],
+        vec!["mesh", "cube", "--out", &obj],
+        vec!["env", "--altitude-km", "300"],
+        vec![
+            "stability",
+            "meshes/cubesat_3u_panels.obj",
+            "--cog",
+            "0,0,0",
+            "--inertia",
+            "1,2,3",
+        ],
+        vec![
+            "response",
+            "--inertia",
+            "1,2,3",
+            "--a-p",
+            "1",
+            "--a-y",
+            "1",
+            "--orbits",
+            "0.1",
+        ],
+        vec![
+            "dumping",
+            "meshes/cubesat_3u_panels.obj",
+            "--cog",
+            "0,0,0",
+            "--altitude-km",
+            "300",
+        ],
+        vec![
+            "tpmc",
+            "meshes/cube.obj",
+            "--alpha",
+            "0",
+            "--particles",
+            "2000",
+        ],
+        vec!["panels", "meshes/cube.obj", "--out", &vtu],
+        vec!["plot", &db, "--out", &plot],
+        vec!["render", "meshes/cube.obj", "--out", &png],
+        vec!["run", "cases/cube.toml", "--dry-run"],
+    ];
+    for args in &commands {
+        for before in [true, false] {
+            let mut a: Vec<&str> = if before { vec!["-q"] } else { vec![] };
+            a.extend(args.iter().copied());
+            if !before {
+                a.push("--quiet");
+            }
+            let o = fmfray(&a);
+            assert!(o.status.success(), "{a:?}: {}", stderr(&o));
+            assert_eq!(stderr(&o), "", "{a:?} printed on stderr");
+        }
+    }
+}

@@ -13,6 +13,10 @@ use std::path::PathBuf;
 #[derive(Parser, Debug)]
 #[command(name = "fmfray", version, about, long_about = None)]
 pub struct Cli {
+    /// No input echo, notes, progress or summaries on stderr, for every command (before or
+    /// after the command name; warnings and errors still print).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
     /// The command.
     #[command(subcommand)]
     pub command: Command,
@@ -144,6 +148,9 @@ pub struct IntegrateOpts {
 /// `fmfray response`.
 #[derive(Args, Debug)]
 pub struct ResponseArgs {
+    /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`]: no Floquet summary.
+    #[arg(skip)]
+    pub quiet: bool,
     /// Principal moments of inertia Ix,Iy,Iz [kg·m²].
     #[arg(long)]
     pub inertia: String,
@@ -421,8 +428,8 @@ pub struct SweepArgs {
     /// on the CPU the dispatch stage holds the shadows too).
     #[arg(long)]
     pub timing: bool,
-    /// No input echo or progress on stderr (warnings and errors still print).
-    #[arg(long, short)]
+    /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
+    #[arg(skip)]
     pub quiet: bool,
 }
 
@@ -493,8 +500,8 @@ pub struct TpmcArgs {
     /// Output file (written whole or not at all) [default: stdout].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// No input echo, progress or summary on stderr (warnings and errors still print).
-    #[arg(long, short)]
+    /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
+    #[arg(skip)]
     pub quiet: bool,
 }
 
@@ -540,8 +547,8 @@ pub struct AttitudeOpts {
     /// hardware GPU when one exists, else the CPU).
     #[arg(long, default_value = "auto")]
     pub backend: String,
-    /// No input echo on stderr (warnings and errors still print).
-    #[arg(long, short)]
+    /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
+    #[arg(skip)]
     pub quiet: bool,
 }
 
@@ -612,14 +619,17 @@ pub struct RunArgs {
     /// Print the commands the case expands to, without running them.
     #[arg(long)]
     pub dry_run: bool,
-    /// Pass --quiet to every command of the case.
-    #[arg(long, short)]
+    /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
+    #[arg(skip)]
     pub quiet: bool,
 }
 
 /// `fmfray mesh`.
 #[derive(Args, Debug)]
 pub struct MeshGenArgs {
+    /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
+    #[arg(skip)]
+    pub quiet: bool,
     /// What to generate: all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone,
     /// cubesat-3u-panels, box-wing, v-groove.
     pub kind: String,

@@ -478,8 +478,10 @@ pub(super) fn response(a: args::ResponseArgs) -> Result<()> {
         a.plot.as_deref(),
         "linearised attitude response",
     )?;
-    for l in lines {
-        eprintln!("{l}");
+    if !a.quiet {
+        for l in lines {
+            eprintln!("{l}");
+        }
     }
     emit(None, &csv)
 }

@@ -198,11 +198,18 @@ pub fn expand(case_path: &Path, table: &toml::Table, out_dir: &Path) -> Result<V
 /// The long option names of a command, from the same clap definitions the command line uses.
 fn long_options(command: &str) -> Vec<String> {
     use clap::CommandFactory;
-    Cli::command()
-        .find_subcommand(command)
+    let cli = Cli::command();
+    // The global options (`--quiet`) belong to every command.
+    let global: Vec<String> = cli
+        .get_arguments()
+        .filter(|a| a.is_global_set())
+        .filter_map(|a| a.get_long().map(str::to_string))
+        .collect();
+    cli.find_subcommand(command)
         .map(|c| {
             c.get_arguments()
                 .filter_map(|a| a.get_long().map(str::to_string))
+                .chain(global)
                 .collect()
         })
         .unwrap_or_default()
@@ -231,10 +238,8 @@ pub(super) fn run_case(a: RunArgs) -> Result<()> {
     let out_dir = a.out_dir.clone().unwrap_or_else(|| PathBuf::from("."));
     let mut lines = expand(&a.case, &table, &out_dir)?;
     if a.quiet {
-        for l in lines
-            .iter_mut()
-            .filter(|l| long_options(&l[1]).iter().any(|o| o == "quiet"))
-        {
+        // Global: every command takes it.
+        for l in lines.iter_mut() {
             if !l.iter().any(|x| x == "--quiet") {
                 l.push("--quiet".into());
             }

@@ -21,20 +21,45 @@ use std::time::Instant;
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
+    // `-q/--quiet` is global: every command takes it. Commands whose stderr holds only results,
+    // warnings and errors (info, env, plot, bench-shadow, stability, dumping) have
+    // nothing for it to silence.
+    let quiet = cli.quiet;
     match cli.command {
         Command::Info(a) => info(a),
-        Command::Sweep(a) => sweep(*a),
-        Command::Mesh(a) => mesh_gen(a),
+        Command::Sweep(mut a) => {
+            a.quiet = quiet;
+            sweep(*a)
+        }
+        Command::Mesh(mut a) => {
+            a.quiet = quiet;
+            mesh_gen(a)
+        }
         Command::BenchShadow(a) => bench_shadow(*a),
         Command::Env(a) => env::env_command(a),
         Command::Stability(a) => attitude::stability(*a),
-        Command::Response(a) => attitude::response(a),
+        Command::Response(mut a) => {
+            a.quiet = quiet;
+            attitude::response(a)
+        }
         Command::Dumping(a) => attitude::dumping(*a),
-        Command::Tpmc(a) => tpmc::tpmc(*a),
-        Command::Panels(a) => visual::panels(*a),
+        Command::Tpmc(mut a) => {
+            a.quiet = quiet;
+            tpmc::tpmc(*a)
+        }
+        Command::Panels(mut a) => {
+            a.at.quiet = quiet;
+            visual::panels(*a)
+        }
         Command::Plot(a) => visual::plot(a),
-        Command::Render(a) => visual::render(*a),
-        Command::Run(a) => case::run_case(a),
+        Command::Render(mut a) => {
+            a.at.quiet = quiet;
+            visual::render(*a)
+        }
+        Command::Run(mut a) => {
+            a.quiet = quiet;
+            case::run_case(a)
+        }
     }
 }
 
@@ -729,11 +754,13 @@ fn mesh_gen(a: MeshGenArgs) -> Result<()> {
                 &path,
                 generate::to_obj(&s.mesh, &format!("{}: {}", s.file, s.description)).as_bytes(),
             )?;
-            eprintln!(
-                "wrote {} ({} triangles)",
-                path.display(),
-                s.mesh.triangles.len()
-            );
+            if !a.quiet {
+                eprintln!(
+                    "wrote {} ({} triangles)",
+                    path.display(),
+                    s.mesh.triangles.len()
+                );
+            }
         }
         return Ok(());
     }
