@@ -2300,3 +2300,198 @@ fn every_command_takes_the_global_quiet_flag() {
         }
     }
 }
+
+/// The SVG's texts, the legend boxes (the translucent white rectangles) and the plotted points
+/// (markers, and the vertices of the 2-px curves, sampled along each segment) that lie outside
+/// every legend sample line.
+struct Svg {
+    texts: Vec<String>,
+    legends: Vec<[f64; 4]>,
+    points: Vec<(f64, f64)>,
+}
+
+fn read_svg(path: &Path) -> Svg {
+    let s = std::fs::read_to_string(path).unwrap();
+    let attr = |tag: &str, name: &str| -> Option<f64> {
+        let tag = format!(" {tag}");
+        let k = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+        tag[k..].split('"').next()?.parse().ok()
+    };
+    let texts = s
+        .split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..t.find("</text>")?];
+            Some(body.trim().replace("&amp;", "&"))
+        })
+        .collect();
+    let tags = |name: &str| -> Vec<&str> {
+        s.split(&format!("<{name} "))
+            .skip(1)
+            .map(|t| &t[..t.find('>').unwrap_or(t.len())])
+            .collect()
+    };
+    let legends: Vec<[f64; 4]> = tags("rect")
+        .into_iter()
+        .filter(|t| t.contains("opacity=\"0.85\""))
+        .map(|t| {
+            let (x, y) = (attr(t, "x").unwrap(), attr(t, "y").unwrap());
+            [
+                x,
+                y,
+                x + attr(t, "width").unwrap(),
+                y + attr(t, "height").unwrap(),
+            ]
+        })
+        .collect();
+    let inside = |p: (f64, f64)| {
+        legends
+            .iter()
+            .any(|b| p.0 >= b[0] && p.0 <= b[2] && p.1 >= b[1] && p.1 <= b[3])
+    };
+    let mut points: Vec<(f64, f64)> = tags("circle")
+        .into_iter()
+        .map(|t| (attr(t, "cx").unwrap(), attr(t, "cy").unwrap()))
+        .collect();
+    for t in tags("polyline") {
+        if !t.contains("stroke-width=\"2\"") {
+            continue;
+        }
+        let k = t.find("points=\"").unwrap() + 8;
+        let v: Vec<(f64, f64)> = t[k..]
+            .split('"')
+            .next()
+            .unwrap()
+            .split_whitespace()
+            .map(|p| {
+                let (x, y) = p.split_once(',').unwrap();
+                (x.parse().unwrap(), y.parse().unwrap())
+            })
+            .collect();
+        // A legend's own sample line lies wholly inside its box.
+        if v.iter().all(|&p| inside(p)) {
+            continue;
+        }
+        for s in v.windows(2) {
+            for k in 0..=8 {
+                let f = k as f64 / 8.0;
+                points.push((
+                    s[0].0 + f * (s[1].0 - s[0].0),
+                    s[0].1 + f * (s[1].1 - s[0].1),
+                ));
+            }
+        }
+    }
+    Svg {
+        texts,
+        legends,
+        points,
+    }
+}
+
+/// Issue 17: the database plot, the centre-of-mass scan and a divergent response, decoded from
+/// SVG: tick labels are round and short (no `e-17`, no trailing zeros, zero as `0`), no legend box
+/// covers a plotted point or curve, and the divergent response stays within ±30° with the
+/// crossing marked and the Floquet growth stated.
+#[test]
+fn pictures_have_clean_ticks_free_legends_and_honest_responses() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |n: &str| d.path().join(n);
+    let o = fmfray(&[
+        "sweep",
+        "meshes/cubesat_3u_panels.obj",
+        "--alpha=-30:30:5",
+        "--beta",
+        "0,10,20",
+        "--plot",
+        p("db.svg").to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = fmfray(&[
+        "stability",
+        "meshes/cylinder_ld5.obj",
+        "--cog",
+        "1,0,0",
+        "--inertia",
+        "2,25,25",
+        "--altitude-km",
+        "400",
+        "--cog-scan=-1.5:1.5:0.25",
+        "--cog-scan-plot",
+        p("scan.svg").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = fmfray(&[
+        "response",
+        "--inertia",
+        "1,2,3",
+        "--a-p",
+        "1",
+        "--a-y",
+        "1",
+        "--orbits",
+        "3",
+        "--plot",
+        p("resp.svg").to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (name, legends) in [("db.svg", 4), ("scan.svg", 1), ("resp.svg", 3)] {
+        let svg = read_svg(&p(name));
+        assert_eq!(svg.legends.len(), legends, "{name}: legend boxes");
+        assert!(
+            svg.points.len() > 50,
+            "{name}: {} plotted points",
+            svg.points.len()
+        );
+        let numbers: Vec<&String> = svg
+            .texts
+            .iter()
+            .filter(|t| t.parse::<f64>().is_ok())
+            .collect();
+        assert!(numbers.len() > 10, "{name}: tick labels {numbers:?}");
+        for t in &numbers {
+            let mantissa = t.split('e').next().unwrap();
+            let trailing_zero = mantissa.contains('.') && mantissa.ends_with('0');
+            let rounding_noise = ["e-15", "e-16", "e-17", "e-18"]
+                .iter()
+                .any(|n| t.contains(n));
+            assert!(!(trailing_zero || rounding_noise), "{name}: tick label {t}");
+            assert!(
+                t.as_str() == "0" || t.parse::<f64>().unwrap() != 0.0,
+                "{name}: {t}"
+            );
+        }
+        assert!(
+            numbers.iter().any(|t| t.as_str() == "0"),
+            "{name}: no 0 tick"
+        );
+        for b in &svg.legends {
+            for q in &svg.points {
+                assert!(
+                    !(q.0 >= b[0] - 1.0
+                        && q.0 <= b[2] + 1.0
+                        && q.1 >= b[1] - 1.0
+                        && q.1 <= b[3] + 1.0),
+                    "{name}: legend {b:?} covers plotted point {q:?}"
+                );
+            }
+        }
+    }
+    // The divergent response: every angle tick within ±30°, the crossing in the legends and the
+    // growth per orbit under the title.
+    let resp = read_svg(&p("resp.svg"));
+    let text = resp.texts.join("\n");
+    assert_eq!(
+        text.matches("leaves ±30° (small-angle limit) at").count(),
+        3,
+        "{text}"
+    );
+    assert!(
+        text.contains("pitch: largest Floquet multiplier |λ| = 7228"),
+        "{text}"
+    );
+    let ticks: Vec<f64> = resp.texts.iter().filter_map(|t| t.parse().ok()).collect();
+    assert!(ticks.iter().all(|v| v.abs() <= 30.0), "{ticks:?}");
+}

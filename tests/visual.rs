@@ -2,7 +2,7 @@
 
 use fmfray::frames::{body_to_mesh, FlowAngles};
 use fmfray::mesh::generate;
-use fmfray::plot::render::{render, Camera};
+use fmfray::plot::render::{render, Camera, Style};
 use fmfray::plot::viridis;
 
 fn decode(png_bytes: &[u8]) -> (u32, u32, Vec<u8>) {
@@ -37,17 +37,22 @@ fn render_orientation_and_colours() {
         })
         .collect();
     let u = FlowAngles::from_degrees(0.0, 0.0).flow_dir_body();
+    let flat = Style {
+        shade: false,
+        ..Default::default()
+    };
     for (view, left_value) in [("+z", 1.0), ("-z", 0.0)] {
         let cam = Camera::parse(view, u).unwrap();
-        let pic = render(&p, &values, &cam, 400, "test", "v", Some((0.0, 1.0))).unwrap();
+        let pic = render(&p, &values, &cam, 400, "test", "v", Some((0.0, 1.0)), &flat).unwrap();
         let (w, h, px) = decode(&pic.png);
         assert_eq!((w, h), pic.size);
         let at = |x: u32, y: u32| {
             let o = ((y * w + x) * 3) as usize;
             [px[o], px[o + 1], px[o + 2]]
         };
-        // The mesh view spans x ∈ [12, 12 + 400) and is centred vertically below the title.
-        let y_mid = 50 + (h - 70) / 2;
+        // The mesh view spans x ∈ [12, 12 + 400) and is centred vertically between the title
+        // (50 px) and the triad's strip (110 px).
+        let y_mid = 50 + (h - 160) / 2;
         assert_eq!(
             at(12 + 40, y_mid),
             viridis(left_value),
@@ -72,8 +77,9 @@ fn render_orientation_and_colours() {
         }
     }
     let cam = Camera::parse("30,20", u).unwrap();
-    let one = render(&p, &values, &cam, 300, "t", "v", None).unwrap();
-    let many = render(&stacked, &stacked_values, &cam, 300, "t", "v", None).unwrap();
+    let style = Style::default();
+    let one = render(&p, &values, &cam, 300, "t", "v", None, &style).unwrap();
+    let many = render(&stacked, &stacked_values, &cam, 300, "t", "v", None, &style).unwrap();
     assert!(one.png == many.png, "stacked copies change the picture");
     // Bad view names are refused.
     assert!(Camera::parse("sideways", u).is_err());
@@ -87,4 +93,65 @@ fn viridis_ends_and_clamps() {
     assert_eq!(viridis(-3.0), viridis(0.0));
     assert_eq!(viridis(f64::NAN), viridis(0.0));
     assert_eq!(viridis(0.5), [33, 144, 141]);
+}
+
+/// Issue 17: shading shows the shape through brightness only. A constant field on the box-wing,
+/// seen obliquely with shading and edges: every mesh pixel has the colour bar's chromaticity at
+/// that value (r : g : b kept, within the 8-bit rounding of the darkest pixels), at several
+/// brightness levels between the edge-darkened ambient and full; the axis triad is drawn below
+/// the mesh in its three colours.
+#[test]
+fn shading_keeps_the_hue_and_the_triad_is_drawn() {
+    use fmfray::plot::render::{AMBIENT, EDGE_DARKEN};
+    let (m, _) = generate::box_wing().unwrap();
+    let p = m.panels();
+    let values = vec![0.5; p.panels.len()];
+    let u = FlowAngles::from_degrees(20.0, 30.0).flow_dir_body();
+    let cam = Camera::parse("35,25", u).unwrap();
+    let style = Style {
+        shade: true,
+        edges: true,
+        flow_dir_body: Some(u),
+    };
+    let pic = render(&p, &values, &cam, 400, "t", "v", Some((0.0, 1.0)), &style).unwrap();
+    let (w, h, px) = decode(&pic.png);
+    let want = viridis(0.5).map(f64::from);
+    let chroma = |c: [f64; 3]| {
+        let s = c[0] + c[1] + c[2];
+        [c[0] / s, c[1] / s, c[2] / s]
+    };
+    let wc = chroma(want);
+    let mut levels = std::collections::BTreeSet::new();
+    // The mesh view: right of the left pad, left of the colour bar, between title and triad.
+    for y in 50..h - 110 {
+        for x in 12..w - 150 {
+            let o = ((y * w + x) * 3) as usize;
+            let c = [px[o], px[o + 1], px[o + 2]].map(f64::from);
+            if c == [255.0; 3] {
+                continue;
+            }
+            let pc = chroma(c);
+            let f = c[1] / want[1];
+            assert!(
+                (0..3).all(|k| (pc[k] - wc[k]).abs() < 0.02),
+                "pixel ({x}, {y}) = {c:?}: not the hue of {want:?}"
+            );
+            assert!(
+                f > AMBIENT * EDGE_DARKEN - 0.02 && f < 1.0 + 0.01,
+                "pixel ({x}, {y}) brightness {f}"
+            );
+            levels.insert((f * 100.0).round() as i64);
+        }
+    }
+    assert!(levels.len() >= 3, "shading levels {levels:?}");
+    // The triad's x (red), y (green), z (blue) arrows in the bottom strip.
+    for colour in [[200, 40, 40], [40, 150, 40], [40, 70, 200]] {
+        let found = (h - 110..h).any(|y| {
+            (0..200).any(|x| {
+                let o = ((y * w + x) * 3) as usize;
+                px[o..o + 3] == colour
+            })
+        });
+        assert!(found, "triad colour {colour:?} missing");
+    }
 }

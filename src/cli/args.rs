@@ -602,6 +602,13 @@ pub struct RenderArgs {
     /// Colour-bar range LO,HI [default: the field's min and max].
     #[arg(long, allow_hyphen_values = true)]
     pub range: Option<String>,
+    /// Flat colours: no light shading (by default each panel's brightness, never its hue,
+    /// follows its angle to the viewer).
+    #[arg(long)]
+    pub flat: bool,
+    /// Darken the panels' edges (same hue).
+    #[arg(long)]
+    pub edges: bool,
     /// Output image (.png).
     #[arg(long)]
     pub out: PathBuf,

@@ -224,19 +224,24 @@ fn run_response(
                 .map(|(t, x)| (t / two_pi, x[i].to_degrees()))
                 .collect()
         };
-        let chart = LinePlot {
+        let growth = |what: &str, r: f64| {
+            format!(
+                "{what}: largest Floquet multiplier |λ| = {} per orbit ({})",
+                crate::output::format_short(r),
+                verdict(r)
+            )
+        };
+        let chart = crate::plot::charts::ResponsePlot {
             title,
-            x_label: "time [orbits]",
-            y_label: "angle [deg]",
+            notes: vec![growth("pitch", rp), growth("roll–yaw", rr)],
             series: vec![
                 ("pitch θ".into(), pick(0)),
                 ("roll φ".into(), pick(2)),
                 ("yaw ψ".into(), pick(4)),
             ],
-            markers: false,
-            vlines: vec![],
+            bound_deg: crate::plot::charts::SMALL_ANGLE_BOUND_DEG,
         };
-        crate::plot::write_image(p, "plot", &chart, CHART)?;
+        crate::plot::write_image(p, "plot", &chart, RESPONSE)?;
     }
     let json = serde_json::json!({
         "pitch_floquet": pitch, "roll_yaw_floquet": roll_yaw,
@@ -245,8 +250,10 @@ fn run_response(
     Ok((csv, lines, json))
 }
 
-/// Line charts are 1000 × 650 px; the two-panel stability map 1400 × 700.
+/// Line charts are 1000 × 650 px; the three-panel response 1000 × 900; the two-panel stability
+/// map 1400 × 700.
 const CHART: (u32, u32) = (1000, 650);
+const RESPONSE: (u32, u32) = (1000, 900);
 const MAP: (u32, u32) = (1400, 700);
 
 pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
@@ -342,7 +349,11 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
             ],
             markers: true,
             vlines: neutral
-                .map(|x| vec![(x, format!("neutral point x = {x:.4} m"))])
+                .map(|x| {
+                    // To 0.1 mm, and a rounded -0 printed as 0.
+                    let r = (x * 1e4).round() / 1e4 + 0.0;
+                    vec![(x, format!("neutral point x = {r} m"))]
+                })
                 .unwrap_or_default(),
         };
         crate::plot::write_image(p, "plot", &chart, CHART)?;

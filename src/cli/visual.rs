@@ -279,6 +279,11 @@ pub(super) fn render(a: RenderArgs) -> Result<()> {
         &title,
         label,
         range,
+        &crate::plot::render::Style {
+            shade: !a.flat,
+            edges: a.edges,
+            flow_dir_body: Some(r.angles.flow_dir_body()),
+        },
     )?;
     write_atomic(&a.out, &pic.png)?;
     if !a.at.quiet {

@@ -42,27 +42,44 @@ impl Drawing for LinePlot<'_> {
     ) -> std::result::Result<(), String> {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
         root.fill(&WHITE).map_err(e)?;
+        let root = root
+            .titled(self.title, (FAMILY, 20).into_font())
+            .map_err(e)?;
         let pts = || self.series.iter().flat_map(|(_, p)| p.iter());
         let (x0, x1) = bounds(pts().map(|p| p.0));
         let (y0, y1) = bounds(pts().map(|p| p.1));
-        let mut chart = ChartBuilder::on(root)
-            .caption(self.title, (FAMILY, 20).into_font())
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(75)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label)
-            .y_desc(self.y_label)
-            .label_style((FAMILY, 14).into_font())
-            .axis_desc_style((FAMILY, 16).into_font())
-            .light_line_style(RGBColor(235, 235, 235))
-            .x_label_formatter(&|v| crate::output::format_short(*v))
-            .y_label_formatter(&|v| crate::output::format_short(*v))
-            .draw()
-            .map_err(e)?;
+        let vlines: Vec<&(f64, String)> = self
+            .vlines
+            .iter()
+            .filter(|(x, _)| (x0..=x1).contains(x))
+            .collect();
+        let labels: Vec<String> = self
+            .series
+            .iter()
+            .map(|s| s.0.clone())
+            .chain(vlines.iter().map(|v| v.1.clone()))
+            .collect();
+        let mut avoid: Vec<Vec<(f64, f64)>> = self.series.iter().map(|s| s.1.clone()).collect();
+        avoid.extend(vlines.iter().map(|v| vec![(v.0, y0), (v.0, y1)]));
+        let (mut chart, spot) = super::axes::frame(
+            &root,
+            &super::axes::Frame {
+                x: (x0, x1),
+                y: (y0, y1),
+                x_desc: self.x_label,
+                y_desc: self.y_label,
+                label_font: 14,
+                desc_font: 16,
+                margin: 15,
+                ticks: (8, 7),
+            },
+            &avoid,
+            Some(&super::axes::Legend {
+                labels: &labels,
+                font: 13,
+            }),
+        )?;
+        let y_top = chart.y_range().end;
         for (k, (name, p)) in self.series.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
             chart
@@ -78,19 +95,17 @@ impl Drawing for LinePlot<'_> {
                     .map_err(e)?;
             }
         }
-        for (x, label) in &self.vlines {
-            if (x0..=x1).contains(x) {
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        vec![(*x, y0), (*x, y1)],
-                        BLACK.stroke_width(1),
-                    )))
-                    .map_err(e)?
-                    .label(label.clone())
-                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-            }
+        for (x, label) in vlines {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(*x, y0), (*x, y_top)],
+                    BLACK.stroke_width(1),
+                )))
+                .map_err(e)?
+                .label(label.clone())
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
         }
-        super::draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
+        super::draw_legend(&mut chart, spot, 13)?;
         Ok(())
     }
 }
@@ -138,6 +153,7 @@ impl Drawing for StabilityMap<'_> {
             .titled(self.title, (FAMILY, 20).into_font())
             .map_err(e)?;
         let panels = root.split_evenly((1, 2));
+        let ticks = super::axes::Ticks::new(-1.0, 1.0, 10);
         for (panel, (a_p, a_y, caption)) in panels.iter().zip([
             (0.0, 0.0, "gravity gradient only".to_string()),
             (
@@ -154,7 +170,10 @@ impl Drawing for StabilityMap<'_> {
                 .margin(12)
                 .x_label_area_size(45)
                 .y_label_area_size(55)
-                .build_cartesian_2d(-1.0f64..1.0, -1.0f64..1.0)
+                .build_cartesian_2d(
+                    super::axes::TickAxis::new(-1.0, 1.0, &ticks),
+                    super::axes::TickAxis::new(-1.0, 1.0, &ticks),
+                )
                 .map_err(e)?;
             chart
                 .configure_mesh()
@@ -162,6 +181,8 @@ impl Drawing for StabilityMap<'_> {
                 .y_desc("σ_z = k3 = (I_y − I_x)/I_z")
                 .label_style((FAMILY, 13).into_font())
                 .axis_desc_style((FAMILY, 14).into_font())
+                .x_label_formatter(&|v| ticks.label(*v))
+                .y_label_formatter(&|v| ticks.label(*v))
                 .disable_mesh()
                 .draw()
                 .map_err(e)?;
@@ -225,5 +246,169 @@ impl Drawing for StabilityMap<'_> {
             super::draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 12)?;
         }
         Ok(())
+    }
+}
+
+/// Where the small-angle (linearised) attitude model ends: responses are drawn within
+/// ±[`SMALL_ANGLE_BOUND_DEG`] and stop where they leave it.
+pub const SMALL_ANGLE_BOUND_DEG: f64 = 30.0;
+
+/// `points` up to the first one beyond ±`bound`, ending at the interpolated crossing, and the
+/// crossing's x (`None`: the curve stays inside).
+pub fn clip_at(points: &[(f64, f64)], bound: f64) -> (Vec<(f64, f64)>, Option<f64>) {
+    let mut out = Vec::with_capacity(points.len());
+    for (k, &(x, y)) in points.iter().enumerate() {
+        if y.abs() <= bound {
+            out.push((x, y));
+            continue;
+        }
+        let edge = bound.copysign(y);
+        let cross = match k.checked_sub(1).map(|j| points[j]) {
+            Some((x0, y0)) if y != y0 => x0 + (edge - y0) / (y - y0) * (x - x0),
+            _ => x,
+        };
+        out.push((cross, edge));
+        return (out, Some(cross));
+    }
+    (out, None)
+}
+
+/// The linearised attitude response: one panel per angle (pitch θ, roll φ, yaw ψ), so that each
+/// stays readable, drawn within ±`bound_deg` (the small-angle model's reach). A response that
+/// leaves the bound stops there, with a vertical mark and its time in the legend; `notes` (the
+/// Floquet growth per orbit) go under the title.
+pub struct ResponsePlot<'a> {
+    /// Title above the panels.
+    pub title: &'a str,
+    /// Lines under the title (e.g. the Floquet multipliers' growth per orbit).
+    pub notes: Vec<String>,
+    /// `(name, (time [orbits], angle [deg]))` per angle, top to bottom.
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+    /// The bound \[deg\].
+    pub bound_deg: f64,
+}
+
+impl Drawing for ResponsePlot<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String> {
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let root = root
+            .titled(self.title, (FAMILY, 20).into_font())
+            .map_err(e)?;
+        let (top, rest) = root.split_vertically(18 * self.notes.len() as u32 + 6);
+        for (i, n) in self.notes.iter().enumerate() {
+            top.draw_text(
+                n,
+                &(FAMILY, 14).into_font().color(&BLACK.mix(0.8)),
+                (60, 18 * i as i32),
+            )
+            .map_err(e)?;
+        }
+        let (t0, t1) = bounds(self.series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
+        let t0 = t0.max(
+            self.series
+                .iter()
+                .flat_map(|s| s.1.first().map(|p| p.0))
+                .fold(f64::INFINITY, f64::min),
+        );
+        let t1 = t1.min(
+            self.series
+                .iter()
+                .flat_map(|s| s.1.last().map(|p| p.0))
+                .fold(f64::NEG_INFINITY, f64::max),
+        );
+        let areas = rest.split_evenly((self.series.len().max(1), 1));
+        for (k, ((name, pts), area)) in self.series.iter().zip(&areas).enumerate() {
+            let (shown, cross) = clip_at(pts, self.bound_deg);
+            let (y0, y1) = bounds(shown.iter().map(|p| p.1));
+            let (y0, y1) = (y0.max(-self.bound_deg), y1.min(self.bound_deg));
+            let mut labels = vec![name.clone()];
+            if let Some(t) = cross {
+                labels.push(format!(
+                    "leaves ±{}° (small-angle limit) at {} orbits",
+                    self.bound_deg,
+                    crate::output::format_short(t)
+                ));
+            }
+            let mut avoid = vec![shown.clone()];
+            if let Some(t) = cross {
+                avoid.push(vec![(t, y0), (t, y1)]);
+            }
+            let y_desc = format!("{name} [deg]");
+            let (mut chart, spot) = super::axes::frame(
+                area,
+                &super::axes::Frame {
+                    x: (t0, t1),
+                    y: (y0, y1),
+                    x_desc: if k + 1 == self.series.len() {
+                        "time [orbits]"
+                    } else {
+                        ""
+                    },
+                    y_desc: &y_desc,
+                    label_font: 13,
+                    desc_font: 15,
+                    margin: 8,
+                    ticks: (10, 5),
+                },
+                &avoid,
+                Some(&super::axes::Legend {
+                    labels: &labels,
+                    font: 12,
+                }),
+            )?;
+            let color = Palette99::pick(k).to_rgba();
+            chart
+                .draw_series(LineSeries::new(
+                    shown.iter().copied(),
+                    color.stroke_width(2),
+                ))
+                .map_err(e)?
+                .label(labels[0].clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            if let Some(t) = cross {
+                let y_top = chart.y_range().end;
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(t, y0), (t, y_top)],
+                        BLACK.stroke_width(2),
+                    )))
+                    .map_err(e)?
+                    .label(labels[1].clone())
+                    .legend(|(x, y)| {
+                        PathElement::new(
+                            vec![(x + 10, y - 6), (x + 10, y + 6)],
+                            BLACK.stroke_width(2),
+                        )
+                    });
+            }
+            super::draw_legend(&mut chart, spot, 12)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clip_at;
+
+    #[test]
+    fn responses_stop_at_the_bound() {
+        let pts = [(0.0, 0.0), (1.0, 20.0), (2.0, 40.0), (3.0, 80.0)];
+        let (shown, cross) = clip_at(&pts, 30.0);
+        assert_eq!(cross, Some(1.5));
+        assert_eq!(shown, vec![(0.0, 0.0), (1.0, 20.0), (1.5, 30.0)]);
+        let down = [(0.0, -10.0), (2.0, -50.0)];
+        assert_eq!(
+            clip_at(&down, 30.0),
+            (vec![(0.0, -10.0), (1.0, -30.0)], Some(1.0))
+        );
+        let inside = [(0.0, 1.0), (1.0, -29.0)];
+        assert_eq!(clip_at(&inside, 30.0), (inside.to_vec(), None));
     }
 }

@@ -4,6 +4,7 @@
 //! Every picture is built in memory and returned as bytes, so files are written whole or not at
 //! all.
 
+pub mod axes;
 pub mod charts;
 pub mod render;
 
@@ -285,6 +286,7 @@ fn draw_database<DB: DrawingBackend>(
     } else {
         (amin - 1.0, amax + 1.0)
     };
+    let labels: Vec<String> = betas.iter().map(|b| format!("β = {b}°")).collect();
     for (q, area) in root.split_evenly((2, 2)).iter().enumerate() {
         let (lo, hi) = rows
             .iter()
@@ -295,38 +297,57 @@ fn draw_database<DB: DrawingBackend>(
         let pad = ((hi - lo) * 0.06)
             .max(1e-3 * hi.abs().max(lo.abs()))
             .max(1e-6);
-        let mut chart = ChartBuilder::on(area)
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(70)
-            .build_cartesian_2d(amin..amax, (lo - pad)..(hi + pad))
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc("α [deg]")
-            .y_desc(QUANTITIES[q].1)
-            .label_style((FAMILY, 14).into_font())
-            .axis_desc_style((FAMILY, 16).into_font())
-            .light_line_style(RGBColor(235, 235, 235))
-            .x_label_formatter(&|v| crate::output::format_short(*v))
-            .y_label_formatter(&|v| crate::output::format_short(*v))
-            .draw()
-            .map_err(e)?;
-        for (k, &b) in betas.iter().enumerate() {
+        let curves: Vec<Vec<(f64, f64, f64)>> = betas
+            .iter()
+            .map(|&b| {
+                let mut pts: Vec<(f64, f64, f64)> = rows
+                    .iter()
+                    .filter(|r| r.beta_deg == b)
+                    .map(|r| (r.alpha_deg, r.values[q], r.errors.map_or(0.0, |x| x[q])))
+                    .collect();
+                pts.sort_by(|x, y| x.0.total_cmp(&y.0));
+                pts
+            })
+            .collect();
+        // The legend keeps clear of the curves and of the error bars' ends.
+        let mut avoid: Vec<Vec<(f64, f64)>> = curves
+            .iter()
+            .map(|c| c.iter().map(|p| (p.0, p.1)).collect())
+            .collect();
+        for c in &curves {
+            avoid.extend(
+                c.iter()
+                    .filter(|p| p.2 > 0.0)
+                    .map(|p| vec![(p.0, p.1 - p.2), (p.0, p.1 + p.2)]),
+            );
+        }
+        let (mut chart, spot) = axes::frame(
+            area,
+            &axes::Frame {
+                x: (amin, amax),
+                y: (lo - pad, hi + pad),
+                x_desc: "α [deg]",
+                y_desc: QUANTITIES[q].1,
+                label_font: 14,
+                desc_font: 16,
+                margin: 12,
+                ticks: (6, 7),
+            },
+            &avoid,
+            Some(&axes::Legend {
+                labels: &labels,
+                font: 13,
+            }),
+        )?;
+        for (k, pts) in curves.iter().enumerate() {
             let color = Palette99::pick(k).to_rgba();
-            let mut pts: Vec<(f64, f64, f64)> = rows
-                .iter()
-                .filter(|r| r.beta_deg == b)
-                .map(|r| (r.alpha_deg, r.values[q], r.errors.map_or(0.0, |x| x[q])))
-                .collect();
-            pts.sort_by(|x, y| x.0.total_cmp(&y.0));
             chart
                 .draw_series(LineSeries::new(
                     pts.iter().map(|p| (p.0, p.1)),
                     color.stroke_width(2),
                 ))
                 .map_err(e)?
-                .label(format!("β = {b}°"))
+                .label(labels[k].clone())
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                 });
@@ -346,7 +367,7 @@ fn draw_database<DB: DrawingBackend>(
                     .map_err(e)?;
             }
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
+        draw_legend(&mut chart, spot, 13)?;
     }
     Ok(())
 }

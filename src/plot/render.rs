@@ -79,15 +79,52 @@ pub struct Picture {
     pub size: (u32, u32),
 }
 
-/// Colour bar and title space around the mesh view \[px\].
+/// Colour bar and title space around the mesh view \[px\]; the bottom strip holds the axis
+/// triad.
 const BAR_W: u32 = 150;
 const TITLE_H: u32 = 50;
-const BOTTOM: u32 = 20;
+const BOTTOM: u32 = 110;
 const PAD: u32 = 12;
 
+/// How a picture is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Style {
+    /// Light shading: each panel's colour scaled by `AMBIENT + (1 − AMBIENT)|n·d|` (`d` towards
+    /// the viewer, a head-light), all three channels by the same factor, so the hue of the colour
+    /// bar is kept and only the brightness shows the shape.
+    pub shade: bool,
+    /// Panel edges: pixels where the panel changes are darkened by the same rule (×
+    /// [`EDGE_DARKEN`]), so edges keep their panel's hue too.
+    pub edges: bool,
+    /// The gas direction (unit, body frame) for the triad's flow arrow; `None`: no arrow.
+    pub flow_dir_body: Option<DVec3>,
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Self {
+            shade: true,
+            edges: false,
+            flow_dir_body: None,
+        }
+    }
+}
+
+/// Brightness of a panel seen edge-on under [`Style::shade`].
+pub const AMBIENT: f64 = 0.55;
+/// Brightness factor of edge pixels under [`Style::edges`].
+pub const EDGE_DARKEN: f64 = 0.6;
+
+/// `c` with every channel scaled by `f` ∈ (0, 1]: the same hue, darker.
+pub fn scaled(c: [u8; 3], f: f64) -> [u8; 3] {
+    c.map(|x| (x as f64 * f).round() as u8)
+}
+
 /// Renders `values[i]` on panel `i` seen by `camera`, `size` pixels along the longer side of
-/// the mesh's view, with `title` above and a colour bar labelled `label` on the right.
-/// `range` fixes the colour-bar range (default: the values' min and max).
+/// the mesh's view, with `title` above, a colour bar labelled `label` on the right (round ticks,
+/// `plot::axes::Ticks`) and an axis triad of the mesh frame (and the flow) below. `range` fixes
+/// the colour-bar range (default: the values' min and max).
+#[expect(clippy::too_many_arguments, reason = "one picture's inputs")]
 pub fn render(
     panels: &Panels,
     values: &[f64],
@@ -96,6 +133,7 @@ pub fn render(
     title: &str,
     label: &str,
     range: Option<(f64, f64)>,
+    style: &Style,
 ) -> Result<Picture> {
     if values.len() != panels.panels.len() {
         return Err(Error::Output(format!(
@@ -136,13 +174,35 @@ pub fn render(
     let (w, h) = (rw + 2 * PAD + BAR_W, rh.max(260) + TITLE_H + BOTTOM);
     let mut buf = vec![255u8; (w * h * 3) as usize];
     let top = TITLE_H + (h - TITLE_H - BOTTOM - rh) / 2;
+    let brightness = |t: u32| {
+        if style.shade {
+            AMBIENT + (1.0 - AMBIENT) * panels.panels[t as usize].normal.dot(camera.to_viewer).abs()
+        } else {
+            1.0
+        }
+    };
     for iy in 0..rh {
         for ix in 0..rw {
             let t = id[(iy * rw + ix) as usize];
             if t == u32::MAX {
                 continue;
             }
-            let c = viridis((values[t as usize] - lo) / span);
+            let mut f = brightness(t);
+            if style.edges {
+                let other = |dx: i64, dy: i64| {
+                    let (x, y) = (ix as i64 + dx, iy as i64 + dy);
+                    x >= 0
+                        && y >= 0
+                        && x < rw as i64
+                        && y < rh as i64
+                        && id[(y as u32 * rw + x as u32) as usize] != t
+                        && id[(y as u32 * rw + x as u32) as usize] != u32::MAX
+                };
+                if other(1, 0) || other(0, 1) {
+                    f *= EDGE_DARKEN;
+                }
+            }
+            let c = scaled(viridis((values[t as usize] - lo) / span), f);
             // Pixel y grows along `up`: the top image row is the largest y.
             let (px, py) = (PAD + ix, top + (rh - 1 - iy));
             let o = ((py * w + px) * 3) as usize;
@@ -172,19 +232,79 @@ pub fn render(
             small.clone(),
         ))
         .map_err(err)?;
-        for k in 0..=4 {
-            let f = k as f64 / 4.0;
-            let y = by1 as i32 - 1 - (f * (by1 - by0 - 1) as f64) as i32;
-            let v = lo + f * (hi - lo);
+        let ticks = super::axes::Ticks::new(lo, lo + span, 6);
+        for &v in &ticks.values {
+            let f = (v - lo) / span;
+            let y = by1 as i32 - 1 - (f * (by1 - by0 - 1) as f64).round() as i32;
             root.draw(&PathElement::new(
                 vec![(bx as i32 + 24, y), (bx as i32 + 30, y)],
                 BLACK,
             ))
             .map_err(err)?;
             root.draw(&Text::new(
-                crate::output::format_short(v),
+                ticks.label(v),
                 (bx as i32 + 34, y - 7),
                 small.clone(),
+            ))
+            .map_err(err)?;
+        }
+        // The triad: mesh x, y, z as seen on the screen, bottom left; the flow beside it.
+        let len = 30.0;
+        let cy = (h - 58) as i32;
+        let draw_arrow = |origin: (i32, i32), d: DVec3, colour: RGBColor, name: &str| {
+            let (sx, sy) = (d.dot(view.e1), d.dot(view.e2));
+            let end = (
+                origin.0 + (len * sx).round() as i32,
+                origin.1 - (len * sy).round() as i32,
+            );
+            root.draw(&PathElement::new(vec![origin, end], colour.stroke_width(2)))?;
+            root.draw(&Circle::new(end, 2, colour.filled()))?;
+            // An axis along the line of sight shows as a dot: say whether it points out of
+            // the screen or into it.
+            let r = (sx * sx + sy * sy).sqrt();
+            let text = if r < 0.2 {
+                let toward = d.dot(camera.to_viewer) > 0.0;
+                format!("{name} ({})", if toward { "out" } else { "in" })
+            } else {
+                name.to_string()
+            };
+            let (ux, uy) = if r < 0.2 {
+                (1.0, 0.0)
+            } else {
+                (sx / r, sy / r)
+            };
+            let place = (
+                end.0 + (9.0 * ux).round() as i32 - 4,
+                end.1 - (9.0 * uy).round() as i32 - 7,
+            );
+            root.draw(&Text::new(
+                text,
+                place,
+                (FAMILY, 13).into_font().color(&colour),
+            ))
+        };
+        let caption = (FAMILY, 12).into_font().color(&BLACK.mix(0.6));
+        let o = (PAD as i32 + 45, cy);
+        for (name, d, colour) in [
+            ("x", mesh_to_body(DVec3::X), RGBColor(200, 40, 40)),
+            ("y", mesh_to_body(DVec3::Y), RGBColor(40, 150, 40)),
+            ("z", mesh_to_body(DVec3::Z), RGBColor(40, 70, 200)),
+        ] {
+            draw_arrow(o, d, colour, name).map_err(err)?;
+        }
+        root.draw(&Text::new(
+            "mesh axes".to_string(),
+            (o.0 - 26, cy + 36),
+            caption.clone(),
+        ))
+        .map_err(err)?;
+        if let Some(f) = style.flow_dir_body {
+            let o = (PAD as i32 + 150, cy);
+            draw_arrow(o, f, RGBColor(0, 0, 0), "").map_err(err)?;
+            root.draw(&Text::new(
+                "gas flow".to_string(),
+                (o.0 - 22, cy + 36),
+                caption,
             ))
             .map_err(err)?;
         }
