@@ -2420,6 +2420,8 @@ fn pictures_have_clean_ticks_free_legends_and_honest_responses() {
         "--cog-scan=-1.5:1.5:0.25",
         "--cog-scan-plot",
         p("scan.svg").to_str().unwrap(),
+        "--map",
+        p("map.svg").to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let o = fmfray(&[
@@ -2477,6 +2479,36 @@ fn pictures_have_clean_ticks_free_legends_and_honest_responses() {
                     "{name}: legend {b:?} covers plotted point {q:?}"
                 );
             }
+        }
+    }
+    // The stability map's legends cover neither panel's body mark (the 3-px cross).
+    let map = std::fs::read_to_string(p("map.svg")).unwrap();
+    let legends = read_svg(&p("map.svg")).legends;
+    assert_eq!(legends.len(), 2);
+    let marks: Vec<(f64, f64)> = map
+        .split("<polyline ")
+        .filter(|t| t.contains("stroke-width=\"3\""))
+        .flat_map(|t| {
+            let k = t.find("points=\"").unwrap() + 8;
+            t[k..]
+                .split('"')
+                .next()
+                .unwrap()
+                .split_whitespace()
+                .map(|q| {
+                    let (x, y) = q.split_once(',').unwrap();
+                    (x.parse::<f64>().unwrap(), y.parse::<f64>().unwrap())
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(marks.len(), 8, "two crosses of two strokes");
+    for b in &legends {
+        for q in &marks {
+            assert!(
+                !(q.0 >= b[0] && q.0 <= b[2] && q.1 >= b[1] && q.1 <= b[3]),
+                "map legend {b:?} covers the body mark {q:?}"
+            );
         }
     }
     // The divergent response: every angle tick within ±30°, the crossing in the legends and the

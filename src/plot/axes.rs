@@ -158,7 +158,7 @@ pub struct Legend<'s> {
 
 /// The legend box's size \[px\] as plotters lays it out (text block + 30 px sample + 10 px
 /// margins).
-fn legend_size(legend: &Legend<'_>) -> Option<(i32, i32)> {
+pub(crate) fn legend_size(legend: &Legend<'_>) -> Option<(i32, i32)> {
     if legend.labels.is_empty() {
         return None;
     }
@@ -173,7 +173,7 @@ fn legend_size(legend: &Legend<'_>) -> Option<(i32, i32)> {
 
 /// The four corners plotters can put a legend in, with the box's top-left corner relative to
 /// the plotting area for a box of `size` in an area of `dim`.
-fn corners(size: (i32, i32), dim: (u32, u32)) -> [(SeriesLabelPosition, (i32, i32)); 4] {
+pub(crate) fn corners(size: (i32, i32), dim: (u32, u32)) -> [(SeriesLabelPosition, (i32, i32)); 4] {
     let (w, h) = size;
     let (aw, ah) = (dim.0 as i32, dim.1 as i32);
     [

@@ -243,7 +243,54 @@ impl Drawing for StabilityMap<'_> {
                 .legend(|(x, y)| {
                     PathElement::new(vec![(x, y - 5), (x + 10, y + 5)], BLACK.stroke_width(2))
                 });
-            super::draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 12)?;
+            // The legend covers part of the map: the corner whose box hides the fewest region
+            // boundaries (cells unlike the box's most common region), never the body's mark.
+            let labels: Vec<String> = REGION_STYLE
+                .iter()
+                .map(|r| r.2.to_string())
+                .chain(["this body".to_string()])
+                .collect();
+            let size = super::axes::legend_size(&super::axes::Legend {
+                labels: &labels,
+                font: 12,
+            });
+            let dim = chart.plotting_area().dim_in_pixel();
+            let corner = size
+                .and_then(|(w, h)| {
+                    let to_data = |x: i32, y: i32| {
+                        (
+                            -1.0 + 2.0 * x as f64 / dim.0 as f64,
+                            1.0 - 2.0 * y as f64 / dim.1 as f64,
+                        )
+                    };
+                    super::axes::corners((w, h), dim)
+                        .into_iter()
+                        .filter_map(|(pos, (x, y))| {
+                            let (x0, y1) = to_data(x - 8, y - 8);
+                            let (x1, y0) = to_data(x + w + 8, y + h + 8);
+                            if (x0..=x1).contains(&px) && (y0..=y1).contains(&py) {
+                                return None;
+                            }
+                            let mut counts = [0usize; 4];
+                            for i in 0..24 {
+                                for j in 0..12 {
+                                    let k1 = x0 + (x1 - x0) * (i as f64 + 0.5) / 24.0;
+                                    let k3 = y0 + (y1 - y0) * (j as f64 + 0.5) / 12.0;
+                                    let r = region(k1, k3, a_p, a_y);
+                                    counts[REGION_STYLE
+                                        .iter()
+                                        .position(|s| s.0 == r)
+                                        .unwrap_or(3)] += 1;
+                                }
+                            }
+                            let hidden = 24 * 12 - counts.iter().max().copied().unwrap_or(0);
+                            Some((hidden, pos))
+                        })
+                        .min_by_key(|c| c.0)
+                        .map(|c| c.1)
+                })
+                .unwrap_or(SeriesLabelPosition::LowerRight);
+            super::draw_legend(&mut chart, corner, 12)?;
         }
         Ok(())
     }
