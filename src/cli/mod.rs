@@ -251,7 +251,56 @@ pub(crate) fn check_database_format(format: &str) -> Result<()> {
     }
 }
 
-fn sweep(a: SweepArgs) -> Result<()> {
+/// A finished sweep, before anything is written: what the command line prints and the Python
+/// package returns (the same code for both).
+pub struct SweepOutput {
+    /// The rows, β-major (species-weighted when `--species each`).
+    pub rows: Vec<crate::database::Row>,
+    /// Reference area \[m²\] and length \[m\] of the rows.
+    pub reference: crate::aero::Reference,
+    /// Dynamic pressure \[Pa\] with `--altitude-km`.
+    pub q: Option<f64>,
+    /// The JSON record of the inputs (`inputs` of `--format json`).
+    pub inputs: serde_json::Value,
+    /// The mesh report.
+    pub mesh_report: crate::mesh::MeshReport,
+    /// The plot title.
+    pub title: String,
+    /// Stage times: load, setup (both from the start), upload, shadow, dispatch, readback.
+    stages: [std::time::Duration; 6],
+    backend_name: String,
+    panels: usize,
+}
+
+impl SweepOutput {
+    /// The database as `--format csv` writes it.
+    pub fn csv(&self) -> String {
+        to_csv(
+            &self.rows,
+            self.reference.area,
+            self.reference.length,
+            self.q,
+        )
+    }
+
+    /// The database as `--format json` writes it.
+    pub fn json(&self) -> Result<String> {
+        let doc = serde_json::json!({
+            "fmfray_version": env!("CARGO_PKG_VERSION"),
+            "command": "sweep",
+            "inputs": self.inputs,
+            "mesh": self.mesh_report,
+            "rows": self.rows,
+            "dimensional": self.q.map(|q| crate::output::dimensional(&self.rows, self.reference.area, self.reference.length, q)),
+        });
+        Ok(serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n")
+    }
+}
+
+/// Sets up and runs `sweep` (checks, mesh, flows, reference, shadow method, backend, every
+/// attitude) without writing anything; `preloaded` replaces loading `a.mesh.mesh` (a mesh made
+/// from arrays in Python). Output paths are checked up front.
+pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Result<SweepOutput> {
     let t0 = Instant::now();
     let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
     check_database_format(&a.format)?;
@@ -267,11 +316,18 @@ fn sweep(a: SweepArgs) -> Result<()> {
         )?;
     }
     let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
-    let loaded = a.mesh.load()?;
+    let owned;
+    let loaded = match preloaded {
+        Some(l) => l,
+        None => {
+            owned = a.mesh.load()?;
+            &owned
+        }
+    };
     let t_load = t0.elapsed();
     let (flows, environment, accommodation_note) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
     let flow = &flows[0].1;
-    let choice = a.reference.resolve(&loaded)?;
+    let choice = a.reference.resolve(loaded)?;
     let backend = choose_backend(&a.backend, a.quiet)?;
     let shadow_opts = crate::shadow::ShadowOptions {
         samples: a.shadows.shadow_samples,
@@ -282,7 +338,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
     let echo = Echo {
         command: "sweep",
         mesh: &a.mesh.mesh,
-        loaded: &loaded,
+        loaded,
         flows: &flows,
         environment: environment.as_ref(),
         accommodation_note: accommodation_note.as_deref(),
@@ -331,32 +387,44 @@ fn sweep(a: SweepArgs) -> Result<()> {
         };
         weighted.push((*w, rows));
     }
+    drop(progress);
     let rows = crate::database::combine(&weighted);
     crate::database::check_finite(&rows)?;
+    let inputs = inputs_json(
+        &echo,
+        a.case_file.as_deref(),
+        serde_json::json!({ "backend": backend_name }),
+    );
+    Ok(SweepOutput {
+        rows,
+        reference,
+        q: environment.as_ref().map(|e| e.dynamic_pressure),
+        inputs,
+        mesh_report: loaded.report.clone(),
+        title: format!("{} — {} model", a.mesh.label(), flow.model.name()),
+        stages: [t_load, t_setup, stages[0], stages[1], stages[2], stages[3]],
+        backend_name,
+        panels: loaded.panels.panels.len(),
+    })
+}
+
+fn sweep(a: SweepArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let out = sweep_output(&a, None)?;
     let t_sweep = t0.elapsed();
-    let q = environment.as_ref().map(|e| e.dynamic_pressure);
     let text = if a.format == "csv" {
-        to_csv(&rows, reference.area, reference.length, q)
+        out.csv()
     } else {
-        let doc = serde_json::json!({
-            "fmfray_version": env!("CARGO_PKG_VERSION"),
-            "command": "sweep",
-            "inputs": inputs_json(&echo, a.case_file.as_deref(), serde_json::json!({ "backend": backend_name })),
-            "mesh": loaded.report,
-            "rows": rows,
-            "dimensional": q.map(|q| crate::output::dimensional(&rows, reference.area, reference.length, q)),
-        });
-        serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
+        out.json()?
     };
     // Every output is made before any is written, then all are written together.
-    let title = format!("{} — {} model", a.mesh.label(), flow.model.name());
-    let plot_rows = visual::plot_rows(&rows, None);
+    let plot_rows = visual::plot_rows(&out.rows, None);
     visual::write_database_and_plot(
         a.out.as_deref(),
         &text,
         a.plot
             .as_deref()
-            .map(|p| (p, &plot_rows[..], title.as_str())),
+            .map(|p| (p, &plot_rows[..], out.title.as_str())),
     )?;
     if a.out.is_none() {
         emit(None, &text)?;
@@ -364,18 +432,20 @@ fn sweep(a: SweepArgs) -> Result<()> {
     if a.timing {
         let t_out = t0.elapsed();
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        let [t_load, t_setup, up, sh, dis, rb] = out.stages;
         eprintln!(
-            "timing [ms]: load {:.3}  setup {:.3}  upload {:.3}  shadow {:.3}  dispatch {:.3}  readback {:.3}  output {:.3}  total {:.3}  ({} attitudes × {} panels, backend {backend_name}, {} CPU threads)",
+            "timing [ms]: load {:.3}  setup {:.3}  upload {:.3}  shadow {:.3}  dispatch {:.3}  readback {:.3}  output {:.3}  total {:.3}  ({} attitudes × {} panels, backend {}, {} CPU threads)",
             ms(t_load),
             ms(t_setup - t_load),
-            ms(stages[0]),
-            ms(stages[1]),
-            ms(stages[2]),
-            ms(stages[3]),
+            ms(up),
+            ms(sh),
+            ms(dis),
+            ms(rb),
             ms(t_out - t_sweep),
             ms(t_out),
-            n,
-            loaded.panels.panels.len(),
+            out.rows.len(),
+            out.panels,
+            out.backend_name,
             rayon::current_num_threads()
         );
     }
