@@ -1,0 +1,65 @@
+"""Type stubs of `import fmfray` (the Rust extension in python/src/lib.rs).
+
+Units are SI; angles are degrees at this interface (as at the command line); forces and
+coefficients are in the body frame (x forward, y right, z down) unless a column says otherwise.
+"""
+
+from collections.abc import Sequence
+from os import PathLike
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+class Error(ValueError):
+    """An input fmfray refuses; the message is the command line's."""
+
+class Mesh:
+    """A checked triangle mesh: vertices [m] in the mesh frame, CCW triangles, materials."""
+
+    @staticmethod
+    def load(path: str | PathLike[str], *, scale: float = ..., flip_normals: bool = ...,
+             lenient: bool = ..., drop_degenerate: bool = ..., drop_duplicates: bool = ...) -> Mesh:
+        """OBJ or STL with the command line's import checks; `scale` converts file units to m."""
+    @staticmethod
+    def from_arrays(vertices: npt.ArrayLike, triangles: npt.ArrayLike,
+                    materials: Sequence[str] | None = None, **load_options: Any) -> Mesh:
+        """(N, 3) float64 vertices [m], (M, 3) integer triangles, optional M material names."""
+    @property
+    def report(self) -> dict[str, Any]:
+        """`fmfray info --format json`: triangles, areas [m²], bounding box [m], volume [m³], warnings."""
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]:
+        """(N, 3) [m], mesh frame."""
+    @property
+    def triangles(self) -> npt.NDArray[np.int64]:
+        """(M, 3) vertex indices."""
+    @property
+    def material_names(self) -> list[str]: ...
+    def __len__(self) -> int: ...
+
+class Result:
+    """A database: float64 columns named as the CSV's (alpha_deg, beta_deg, cd, cs, cl, cx, cy,
+    cz, cmx, cmy, cmz, aref_m2, lref_m, aproj_m2, and the dimensional ones with altitude_km)."""
+
+    @property
+    def columns(self) -> list[str]: ...
+    def __getitem__(self, name: str) -> npt.NDArray[np.float64]: ...
+    def __len__(self) -> int: ...
+    def to_dict(self) -> dict[str, npt.NDArray[np.float64]]: ...
+    def to_pandas(self) -> Any:
+        """A pandas.DataFrame of the columns (needs pandas)."""
+    def to_csv(self) -> str:
+        """Exactly what `fmfray sweep … --format csv` writes."""
+    @property
+    def inputs(self) -> dict[str, Any]:
+        """The inputs' JSON record (`inputs` of --format json)."""
+
+def sweep(mesh: Mesh | str | PathLike[str], alpha: float | str | npt.ArrayLike | None = None,
+          beta: float | str | npt.ArrayLike | None = None, progress: bool = False,
+          **options: Any) -> Result:
+    """`fmfray sweep`: every option of the command line as a keyword (`_` for `-`), the same
+    defaults and checks; angles [deg] as numbers, sequences/arrays or 'start:end:step'. The GIL
+    is released while it runs."""
+
+def version() -> str: ...

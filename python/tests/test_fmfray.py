@@ -1,0 +1,134 @@
+"""`import fmfray` against the command line on the same inputs (docs: README, "Python")."""
+
+import os
+import pathlib
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import fmfray
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MESHES = ROOT / "meshes"
+BIN = pathlib.Path(os.environ.get("FMFRAY_BIN", ROOT / "target" / "release" / "fmfray"))
+os.environ.setdefault("NODEVICE_SELECT", "1")
+
+
+def cli(*args):
+    """The command line's stdout (the f64 CPU path, as the Python calls below)."""
+    if not BIN.exists():
+        pytest.skip(f"{BIN} not built (cargo build --release)")
+    out = subprocess.run([str(BIN), *args], capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+@pytest.mark.parametrize(
+    "mesh,opts,cli_opts",
+    [
+        ("cube.obj", {}, []),
+        ("box_wing.obj", {"shadow": "panel", "model": "cll", "alpha_n": 0.5, "sigma_t": 0.8},
+         ["--shadow", "panel", "--model", "cll", "--alpha-n", "0.5", "--sigma-t", "0.8"]),
+        ("cubesat_3u_panels.obj", {"shadow": "raycast", "altitude_km": 300, "date": "2014-06-01"},
+         ["--shadow", "raycast", "--altitude-km", "300", "--date", "2014-06-01"]),
+    ],
+)
+def test_sweep_equals_the_command_line_bit_for_bit(mesh, opts, cli_opts):
+    path = str(MESHES / mesh)
+    alpha = [-10.0, 0.0, 0.1, 25.0]
+    beta = np.array([0.0, 15.0])
+    r = fmfray.sweep(path, alpha=alpha, beta=beta, backend="cpu", **opts)
+    text = cli("sweep", path, "--alpha=-10,0,0.1,25", "--beta", "0,15", "--backend", "cpu", "-q", *cli_opts)
+    assert r.to_csv() == text
+    header = text.splitlines()[0].split(",")
+    assert r.columns == header
+    table = np.array([[float(x) for x in line.split(",")] for line in text.splitlines()[1:]])
+    for k, name in enumerate(header):
+        col = r[name]
+        assert col.dtype == np.float64 and col.shape == (8,)
+        assert np.array_equal(col, table[:, k]), name
+    # The same through a loaded Mesh and through one rebuilt from its arrays.
+    m = fmfray.Mesh.load(path)
+    rebuilt = fmfray.Mesh.from_arrays(
+        m.vertices, m.triangles, [m.material_names[0]] * len(m)
+        if len(m.material_names) == 1 else None,
+    )
+    assert fmfray.sweep(m, alpha=alpha, beta=beta, backend="cpu", **opts).to_csv() == text
+    if len(m.material_names) == 1:
+        assert fmfray.sweep(rebuilt, alpha=alpha, beta=beta, backend="cpu", **opts).to_csv() == text
+
+
+def test_mesh_arrays_and_report():
+    m = fmfray.Mesh.load(MESHES / "box_wing.obj")
+    v, t = m.vertices, m.triangles
+    assert v.dtype == np.float64 and v.shape[1] == 3
+    assert t.dtype == np.int64 and t.shape == (len(m), 3)
+    assert m.material_names == ["bus", "array"]
+    rep = m.report
+    assert rep["triangles"] == len(m) and rep["closed"] is True
+    assert fmfray.Mesh.load(MESHES / "cube.obj", scale=2.0).report["total_area_m2"] == pytest.approx(24.0, rel=1e-15)
+    # Materials by name from arrays: the box-wing's own split.
+    mats = ["bus"] * len(m)
+    r = fmfray.sweep(fmfray.Mesh.from_arrays(v, t, mats), alpha=0, beta=0, backend="cpu")
+    assert r["cd"].shape == (1,)
+    assert r.inputs["grid"]["alpha_deg"] == [0.0]
+
+
+def test_bad_inputs_raise_fmfray_error():
+    cube = str(MESHES / "cube.obj")
+    m = fmfray.Mesh.load(cube)
+    cases = [
+        (lambda: fmfray.sweep(cube, alpha=0, speed_ratio=-1), "--speed-ratio"),
+        (lambda: fmfray.sweep(cube, alpha=0, no_such_option=1), "no-such-option"),
+        (lambda: fmfray.sweep(m, alpha=0, scale=2.0), "load option"),
+        (lambda: fmfray.sweep(cube, alpha=[]), "angles"),
+        (lambda: fmfray.sweep(cube, alpha=0, out="x.csv"), "--out"),
+        (lambda: fmfray.sweep(str(MESHES / "missing.obj"), alpha=0), "missing.obj"),
+        (lambda: fmfray.Mesh.from_arrays(np.array([[0.0, 0, 0], [1, 0, 0], [np.nan, 1, 0]]), [[0, 1, 2]]),
+         "non-finite"),
+        (lambda: fmfray.Mesh.from_arrays(np.eye(3), [[0, 1, 3]]), "refers to vertex 3"),
+        (lambda: fmfray.Mesh.from_arrays(np.eye(3)[:, :2], [[0, 1, 2]]), "shape"),
+        (lambda: fmfray.Mesh.from_arrays(np.eye(3), [[0, 1, 2]], ["a", "b"]), "materials"),
+    ]
+    for call, needle in cases:
+        with pytest.raises(fmfray.Error, match=needle.replace("(", r"\(")):
+            call()
+    assert issubclass(fmfray.Error, ValueError)
+
+
+def test_the_gil_is_released_during_a_sweep():
+    ticks = [0]
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks[0] += 1
+            time.sleep(0.0005)
+
+    th = threading.Thread(target=count)
+    th.start()
+    time.sleep(0.05)
+    try:
+        before = ticks[0]
+        t0 = time.perf_counter()
+        r = fmfray.sweep(str(MESHES / "icosphere_4.obj"), alpha="-90:90:10", beta="0:20:10",
+                         shadow="raycast", backend="cpu")
+        elapsed = time.perf_counter() - t0
+        during = ticks[0] - before
+    finally:
+        stop.set()
+        th.join()
+    assert len(r) == 19 * 3
+    # A Python thread keeps counting while the engine runs (with the GIL held it could not:
+    # at most a tick or two at the edges).
+    assert elapsed > 0.05 and during > 20, (elapsed, during)
+
+
+def test_to_pandas():
+    pd = pytest.importorskip("pandas")
+    r = fmfray.sweep(str(MESHES / "cube.obj"), alpha=[0, 45], beta=0, backend="cpu")
+    df = r.to_pandas()
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == r.columns and len(df) == 2
