@@ -54,6 +54,9 @@ class Result:
     @property
     def inputs(self) -> dict[str, Any]:
         """The inputs' JSON record (`inputs` of --format json)."""
+    @property
+    def panel_method(self) -> dict[str, npt.NDArray[np.float64]] | None:
+        """TPMC: the panel method's columns at the same attitudes; None for a sweep."""
 
 def sweep(mesh: Mesh | str | PathLike[str], alpha: float | str | npt.ArrayLike | None = None,
           beta: float | str | npt.ArrayLike | None = None, progress: bool = False,
@@ -61,5 +64,12 @@ def sweep(mesh: Mesh | str | PathLike[str], alpha: float | str | npt.ArrayLike |
     """`fmfray sweep`: every option of the command line as a keyword (`_` for `-`), the same
     defaults and checks; angles [deg] as numbers, sequences/arrays or 'start:end:step'. The GIL
     is released while it runs."""
+
+def tpmc(mesh: Mesh | str | PathLike[str], alpha: float | str | npt.ArrayLike | None = None,
+         beta: float | str | npt.ArrayLike | None = None, progress: bool = False,
+         **options: Any) -> Result:
+    """`fmfray tpmc`: the sweep's columns plus 1σ errors, particles, rays, multi_hit_frac; the
+    same numbers as the command line for the same inputs (streams keyed by seed, attitude,
+    particle). The GIL is released while it runs."""
 
 def version() -> str: ...

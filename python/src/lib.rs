@@ -287,6 +287,8 @@ struct PyResult_ {
     columns: Vec<Vec<f64>>,
     csv: String,
     inputs: String,
+    /// TPMC: the panel method's columns at the same attitudes.
+    panel_method: Option<(Vec<String>, Vec<Vec<f64>>)>,
 }
 
 #[pymethods]
@@ -327,7 +329,21 @@ impl PyResult_ {
         pd.call_method1("DataFrame", (self.to_dict(py)?,))
     }
 
-    /// The database exactly as `fmfray sweep … --format csv` writes it.
+    /// TPMC results: the panel method's columns at the same attitudes (a dict of float64
+    /// arrays); `None` for a sweep.
+    #[getter]
+    fn panel_method<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some((names, cols)) = &self.panel_method else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        for (n, c) in names.iter().zip(cols) {
+            d.set_item(n, c.clone().into_pyarray(py))?;
+        }
+        Ok(Some(d))
+    }
+
+    /// The database exactly as `fmfray sweep|tpmc … --format csv` writes it.
     fn to_csv(&self) -> String {
         self.csv.clone()
     }
@@ -367,21 +383,15 @@ fn columns_of(csv: &str) -> PyResult<(Vec<String>, Vec<Vec<f64>>)> {
     Ok((names, cols))
 }
 
-/// `fmfray sweep`: the attitude database of `mesh` (a `Mesh` or a path) over `alpha` × `beta`
-/// \[deg\] (numbers, sequences/arrays, or `"start:end:step"`), with every option of the command
-/// line as a keyword (`model="cll"`, `alpha_n=0.5`, `shadow="raycast"`, `altitude_km=300`, …;
-/// the same names with `_` for `-`, the same defaults and checks). `progress=True` draws the
-/// command line's progress bar on stderr. The GIL is released while it runs.
-#[pyfunction]
-#[pyo3(signature = (mesh, alpha = None, beta = None, progress = false, **kwargs))]
-fn sweep(
-    py: Python<'_>,
+/// The command line of `command` on `mesh` (a `Mesh` or a path) over `alpha` × `beta`, with
+/// the keyword options; and the `Mesh`'s loaded data when one was given.
+fn command_line(
+    command: &str,
     mesh: &Bound<'_, PyAny>,
     alpha: Option<&Bound<'_, PyAny>>,
     beta: Option<&Bound<'_, PyAny>>,
-    progress: bool,
     kwargs: Option<&Bound<'_, PyDict>>,
-) -> PyResult<PyResult_> {
+) -> PyResult<(Vec<String>, Option<Arc<LoadedMesh>>)> {
     let preloaded: Option<(Arc<LoadedMesh>, PathBuf)> = mesh
         .cast::<PyMesh>()
         .ok()
@@ -390,7 +400,7 @@ fn sweep(
         Some((_, p)) => p.display().to_string(),
         None => mesh.extract::<PathBuf>()?.display().to_string(),
     };
-    let mut argv = vec!["fmfray".to_string(), "sweep".into(), path];
+    let mut argv = vec!["fmfray".to_string(), command.into(), path];
     if let Some(a) = alpha {
         argv.push(format!("--alpha={}", angles(a)?));
     }
@@ -413,7 +423,7 @@ fn sweep(
             }
         }
     }
-    for o in ["--out", "--plot", "--format"] {
+    for o in ["--out", "--plot", "--format", "--panel-out", "--compare"] {
         if argv
             .iter()
             .any(|x| x == o || x.starts_with(&format!("{o}=")))
@@ -423,22 +433,90 @@ fn sweep(
             )));
         }
     }
-    let Command::Sweep(mut a) = parse(&argv)? else {
-        unreachable!("parsed as sweep")
-    };
-    a.quiet = !progress;
-    let loaded = preloaded.map(|m| m.0);
-    let out = py
-        .detach(move || engine::cli::sweep_output(&a, loaded.as_deref()))
-        .map_err(err)?;
-    let csv = out.csv();
+    Ok((argv, preloaded.map(|p| p.0)))
+}
+
+fn result_of(csv: String, inputs: &serde_json::Value) -> PyResult<PyResult_> {
     let (names, columns) = columns_of(&csv)?;
     Ok(PyResult_ {
         names,
         columns,
         csv,
-        inputs: out.inputs.to_string(),
+        inputs: inputs.to_string(),
+        panel_method: None,
     })
+}
+
+/// `fmfray sweep`: the attitude database of `mesh` (a `Mesh` or a path) over `alpha` × `beta`
+/// \[deg\] (numbers, sequences/arrays, or `"start:end:step"`), with every option of the command
+/// line as a keyword (`model="cll"`, `alpha_n=0.5`, `shadow="raycast"`, `altitude_km=300`, …;
+/// the same names with `_` for `-`, the same defaults and checks). `progress=True` draws the
+/// command line's progress bar on stderr. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (mesh, alpha = None, beta = None, progress = false, **kwargs))]
+fn sweep(
+    py: Python<'_>,
+    mesh: &Bound<'_, PyAny>,
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    progress: bool,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyResult_> {
+    let (argv, loaded) = command_line("sweep", mesh, alpha, beta, kwargs)?;
+    let Command::Sweep(mut a) = parse(&argv)? else {
+        unreachable!("parsed as sweep")
+    };
+    a.quiet = !progress;
+    let out = py
+        .detach(move || engine::cli::sweep_output(&a, loaded.as_deref()))
+        .map_err(err)?;
+    result_of(out.csv(), &out.inputs)
+}
+
+/// `fmfray tpmc`: test-particle Monte Carlo (multiple reflections) with the same inputs as
+/// `sweep` plus `particles`, `seed`, `max_bounces`, `batches`, `injection`, `backend`; columns are
+/// the sweep's plus `cd_err` … `cmz_err` (1σ), `particles`, `rays`, `multi_hit_frac`, the CSV the
+/// command line writes; `.panel_method` holds the panel method's rows at the same attitudes.
+/// The random streams are keyed by (seed, attitude, particle): the same inputs give the same
+/// numbers as the command line, bit for bit. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (mesh, alpha = None, beta = None, progress = false, **kwargs))]
+fn tpmc(
+    py: Python<'_>,
+    mesh: &Bound<'_, PyAny>,
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    progress: bool,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyResult_> {
+    let (argv, loaded) = command_line("tpmc", mesh, alpha, beta, kwargs)?;
+    let Command::Tpmc(mut a) = parse(&argv)? else {
+        unreachable!("parsed as tpmc")
+    };
+    a.quiet = !progress;
+    let out = py
+        .detach(move || {
+            let owned;
+            let l = match loaded.as_deref() {
+                Some(l) => l,
+                None => {
+                    owned = a.mesh.load()?;
+                    &owned
+                }
+            };
+            engine::cli::tpmc::tpmc_output(&a, l)
+        })
+        .map_err(err)?;
+    let mut r = result_of(out.csv(), &out.inputs)?;
+    let panel = engine::output::to_csv(
+        &out.result.panel_rows,
+        out.reference.area,
+        out.reference.length,
+        out.q,
+    );
+    let (names, columns) = columns_of(&panel)?;
+    r.panel_method = Some((names, columns));
+    Ok(r)
 }
 
 /// The engine's version.
@@ -453,6 +531,7 @@ fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMesh>()?;
     m.add_class::<PyResult_>()?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(tpmc, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     Ok(())
 }

@@ -132,3 +132,25 @@ def test_to_pandas():
     r = fmfray.sweep(str(MESHES / "cube.obj"), alpha=[0, 45], beta=0, backend="cpu")
     df = r.to_pandas()
     assert isinstance(df, pd.DataFrame) and list(df.columns) == r.columns and len(df) == 2
+
+
+def test_tpmc_equals_the_command_line_bit_for_bit():
+    path = str(MESHES / "box_wing.obj")
+    opts = dict(particles=20000, seed=3, backend="cpu", model="maxwell", accommodation=0.9)
+    r = fmfray.tpmc(path, alpha=[0, 20], beta=45, **opts)
+    text = cli("tpmc", path, "--alpha", "0,20", "--beta", "45", "--particles", "20000", "--seed", "3",
+               "--backend", "cpu", "--model", "maxwell", "--accommodation", "0.9", "-q")
+    assert r.to_csv() == text
+    assert r.columns[-12:] == ["cd_err", "cs_err", "cl_err", "cx_err", "cy_err", "cz_err",
+                               "cmx_err", "cmy_err", "cmz_err", "particles", "rays", "multi_hit_frac"]
+    assert np.all(r["particles"] == 20000) and np.all(r["cd_err"] > 0)
+    pm = r.panel_method
+    assert set(pm) >= {"alpha_deg", "cd"} and pm["cd"].shape == (2,)
+    # The panel method's rows are the sweep's at the same attitudes with the panel shadow rule
+    # TPMC compares against (--shadow, default raycast).
+    s = fmfray.sweep(path, alpha=[0, 20], beta=45, backend="cpu", shadow="raycast",
+                     model="maxwell", accommodation=0.9)
+    assert np.array_equal(pm["cd"], s["cd"])
+    # The same particles through a loaded Mesh.
+    assert fmfray.tpmc(fmfray.Mesh.load(path), alpha=[0, 20], beta=45, **opts).to_csv() == text
+    assert fmfray.sweep(path, alpha=0).panel_method is None

@@ -6,7 +6,7 @@ mod attitude;
 pub mod case;
 pub mod config;
 pub mod env;
-mod tpmc;
+pub mod tpmc;
 pub mod visual;
 
 use crate::database::AngleGrid;

@@ -28,8 +28,83 @@ pub const TPMC_COLUMNS: [&str; 12] = [
     "multi_hit_frac",
 ];
 
-pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
-    let t0 = Instant::now();
+/// A finished TPMC run, before anything is written: what the command line prints and the
+/// Python package returns (the same code for both).
+pub struct TpmcOutput {
+    /// Rows, panel-method rows, totals, time, engine and per-panel fields.
+    pub result: crate::tpmc::job::JobResult,
+    /// Reference area \[m²\] and length \[m\] of the rows.
+    pub reference: crate::aero::Reference,
+    /// Dynamic pressure \[Pa\] with `--altitude-km`.
+    pub q: Option<f64>,
+    /// The options the particles ran with.
+    pub opts: TpmcOptions,
+    /// The JSON record of the inputs (`inputs` of `--format json`).
+    pub inputs: serde_json::Value,
+    /// The mesh report.
+    pub mesh_report: crate::mesh::MeshReport,
+    /// The plot title.
+    pub title: String,
+    /// The panel method's shadow method.
+    pub shadow: String,
+}
+
+impl TpmcOutput {
+    /// The database as `--format csv` writes it: the sweep's columns, then [`TPMC_COLUMNS`].
+    pub fn csv(&self) -> String {
+        let rows = &self.result.rows;
+        let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
+        let extra: Vec<Vec<f64>> = rows.iter().map(extra_columns).collect();
+        to_csv_with(
+            &plain,
+            self.reference.area,
+            self.reference.length,
+            self.q,
+            &TPMC_COLUMNS,
+            &extra,
+        )
+    }
+
+    /// The database as `--format json` writes it.
+    pub fn json(&self) -> Result<String> {
+        let doc = serde_json::json!({
+            "fmfray_version": env!("CARGO_PKG_VERSION"),
+            "command": "tpmc",
+            "inputs": self.inputs,
+            "mesh": self.mesh_report,
+            "rows": self.result.rows,
+            "panel_method": self.result.panel_rows,
+            "seconds": self.result.seconds,
+        });
+        Ok(serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n")
+    }
+
+    /// The `--compare` table.
+    pub fn comparison(&self) -> String {
+        comparison(&self.result.rows, &self.result.panel_rows, &self.shadow)
+    }
+
+    /// The run's one-line summary (engine, ray casts per second, hits per particle).
+    pub fn summary(&self) -> String {
+        let (total, elapsed) = (self.result.total, self.result.seconds);
+        let threads = rayon::current_num_threads();
+        format!(
+            "tpmc ({}): {} attitudes × {} particles: {} ray casts in {elapsed:.2} s = {:.2} M casts/s ({:.2} M/s per CPU thread, {threads} threads); {:.3} hits per particle, {:.2} % of hitting molecules hit more than once",
+            self.result.engine,
+            self.result.rows.len(),
+            self.opts.particles,
+            total.rays,
+            total.rays as f64 / elapsed / 1e6,
+            total.rays as f64 / elapsed / 1e6 / threads as f64,
+            total.hits as f64 / total.particles as f64,
+            100.0 * total.multi_hit_particles as f64 / total.hit_particles.max(1) as f64,
+        )
+    }
+}
+
+/// The grid, and every output path and extension, checked before any work (the mesh is not
+/// loaded yet).
+fn checked(a: &TpmcArgs) -> Result<AngleGrid> {
     let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
     check_database_format(&a.format)?;
     crate::output::check_outputs(
@@ -56,6 +131,14 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
             ));
         }
     }
+    Ok(grid)
+}
+
+/// Sets up and runs `tpmc` on `loaded` (checks, flows, reference, shadow method for the
+/// comparison, backend, particles) without writing anything. Output paths are checked up
+/// front; the input echo, the estimate and progress go to stderr unless `a.quiet`.
+pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<TpmcOutput> {
+    let grid = checked(a)?;
     let opts = TpmcOptions {
         particles: a.particles,
         seed: a.seed,
@@ -64,7 +147,6 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         injection: a.injection.parse()?,
     };
     let shadow_kind: ShadowKind = a.shadow.parse()?;
-    let loaded = a.mesh.load()?;
     let (flows, environment, accommodation_note) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
     if flows.len() != 1 {
         return Err(Error::parameter(
@@ -74,14 +156,14 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         ));
     }
     let flow = &flows[0].1;
-    let choice = a.reference.resolve(&loaded)?;
+    let choice = a.reference.resolve(loaded)?;
     let reference = choice.reference;
     let engine = Tpmc::new(&loaded.panels, &flow.laws)?;
     let shadow = shadow_kind.build(&loaded.panels, &Default::default(), Default::default())?;
     let echo = Echo {
         command: "tpmc",
         mesh: &a.mesh.mesh,
-        loaded: &loaded,
+        loaded,
         flows: &flows,
         environment: environment.as_ref(),
         accommodation_note: accommodation_note.as_deref(),
@@ -136,82 +218,69 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         }
     };
     drop(progress);
-    let (rows, panel_rows, total, elapsed) = (
-        &result.rows,
-        &result.panel_rows,
-        result.total,
-        result.seconds,
+    let inputs = super::inputs_json(
+        &echo,
+        a.case_file.as_deref(),
+        serde_json::json!({ "tpmc": opts, "backend": result.engine }),
     );
-    let engine_name = &result.engine;
+    Ok(TpmcOutput {
+        reference,
+        q: environment.as_ref().map(|e| e.dynamic_pressure),
+        opts,
+        inputs,
+        mesh_report: loaded.report.clone(),
+        title: format!(
+            "{} — TPMC, {} kernel, ± 1σ",
+            a.mesh.label(),
+            flow.model.name()
+        ),
+        shadow: shadow.name().to_string(),
+        result,
+    })
+}
+
+pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
+    let t0 = Instant::now();
+    checked(&a)?;
+    let loaded = a.mesh.load()?;
+    let out = tpmc_output(&a, &loaded)?;
     if !a.quiet {
-        let threads = rayon::current_num_threads();
-        eprintln!(
-            "tpmc ({engine_name}): {n_att} attitudes × {} particles: {} ray casts in {elapsed:.2} s = {:.2} M casts/s ({:.2} M/s per CPU thread, {threads} threads); {:.3} hits per particle, {:.2} % of hitting molecules hit more than once",
-            opts.particles,
-            total.rays,
-            total.rays as f64 / elapsed / 1e6,
-            total.rays as f64 / elapsed / 1e6 / threads as f64,
-            total.hits as f64 / total.particles as f64,
-            100.0 * total.multi_hit_particles as f64 / total.hit_particles.max(1) as f64,
-        );
+        eprintln!("{}", out.summary());
     }
-    for w in result.warnings(&opts) {
+    for w in out.result.warnings(&out.opts) {
         eprintln!("fmfray: warning: {w}");
     }
-    let q = environment.as_ref().map(|e| e.dynamic_pressure);
-    let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
     let data = if a.format == "csv" {
-        let extra: Vec<Vec<f64>> = rows.iter().map(extra_columns).collect();
-        to_csv_with(
-            &plain,
-            reference.area,
-            reference.length,
-            q,
-            &TPMC_COLUMNS,
-            &extra,
-        )
+        out.csv()
     } else {
-        let doc = serde_json::json!({
-            "fmfray_version": env!("CARGO_PKG_VERSION"),
-            "command": "tpmc",
-            "inputs": super::inputs_json(&echo, a.case_file.as_deref(), serde_json::json!({ "tpmc": opts, "backend": engine_name })),
-            "mesh": loaded.report,
-            "rows": rows,
-            "panel_method": panel_rows,
-            "seconds": elapsed,
-        });
-        serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
+        out.json()?
     };
     // The database and the plot are made before either is written, then written together
     // (the per-panel file, checked up front, follows).
+    let rows = &out.result.rows;
+    let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
     let errors: Vec<_> = rows.iter().map(|r| r.error).collect();
-    let title = format!(
-        "{} — TPMC, {} kernel, ± 1σ",
-        a.mesh.label(),
-        flow.model.name()
-    );
     let plot_rows = super::visual::plot_rows(&plain, Some(&errors));
     super::visual::write_database_and_plot(
         a.out.as_deref(),
         &data,
         a.plot
             .as_deref()
-            .map(|p| (p, &plot_rows[..], title.as_str())),
+            .map(|p| (p, &plot_rows[..], out.title.as_str())),
     )?;
     if a.compare {
-        emit(None, &comparison(rows, panel_rows, shadow.name()))?;
+        emit(None, &out.comparison())?;
     } else if a.out.is_none() {
         emit(None, &data)?;
     }
-    if let (Some(path), Some((fields, hits))) = (&a.panel_out, &result.fields) {
-        let (al, be) = grid.attitudes()[0];
+    if let (Some(path), Some((fields, hits))) = (&a.panel_out, &out.result.fields) {
+        let (al, be) = (rows[0].row.alpha_deg, rows[0].row.beta_deg);
         let title = format!(
             "fmfray tpmc {} alpha_deg={al} beta_deg={be} particles={}",
             a.mesh.mesh.display(),
-            opts.particles
+            out.opts.particles
         );
-        let q = environment.as_ref().map(|e| e.dynamic_pressure);
-        write_panel_out(path, &loaded, fields, hits, q, &title)?;
+        write_panel_out(path, &loaded, fields, hits, out.q, &title)?;
     }
     if !a.quiet {
         eprintln!("tpmc: total {:.2} s", t0.elapsed().as_secs_f64());
