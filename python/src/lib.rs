@@ -59,15 +59,14 @@ fn options(kwargs: Option<&Bound<'_, PyDict>>, argv: &mut Vec<String>) -> PyResu
         if v.is_none() {
             continue;
         }
+        // `--name=value`, so that a value starting with `-` is never read as an option.
         if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
             for item in v.try_iter()? {
-                argv.push(name.clone());
-                argv.push(item?.str()?.to_string());
+                argv.push(format!("{name}={}", item?.str()?));
             }
             continue;
         }
-        argv.push(name);
-        argv.push(v.str()?.to_string());
+        argv.push(format!("{name}={}", v.str()?));
     }
     Ok(())
 }
@@ -416,7 +415,10 @@ fn command_line(
             "--drop-degenerate",
             "--drop-duplicates",
         ] {
-            if argv.iter().any(|x| x == o) {
+            if argv
+                .iter()
+                .any(|x| x == o || x.starts_with(&format!("{o}=")))
+            {
                 return Err(Error::new_err(format!(
                     "{o} is a load option: give it to Mesh.load or Mesh.from_arrays, or pass a path"
                 )));

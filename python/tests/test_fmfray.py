@@ -30,6 +30,8 @@ def cli(*args):
     "mesh,opts,cli_opts",
     [
         ("cube.obj", {}, []),
+        ("cubesat_3u_panels.obj", {"ref_point": "-0.05,0,0", "material": ["panel:accommodation=0.8"]},
+         ["--ref-point=-0.05,0,0", "--material", "panel:accommodation=0.8"]),
         ("box_wing.obj", {"shadow": "panel", "model": "cll", "alpha_n": 0.5, "sigma_t": 0.8},
          ["--shadow", "panel", "--model", "cll", "--alpha-n", "0.5", "--sigma-t", "0.8"]),
         ("cubesat_3u_panels.obj", {"shadow": "raycast", "altitude_km": 300, "date": "2014-06-01"},
