@@ -2527,3 +2527,115 @@ fn pictures_have_clean_ticks_free_legends_and_honest_responses() {
     let ticks: Vec<f64> = resp.texts.iter().filter_map(|t| t.parse().ok()).collect();
     assert!(ticks.iter().all(|v| v.abs() <= 30.0), "{ticks:?}");
 }
+
+/// Issue 16: `sweep --shard K/N` computes contiguous parts of the attitude list and `merge`
+/// joins them — given in any order — into the whole run's database byte for byte, as CSV and
+/// as JSON (with ray-cast shadows and NRLMSISE-00, so every input is recorded); missing,
+/// repeated or foreign parts are refused.
+#[test]
+fn shards_merge_into_the_whole_run() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |n: &str| d.path().join(n).to_str().unwrap().to_string();
+    let base = [
+        "sweep",
+        "meshes/box_wing.obj",
+        "--alpha=-20:20:5",
+        "--beta",
+        "0,10,20",
+        "--shadow",
+        "raycast",
+        "--altitude-km",
+        "300",
+        "--backend",
+        "cpu",
+        "-q",
+    ];
+    let run = |extra: &[&str]| {
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend(extra);
+        let o = fmfray(&a);
+        assert!(o.status.success(), "{a:?}: {}", stderr(&o));
+        stdout(&o)
+    };
+    let whole_csv = run(&[]);
+    let whole_json = run(&["--format", "json"]);
+    let n = 4;
+    let parts: Vec<String> = (1..=n).map(|k| p(&format!("part{k}.json"))).collect();
+    for (k, path) in parts.iter().enumerate() {
+        let shard = format!("{}/{n}", k + 1);
+        run(&["--shard", &shard, "--format", "json", "--out", path]);
+    }
+    let shuffled = [&parts[2], &parts[0], &parts[3], &parts[1]];
+    let mut args = vec!["merge"];
+    args.extend(shuffled.iter().map(|s| s.as_str()));
+    let o = fmfray(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o), whole_csv, "merged CSV");
+    args.extend(["--format", "json"]);
+    let o = fmfray(&args);
+    assert_eq!(stdout(&o), whole_json, "merged JSON");
+    // Refused: a missing part, a part twice, a part of another run, a whole run, bad shards.
+    fails(
+        &["merge", &parts[0], &parts[1], &parts[2]],
+        &["3 of 4 parts"],
+    );
+    fails(
+        &["merge", &parts[0], &parts[0], &parts[1], &parts[2]],
+        &["part 2"],
+    );
+    let other = p("other.json");
+    let o = fmfray(&[
+        "sweep",
+        "meshes/box_wing.obj",
+        "--alpha=-20:20:5",
+        "--beta",
+        "0,10,20",
+        "--shadow",
+        "raycast",
+        "--altitude-km",
+        "310",
+        "--backend",
+        "cpu",
+        "-q",
+        "--shard",
+        "2/4",
+        "--format",
+        "json",
+        "--out",
+        &other,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    fails(
+        &["merge", &parts[0], &other, &parts[2], &parts[3]],
+        &["other inputs"],
+    );
+    let whole = p("whole.json");
+    std::fs::write(&whole, &whole_json).unwrap();
+    fails(&["merge", &whole], &["not a part"]);
+    fails(
+        &["sweep", "meshes/cube.obj", "--shard", "0/3"],
+        &["--shard"],
+    );
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--alpha",
+            "0,1",
+            "--shard",
+            "1/3",
+        ],
+        &["N ≤ 2"],
+    );
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--shard",
+            "1/2",
+            "--plot",
+            &p("x.png"),
+        ],
+        &["--plot"],
+    );
+}

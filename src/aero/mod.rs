@@ -93,7 +93,7 @@ impl std::ops::Add for PanelSums {
 }
 
 /// The coefficients of one attitude.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Coefficients {
     /// Drag coefficient `C_D` (wind frame).
     pub cd: f64,

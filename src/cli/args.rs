@@ -49,6 +49,8 @@ pub enum Command {
     Panels(Box<PanelsArgs>),
     /// Plot C_D, C_L, C_S and C_m over α, one curve per β, from a database CSV (.png or .svg).
     Plot(PlotArgs),
+    /// Join the parts of `sweep --shard K/N --format json` into the whole run's database.
+    Merge(MergeArgs),
     /// Picture of the mesh coloured by a panel field, with a colour bar (.png).
     Render(Box<RenderArgs>),
     /// Run a case file (TOML): every option of sweep, tpmc, panels, render, stability, dumping and
@@ -428,6 +430,11 @@ pub struct SweepArgs {
     /// on the CPU the dispatch stage holds the shadows too).
     #[arg(long)]
     pub timing: bool,
+    /// Compute only part K of N of the attitudes (K/N, 1 ≤ K ≤ N): contiguous ranges of the
+    /// β-major list, for a job array on a cluster; `fmfray merge` joins the parts (written with
+    /// `--format json`) into the whole run's database, bit for bit.
+    #[arg(long)]
+    pub shard: Option<String>,
     /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
     #[arg(skip)]
     pub quiet: bool,
@@ -564,6 +571,20 @@ pub struct PanelsArgs {
     /// The case file this run came from (set by `fmfray run`).
     #[arg(long, hide = true)]
     pub case_file: Option<PathBuf>,
+}
+
+/// `fmfray merge`.
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The parts: JSON databases of `fmfray sweep --shard K/N --format json`, in any order.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Output format of the whole database: csv or json.
+    #[arg(long, default_value = "csv")]
+    pub format: String,
+    /// Output file [default: stdout].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// `fmfray plot`.

@@ -52,6 +52,7 @@ pub fn run(cli: Cli) -> Result<()> {
             visual::panels(*a)
         }
         Command::Plot(a) => visual::plot(a),
+        Command::Merge(a) => merge(a),
         Command::Render(mut a) => {
             a.at.quiet = quiet;
             visual::render(*a)
@@ -315,6 +316,22 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
             &[crate::plot::ImageFormat::Png, crate::plot::ImageFormat::Svg],
         )?;
     }
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    if shard.is_some() && a.plot.is_some() {
+        return Err(Error::parameter(
+            "--plot",
+            "given with --shard",
+            "no --plot for a part: merge the parts (fmfray merge), then fmfray plot",
+        ));
+    }
+    let (pieces, shard_record) = match shard {
+        Some((k, n)) => {
+            let (first, count, pieces) = grid.shard(k, n)?;
+            let record = serde_json::json!({ "k": k, "n": n, "first": first, "count": count });
+            (pieces, Some(record))
+        }
+        None => (vec![grid.clone()], None),
+    };
     let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
     let owned;
     let loaded = match preloaded {
@@ -347,7 +364,7 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
         shadow: shadow.name(),
     };
     echo_inputs(&echo, a.quiet);
-    let n = grid.alpha_deg.len() * grid.beta_deg.len();
+    let n: usize = pieces.iter().map(|p| p.attitudes().len()).sum();
     let progress = Progress::new(n * flows.len(), "attitudes", a.quiet);
     let t_setup = t0.elapsed();
     // upload, shadow, dispatch (CPU: shadow and sums together), readback
@@ -365,36 +382,42 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
             shadow: shadow.as_ref(),
             reference,
         };
-        let rows = match &backend {
-            #[cfg(feature = "gpu")]
-            Backend::Gpu(ctx) => {
-                let (rows, t) = crate::gpu::sweep_with_progress(ctx, &case, &grid, None, &|d| {
-                    progress.tick(k * n + d)
-                })?;
-                stages[0] += t.upload;
-                stages[1] += t.shadow;
-                stages[2] += t.dispatch;
-                stages[3] += t.readback;
-                backend_name = format!("gpu: {}", ctx.info.name);
-                rows
-            }
-            Backend::Cpu => {
-                let t = Instant::now();
-                let rows = case.sweep(&grid, &|d| progress.tick(k * n + d))?;
-                stages[2] += t.elapsed();
-                rows
-            }
-        };
+        let mut rows = Vec::with_capacity(n);
+        for piece in &pieces {
+            let base = k * n + rows.len();
+            let mut part = match &backend {
+                #[cfg(feature = "gpu")]
+                Backend::Gpu(ctx) => {
+                    let (rows, t) =
+                        crate::gpu::sweep_with_progress(ctx, &case, piece, None, &|d| {
+                            progress.tick(base + d)
+                        })?;
+                    stages[0] += t.upload;
+                    stages[1] += t.shadow;
+                    stages[2] += t.dispatch;
+                    stages[3] += t.readback;
+                    backend_name = format!("gpu: {}", ctx.info.name);
+                    rows
+                }
+                Backend::Cpu => {
+                    let t = Instant::now();
+                    let rows = case.sweep(piece, &|d| progress.tick(base + d))?;
+                    stages[2] += t.elapsed();
+                    rows
+                }
+            };
+            rows.append(&mut part);
+        }
         weighted.push((*w, rows));
     }
     drop(progress);
     let rows = crate::database::combine(&weighted);
     crate::database::check_finite(&rows)?;
-    let inputs = inputs_json(
-        &echo,
-        a.case_file.as_deref(),
-        serde_json::json!({ "backend": backend_name }),
-    );
+    let mut extra = serde_json::json!({ "backend": backend_name });
+    if let Some(s) = shard_record {
+        extra["shard"] = s;
+    }
+    let inputs = inputs_json(&echo, a.case_file.as_deref(), extra);
     Ok(SweepOutput {
         rows,
         reference,
@@ -406,6 +429,144 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
         backend_name,
         panels: loaded.panels.panels.len(),
     })
+}
+
+/// `K/N` of `--shard`.
+fn parse_shard(text: &str) -> Result<(usize, usize)> {
+    let bad = || Error::parameter("--shard", text, "K/N with integers 1 ≤ K ≤ N, e.g. 3/16");
+    let (k, n) = text.split_once('/').ok_or_else(bad)?;
+    let (k, n) = (
+        k.trim().parse::<usize>().map_err(|_| bad())?,
+        n.trim().parse::<usize>().map_err(|_| bad())?,
+    );
+    if k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// `fmfray merge`: reads the parts, checks that they are the `N` parts of one run (the same
+/// inputs apart from `shard`, the same version, each `K` once, contiguous), and writes the
+/// whole run's database with the same code as `sweep` (rows read back bit for bit: the JSON
+/// numbers are shortest round-trip decimals, parsed exactly).
+fn merge(a: args::MergeArgs) -> Result<()> {
+    check_database_format(&a.format)?;
+    crate::output::check_outputs(&[("--out", a.out.as_deref())], Some(&a.format))?;
+    struct Part {
+        k: usize,
+        n: usize,
+        first: usize,
+        count: usize,
+        rows: Vec<crate::database::Row>,
+        inputs: serde_json::Value,
+        doc: serde_json::Value,
+    }
+    let mut parts = Vec::with_capacity(a.parts.len());
+    for path in &a.parts {
+        let bad = |what: String| {
+            Error::Input(format!(
+                "{}: {what} (expected a part written by fmfray sweep --shard K/N --format json)",
+                path.display()
+            ))
+        };
+        let text = crate::input::read_text(path, "database part", 16 << 30)?;
+        let mut doc: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        if doc["command"] != "sweep" {
+            return Err(bad("not a sweep database".into()));
+        }
+        let mut inputs = doc["inputs"].take();
+        let shard = inputs
+            .as_object_mut()
+            .and_then(|o| o.remove("shard"))
+            .ok_or_else(|| bad("no inputs.shard: a whole run, not a part".into()))?;
+        let num = |key: &str| {
+            shard[key]
+                .as_u64()
+                .map(|x| x as usize)
+                .ok_or_else(|| bad(format!("inputs.shard.{key} missing")))
+        };
+        let rows: Vec<crate::database::Row> =
+            serde_json::from_value(doc["rows"].take()).map_err(|e| bad(format!("rows: {e}")))?;
+        parts.push(Part {
+            k: num("k")?,
+            n: num("n")?,
+            first: num("first")?,
+            count: num("count")?,
+            rows,
+            inputs,
+            doc,
+        });
+    }
+    parts.sort_by_key(|p| p.k);
+    let n = parts[0].n;
+    let name = |p: &Part| a.parts[0].with_file_name(format!("part {}/{}", p.k, p.n));
+    let mut next = 0;
+    for (i, p) in parts.iter().enumerate() {
+        let what = name(p).display().to_string();
+        if p.n != n || p.k != i + 1 {
+            return Err(Error::Input(format!(
+                "parts of {n}: expected part {} next, found {what}; give each of the {n} parts once",
+                i + 1
+            )));
+        }
+        if p.first != next || p.rows.len() != p.count {
+            return Err(Error::Input(format!(
+                "{what}: rows {}..{} with {} rows do not follow the previous part (row {next})",
+                p.first,
+                p.first + p.count,
+                p.rows.len()
+            )));
+        }
+        if p.inputs != parts[0].inputs || p.doc["fmfray_version"] != parts[0].doc["fmfray_version"]
+        {
+            return Err(Error::Input(format!(
+                "{what} was run with other inputs or another fmfray version than part 1; parts of one run only"
+            )));
+        }
+        next += p.count;
+    }
+    if parts.len() != n {
+        return Err(Error::Input(format!(
+            "{} of {n} parts given; give all {n}",
+            parts.len()
+        )));
+    }
+    let inputs = parts[0].inputs.clone();
+    let f = |v: &serde_json::Value| {
+        v.as_f64()
+            .ok_or_else(|| Error::Input("inputs.reference is not a number".into()))
+    };
+    let reference = crate::aero::Reference {
+        area: f(&inputs["reference"]["area"])?,
+        length: f(&inputs["reference"]["length"])?,
+        point_body: [0, 1, 2].map(|i| inputs["reference"]["point_body"][i].as_f64().unwrap_or(0.0)),
+    };
+    let q = inputs["environment"]["dynamic_pressure"].as_f64();
+    let mesh_report: crate::mesh::MeshReport = serde_json::from_value(parts[0].doc["mesh"].clone())
+        .map_err(|e| Error::Input(format!("mesh report: {e}")))?;
+    let rows: Vec<crate::database::Row> = parts.into_iter().flat_map(|p| p.rows).collect();
+    crate::database::check_finite(&rows)?;
+    let out = SweepOutput {
+        rows,
+        reference,
+        q,
+        inputs,
+        mesh_report,
+        title: String::new(),
+        stages: [std::time::Duration::ZERO; 6],
+        backend_name: String::new(),
+        panels: 0,
+    };
+    let text = if a.format == "csv" {
+        out.csv()
+    } else {
+        out.json()?
+    };
+    match &a.out {
+        Some(p) => write_atomic(p, text.as_bytes()),
+        None => emit(None, &text),
+    }
 }
 
 fn sweep(a: SweepArgs) -> Result<()> {

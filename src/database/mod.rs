@@ -107,10 +107,60 @@ impl AngleGrid {
             .flat_map(|&b| self.alpha_deg.iter().map(move |&a| (a, b)))
             .collect()
     }
+
+    /// The attitudes `first..first + count` of the β-major list of part `k` of `n` (1-based):
+    /// `first = (k − 1)·N/n`, the next part's first is the end, so the parts tile the grid in
+    /// order. Returned as at most three product grids (a partial β row, whole rows, a partial
+    /// row) whose attitudes, concatenated, are exactly that range.
+    pub fn shard(&self, k: usize, n: usize) -> Result<(usize, usize, Vec<AngleGrid>)> {
+        let (na, total) = (
+            self.alpha_deg.len(),
+            self.alpha_deg.len() * self.beta_deg.len(),
+        );
+        if !(1 <= k && k <= n && n <= total) {
+            return Err(Error::parameter(
+                "--shard",
+                format!("{k}/{n}"),
+                &format!("K/N with 1 ≤ K ≤ N ≤ {total} (the grid's attitudes)"),
+            ));
+        }
+        let (s, e) = ((k - 1) * total / n, k * total / n);
+        let mut pieces: Vec<AngleGrid> = Vec::new();
+        let mut whole: Vec<f64> = Vec::new();
+        for b in s / na..=(e - 1) / na {
+            let a0 = if b == s / na { s % na } else { 0 };
+            let a1 = if b == (e - 1) / na {
+                (e - 1) % na + 1
+            } else {
+                na
+            };
+            if a0 == 0 && a1 == na {
+                whole.push(self.beta_deg[b]);
+                continue;
+            }
+            if !whole.is_empty() {
+                pieces.push(AngleGrid {
+                    alpha_deg: self.alpha_deg.clone(),
+                    beta_deg: std::mem::take(&mut whole),
+                });
+            }
+            pieces.push(AngleGrid {
+                alpha_deg: self.alpha_deg[a0..a1].to_vec(),
+                beta_deg: vec![self.beta_deg[b]],
+            });
+        }
+        if !whole.is_empty() {
+            pieces.push(AngleGrid {
+                alpha_deg: self.alpha_deg.clone(),
+                beta_deg: whole,
+            });
+        }
+        Ok((s, e - s, pieces))
+    }
 }
 
 /// One row of the database.
-#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Row {
     /// Angle of attack \[deg\].
     pub alpha_deg: f64,
@@ -338,4 +388,35 @@ pub fn combine(parts: &[(f64, Vec<Row>)]) -> Vec<Row> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AngleGrid;
+
+    /// Every part of every split of a 7 × 3 grid is the β-major range it claims, as at most
+    /// three product grids, and the parts tile the grid in order; bad splits are refused.
+    #[test]
+    fn shards_tile_the_grid_in_order() {
+        let g = AngleGrid {
+            alpha_deg: vec![-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0],
+            beta_deg: vec![0.0, 15.0, 30.0],
+        };
+        let all = g.attitudes();
+        for n in 1..=all.len() {
+            let mut next = 0;
+            for k in 1..=n {
+                let (first, count, pieces) = g.shard(k, n).unwrap();
+                assert_eq!(first, next, "{k}/{n}");
+                assert!(count >= 1 && pieces.len() <= 3, "{k}/{n}: {pieces:?}");
+                let got: Vec<(f64, f64)> = pieces.iter().flat_map(|p| p.attitudes()).collect();
+                assert_eq!(got, all[first..first + count], "{k}/{n}");
+                next = first + count;
+            }
+            assert_eq!(next, all.len(), "n = {n}");
+        }
+        for (k, n) in [(0, 3), (4, 3), (1, 22)] {
+            assert!(g.shard(k, n).is_err(), "{k}/{n}");
+        }
+    }
 }
