@@ -2638,4 +2638,40 @@ fn shards_merge_into_the_whole_run() {
         ],
         &["--plot"],
     );
+    // TPMC: the streams stay keyed by the attitude's index in the whole grid, so the merged
+    // CSV is the whole run's byte for byte (its JSON differs only in the wall time).
+    let tpmc = [
+        "tpmc",
+        "meshes/box_wing.obj",
+        "--alpha",
+        "0,10,20",
+        "--beta",
+        "0,45",
+        "--particles",
+        "20000",
+        "--backend",
+        "cpu",
+        "-q",
+    ];
+    let o = fmfray(&tpmc);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let whole = stdout(&o);
+    let tparts: Vec<String> = (1..=3).map(|k| p(&format!("tpmc{k}.json"))).collect();
+    for (k, path) in tparts.iter().enumerate() {
+        let mut a = tpmc.to_vec();
+        let shard = format!("{}/3", k + 1);
+        a.extend(["--shard", &shard, "--format", "json", "--out", path]);
+        let o = fmfray(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = fmfray(&["merge", &tparts[1], &tparts[2], &tparts[0]]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o), whole, "merged TPMC CSV");
+    fails(
+        &["merge", &tparts[0], &parts[1], &tparts[2]],
+        &["parts of 3"],
+    );
+    let mut a = tpmc.to_vec();
+    a.extend(["--shard", "1/2", "--compare"]);
+    fails(&a, &["--compare"]);
 }

@@ -810,3 +810,77 @@ fn stacked_copies_change_nothing_and_cost_nothing() {
         "ray engine",
     );
 }
+
+/// A part of a grid run with `first_attitude` = its first attitude's index in the whole grid
+/// gives the whole run's rows, errors and counts bit for bit, on the CPU engine and on the ray
+/// engine (their random streams are keyed by that index), which is what `--shard` relies on.
+#[test]
+fn a_part_of_the_grid_equals_the_whole_run() {
+    let (m, _) = generate::box_wing().unwrap();
+    let p = m.panels();
+    let law = maxwell(6.0, 0.3, 0.8);
+    let t = Tpmc::new(&p, &[law, law]).unwrap();
+    let r = reference(1.0, 1.0);
+    let whole = AngleGrid {
+        alpha_deg: vec![0.0, 10.0, 20.0],
+        beta_deg: vec![0.0, 30.0],
+    };
+    // Attitudes 2..5 of the β-major list: α = 20 at β = 0, then the β = 30 row's first two.
+    let parts = [
+        (
+            2,
+            AngleGrid {
+                alpha_deg: vec![20.0],
+                beta_deg: vec![0.0],
+            },
+        ),
+        (
+            3,
+            AngleGrid {
+                alpha_deg: vec![0.0, 10.0],
+                beta_deg: vec![30.0],
+            },
+        ),
+    ];
+    let opts = TpmcOptions {
+        particles: 20_000,
+        ..Default::default()
+    };
+    let bvh = std::sync::Arc::new(t.bvh().unwrap());
+    let twin = fmfray::rays::TwinRays::new(bvh.clone());
+    type Run<'a> = &'a dyn Fn(&AngleGrid, &TpmcOptions) -> Vec<TpmcRow>;
+    let engines: [(&str, Run); 2] = [
+        ("cpu", &|g, o| t.run(g, &r, o, &|_| {}).unwrap()),
+        ("twin", &|g, o| {
+            t.run_on(&bvh, &twin, g, &r, o, &|_| {}).unwrap()
+        }),
+    ];
+    for (name, run) in engines {
+        let all = run(&whole, &opts);
+        let mut got = Vec::new();
+        for (first, g) in &parts {
+            got.extend(run(
+                g,
+                &TpmcOptions {
+                    first_attitude: *first,
+                    ..opts
+                },
+            ));
+        }
+        for (x, y) in got.iter().zip(&all[2..5]) {
+            assert_eq!(
+                to_array(&x.row.coefficients),
+                to_array(&y.row.coefficients),
+                "{name}"
+            );
+            assert_eq!(to_array(&x.error), to_array(&y.error), "{name}");
+            assert_eq!(x.stats, y.stats, "{name}");
+        }
+        // Without the offset the streams differ.
+        let plain = run(&parts[1].1, &opts);
+        assert_ne!(
+            to_array(&plain[0].row.coefficients),
+            to_array(&all[3].row.coefficients)
+        );
+    }
+}

@@ -507,6 +507,11 @@ pub struct TpmcArgs {
     /// Output file (written whole or not at all) [default: stdout].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Compute only part K of N of the attitudes (K/N), as `sweep --shard`; the random
+    /// streams stay keyed by each attitude's index in the whole grid, so `fmfray merge` of the
+    /// parts gives the whole run's CSV bit for bit.
+    #[arg(long)]
+    pub shard: Option<String>,
     /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
     #[arg(skip)]
     pub quiet: bool,

@@ -445,10 +445,10 @@ fn parse_shard(text: &str) -> Result<(usize, usize)> {
     Ok((k, n))
 }
 
-/// `fmfray merge`: reads the parts, checks that they are the `N` parts of one run (the same
-/// inputs apart from `shard`, the same version, each `K` once, contiguous), and writes the
-/// whole run's database with the same code as `sweep` (rows read back bit for bit: the JSON
-/// numbers are shortest round-trip decimals, parsed exactly).
+/// `fmfray merge`: reads the parts, checks that they are the `N` parts of one run (one
+/// command, the same inputs apart from `shard`, the same version, each `K` once, contiguous),
+/// and writes the whole run's database with the same code as `sweep` / `tpmc` (rows read back
+/// bit for bit: the JSON numbers are shortest round-trip decimals, parsed exactly).
 fn merge(a: args::MergeArgs) -> Result<()> {
     check_database_format(&a.format)?;
     crate::output::check_outputs(&[("--out", a.out.as_deref())], Some(&a.format))?;
@@ -457,23 +457,22 @@ fn merge(a: args::MergeArgs) -> Result<()> {
         n: usize,
         first: usize,
         count: usize,
-        rows: Vec<crate::database::Row>,
-        inputs: serde_json::Value,
         doc: serde_json::Value,
+        inputs: serde_json::Value,
     }
     let mut parts = Vec::with_capacity(a.parts.len());
     for path in &a.parts {
         let bad = |what: String| {
             Error::Input(format!(
-                "{}: {what} (expected a part written by fmfray sweep --shard K/N --format json)",
+                "{}: {what} (expected a part written by fmfray sweep|tpmc --shard K/N --format json)",
                 path.display()
             ))
         };
         let text = crate::input::read_text(path, "database part", 16 << 30)?;
         let mut doc: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
-        if doc["command"] != "sweep" {
-            return Err(bad("not a sweep database".into()));
+        if doc["command"] != "sweep" && doc["command"] != "tpmc" {
+            return Err(bad("not a sweep or tpmc database".into()));
         }
         let mut inputs = doc["inputs"].take();
         let shard = inputs
@@ -486,42 +485,44 @@ fn merge(a: args::MergeArgs) -> Result<()> {
                 .map(|x| x as usize)
                 .ok_or_else(|| bad(format!("inputs.shard.{key} missing")))
         };
-        let rows: Vec<crate::database::Row> =
-            serde_json::from_value(doc["rows"].take()).map_err(|e| bad(format!("rows: {e}")))?;
+        let rows = doc["rows"].as_array().map_or(0, Vec::len);
+        let count = num("count")?;
+        if rows != count {
+            return Err(bad(format!("{rows} rows for a part of {count}")));
+        }
         parts.push(Part {
             k: num("k")?,
             n: num("n")?,
             first: num("first")?,
-            count: num("count")?,
-            rows,
-            inputs,
+            count,
             doc,
+            inputs,
         });
     }
     parts.sort_by_key(|p| p.k);
     let n = parts[0].n;
-    let name = |p: &Part| a.parts[0].with_file_name(format!("part {}/{}", p.k, p.n));
     let mut next = 0;
     for (i, p) in parts.iter().enumerate() {
-        let what = name(p).display().to_string();
+        let what = format!("part {}/{}", p.k, p.n);
         if p.n != n || p.k != i + 1 {
             return Err(Error::Input(format!(
                 "parts of {n}: expected part {} next, found {what}; give each of the {n} parts once",
                 i + 1
             )));
         }
-        if p.first != next || p.rows.len() != p.count {
+        if p.first != next {
             return Err(Error::Input(format!(
-                "{what}: rows {}..{} with {} rows do not follow the previous part (row {next})",
+                "{what}: rows {}..{} do not follow the previous part (row {next})",
                 p.first,
-                p.first + p.count,
-                p.rows.len()
+                p.first + p.count
             )));
         }
-        if p.inputs != parts[0].inputs || p.doc["fmfray_version"] != parts[0].doc["fmfray_version"]
+        if p.inputs != parts[0].inputs
+            || p.doc["fmfray_version"] != parts[0].doc["fmfray_version"]
+            || p.doc["command"] != parts[0].doc["command"]
         {
             return Err(Error::Input(format!(
-                "{what} was run with other inputs or another fmfray version than part 1; parts of one run only"
+                "{what} was run with other inputs, command or fmfray version than part 1; parts of one run only"
             )));
         }
         next += p.count;
@@ -533,35 +534,76 @@ fn merge(a: args::MergeArgs) -> Result<()> {
         )));
     }
     let inputs = parts[0].inputs.clone();
-    let f = |v: &serde_json::Value| {
-        v.as_f64()
-            .ok_or_else(|| Error::Input("inputs.reference is not a number".into()))
-    };
+    let input = |e: serde_json::Error| Error::Input(format!("merging the parts: {e}"));
     let reference = crate::aero::Reference {
-        area: f(&inputs["reference"]["area"])?,
-        length: f(&inputs["reference"]["length"])?,
+        area: inputs["reference"]["area"].as_f64().unwrap_or(f64::NAN),
+        length: inputs["reference"]["length"].as_f64().unwrap_or(f64::NAN),
         point_body: [0, 1, 2].map(|i| inputs["reference"]["point_body"][i].as_f64().unwrap_or(0.0)),
     };
     let q = inputs["environment"]["dynamic_pressure"].as_f64();
-    let mesh_report: crate::mesh::MeshReport = serde_json::from_value(parts[0].doc["mesh"].clone())
-        .map_err(|e| Error::Input(format!("mesh report: {e}")))?;
-    let rows: Vec<crate::database::Row> = parts.into_iter().flat_map(|p| p.rows).collect();
-    crate::database::check_finite(&rows)?;
-    let out = SweepOutput {
-        rows,
-        reference,
-        q,
-        inputs,
-        mesh_report,
-        title: String::new(),
-        stages: [std::time::Duration::ZERO; 6],
-        backend_name: String::new(),
-        panels: 0,
+    let mesh_report: crate::mesh::MeshReport =
+        serde_json::from_value(parts[0].doc["mesh"].clone()).map_err(input)?;
+    let joined = |key: &str| -> serde_json::Value {
+        serde_json::Value::Array(
+            parts
+                .iter()
+                .flat_map(|p| p.doc[key].as_array().cloned().unwrap_or_default())
+                .collect(),
+        )
     };
-    let text = if a.format == "csv" {
-        out.csv()
+    let text = if parts[0].doc["command"] == "sweep" {
+        let rows: Vec<crate::database::Row> =
+            serde_json::from_value(joined("rows")).map_err(input)?;
+        crate::database::check_finite(&rows)?;
+        let out = SweepOutput {
+            rows,
+            reference,
+            q,
+            inputs,
+            mesh_report,
+            title: String::new(),
+            stages: [std::time::Duration::ZERO; 6],
+            backend_name: String::new(),
+            panels: 0,
+        };
+        if a.format == "csv" {
+            out.csv()
+        } else {
+            out.json()?
+        }
     } else {
-        out.json()?
+        let rows: Vec<crate::tpmc::TpmcRow> =
+            serde_json::from_value(joined("rows")).map_err(input)?;
+        let panel_rows: Vec<crate::database::Row> =
+            serde_json::from_value(joined("panel_method")).map_err(input)?;
+        let opts: crate::tpmc::TpmcOptions =
+            serde_json::from_value(inputs["tpmc"].clone()).map_err(input)?;
+        let mut total = crate::tpmc::TpmcStats::default();
+        for r in &rows {
+            total += r.stats;
+        }
+        let out = tpmc::TpmcOutput {
+            result: crate::tpmc::job::JobResult {
+                rows,
+                panel_rows,
+                total,
+                seconds: parts.iter().filter_map(|p| p.doc["seconds"].as_f64()).sum(),
+                engine: inputs["backend"].as_str().unwrap_or_default().to_string(),
+                fields: None,
+            },
+            reference,
+            q,
+            opts,
+            shadow: inputs["shadow"].as_str().unwrap_or_default().to_string(),
+            inputs,
+            mesh_report,
+            title: String::new(),
+        };
+        if a.format == "csv" {
+            out.csv()
+        } else {
+            out.json()?
+        }
     };
     match &a.out {
         Some(p) => write_atomic(p, text.as_bytes()),

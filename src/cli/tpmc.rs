@@ -145,6 +145,7 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
         max_bounces: a.max_bounces,
         batches: a.batches,
         injection: a.injection.parse()?,
+        first_attitude: 0,
     };
     let shadow_kind: ShadowKind = a.shadow.parse()?;
     let (flows, environment, accommodation_note) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
@@ -179,50 +180,96 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
             opts.particles, opts.seed, opts.max_bounces, opts.batches, lo.to_array(), hi.to_array()
         );
     }
+    // Checked on every build (a CPU-only build refuses --backend gpu); read by the GPU one.
+    #[cfg_attr(
+        not(feature = "gpu"),
+        expect(unused_variables, reason = "only the GPU backend reads it")
+    )]
     let backend = super::choose_backend(&a.backend, a.quiet)?;
-    let n_att = grid.attitudes().len();
-    let job = Job {
-        panels: &loaded.panels,
-        laws: &flow.laws,
-        reference,
-        grid: &grid,
-        opts,
-        shadow: shadow.as_ref(),
-        panel_loads: a.panel_out.is_some(),
-    };
+    // The whole grid, or a part of it (`--shard`): pieces with their first attitude's index in
+    // the whole grid, which keys their random streams.
+    let (pieces, shard_record): (Vec<(usize, AngleGrid)>, _) =
+        match a.shard.as_deref().map(super::parse_shard).transpose()? {
+            Some((k, n)) => {
+                for (flag, given) in [
+                    ("--panel-out", a.panel_out.is_some()),
+                    ("--plot", a.plot.is_some()),
+                    ("--compare", a.compare),
+                ] {
+                    if given {
+                        return Err(Error::parameter(
+                            flag,
+                            "given with --shard",
+                            "no per-part outputs: merge the parts (fmfray merge) first",
+                        ));
+                    }
+                }
+                let (first, count, parts) = grid.shard(k, n)?;
+                let mut at = first;
+                let pieces = parts
+                    .into_iter()
+                    .map(|g| {
+                        let start = at;
+                        at += g.attitudes().len();
+                        (start, g)
+                    })
+                    .collect();
+                let record = serde_json::json!({ "k": k, "n": n, "first": first, "count": count });
+                (pieces, Some(record))
+            }
+            None => (vec![(0, grid.clone())], None),
+        };
+    let n_att: usize = pieces.iter().map(|p| p.1.attitudes().len()).sum();
     let progress = Progress::new(n_att * opts.batches, "batches", a.quiet);
-    let tick = |d| progress.tick(d);
-    let result = match &backend {
-        #[cfg(feature = "gpu")]
+    #[cfg(feature = "gpu")]
+    let device = match &backend {
         super::Backend::Gpu(ctx) => {
             let bvh = engine.bvh()?;
-            let device = crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?;
-            job.run(
-                &engine,
-                Engine::Device {
-                    bvh: &bvh,
-                    device: &device,
-                },
-                &tick,
-            )?
+            let dev = crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?;
+            Some((bvh, dev))
         }
-        super::Backend::Cpu => {
-            if let (false, Some((secs, pilot))) = (a.quiet, job.estimate(&engine, &Engine::Cpu)?) {
-                eprintln!(
-                    "  tpmc: about {} on {} CPU threads (estimated from a pilot of {pilot} particles)",
-                    super::duration(secs),
-                    rayon::current_num_threads()
-                );
-            }
-            job.run(&engine, Engine::Cpu, &tick)?
-        }
+        super::Backend::Cpu => None,
     };
+    let mut parts: Vec<crate::tpmc::job::JobResult> = Vec::new();
+    let mut done = 0;
+    for (first, piece) in &pieces {
+        let job = Job {
+            panels: &loaded.panels,
+            laws: &flow.laws,
+            reference,
+            grid: piece,
+            opts: TpmcOptions {
+                first_attitude: *first,
+                ..opts
+            },
+            shadow: shadow.as_ref(),
+            panel_loads: a.panel_out.is_some(),
+        };
+        let base = done * opts.batches;
+        let tick = |d| progress.tick(base + d);
+        #[cfg(feature = "gpu")]
+        if let Some((bvh, dev)) = &device {
+            parts.push(job.run(&engine, Engine::Device { bvh, device: dev }, &tick)?);
+            done += piece.attitudes().len();
+            continue;
+        }
+        if let (false, Some((secs, pilot))) = (a.quiet, job.estimate(&engine, &Engine::Cpu)?) {
+            eprintln!(
+                "  tpmc: about {} on {} CPU threads (estimated from a pilot of {pilot} particles)",
+                super::duration(secs),
+                rayon::current_num_threads()
+            );
+        }
+        parts.push(job.run(&engine, Engine::Cpu, &tick)?);
+        done += piece.attitudes().len();
+    }
+    let result = crate::tpmc::job::JobResult::join(parts);
     drop(progress);
-    let inputs = super::inputs_json(
-        &echo,
-        a.case_file.as_deref(),
-        serde_json::json!({ "tpmc": opts, "backend": result.engine }),
-    );
+    let mut extra = serde_json::json!({ "tpmc": opts, "backend": result.engine });
+    if let Some(s) = shard_record {
+        extra["shard"] = s;
+    }
+    let inputs = super::inputs_json(&echo, a.case_file.as_deref(), extra);
     Ok(TpmcOutput {
         reference,
         q: environment.as_ref().map(|e| e.dynamic_pressure),

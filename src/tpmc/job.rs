@@ -65,6 +65,29 @@ pub struct JobResult {
 }
 
 impl JobResult {
+    /// Consecutive parts of one grid as one result: rows and panel rows in order, counts and
+    /// times summed; per-panel fields only from a single part.
+    pub fn join(mut parts: Vec<JobResult>) -> JobResult {
+        if parts.len() == 1 {
+            return parts.remove(0);
+        }
+        let mut out = JobResult {
+            rows: Vec::new(),
+            panel_rows: Vec::new(),
+            total: TpmcStats::default(),
+            seconds: 0.0,
+            engine: parts.first().map(|p| p.engine.clone()).unwrap_or_default(),
+            fields: None,
+        };
+        for p in parts {
+            out.rows.extend(p.rows);
+            out.panel_rows.extend(p.panel_rows);
+            out.total += p.total;
+            out.seconds += p.seconds;
+        }
+        out
+    }
+
     /// Warnings a user must see (truncated molecules, back-side hits), one line each.
     pub fn warnings(&self, opts: &TpmcOptions) -> Vec<String> {
         let mut w = Vec::new();

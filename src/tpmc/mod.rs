@@ -42,7 +42,7 @@ use sample::Rng;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Run options.
-#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct TpmcOptions {
     /// Test particles per attitude.
     pub particles: usize,
@@ -54,10 +54,15 @@ pub struct TpmcOptions {
     pub batches: usize,
     /// Where molecules enter.
     pub injection: Injection,
+    /// Index in the whole grid of the run's first attitude, for a part of a grid
+    /// (`--shard`): random streams are keyed by the attitude's index in the *whole* grid, so a
+    /// part's rows equal the whole run's, bit for bit. 0 for a whole run (not recorded).
+    #[serde(skip)]
+    pub first_attitude: usize,
 }
 
 /// The injection surface of TPMC.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Injection {
     /// The control box: the mesh's bounding box, 1e-3 of its diagonal larger.
@@ -106,6 +111,7 @@ impl Default for TpmcOptions {
             max_bounces: 100,
             batches: 64,
             injection: Injection::default(),
+            first_attitude: 0,
         }
     }
 }
@@ -122,7 +128,7 @@ pub const MAX_PARTICLES: usize = 1_000_000_000;
 pub const PILOT_PARTICLES: usize = 3000;
 
 /// Counts of one attitude.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TpmcStats {
     /// Test particles injected.
     pub particles: u64,
@@ -153,7 +159,7 @@ impl std::ops::AddAssign for TpmcStats {
 }
 
 /// The result of one attitude.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct TpmcRow {
     /// The mean coefficients (`aproj_m2` is 0: TPMC does not measure it).
     pub row: Row,
@@ -524,7 +530,8 @@ impl<'a> Tpmc<'a> {
             let (al, be) = attitudes[a];
             let u = FlowAngles::from_degrees(al, be).flow_dir_body();
             let inflow = self.inflow(u, opts.injection);
-            self.trace(u, &inflow, a as u64, 0..m, opts, ref_point, None);
+            let key = (opts.first_attitude + a) as u64;
+            self.trace(u, &inflow, key, 0..m, opts, ref_point, None);
         }
         let traced = m * picks.len();
         let per_particle = t.elapsed().as_secs_f64() / traced as f64;
@@ -595,7 +602,8 @@ impl<'a> Tpmc<'a> {
                 let range = (j * n / b)..((j + 1) * n / b);
                 let mut hits = Vec::new();
                 let record = (record_first && a == 0).then_some(&mut hits);
-                let acc = self.trace(u, &inflows[a], a as u64, range, opts, ref_point, record);
+                let key = (opts.first_attitude + a) as u64;
+                let acc = self.trace(u, &inflows[a], key, range, opts, ref_point, record);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                 (acc, hits)
             })
@@ -868,7 +876,10 @@ impl<'a> Tpmc<'a> {
             .iter()
             .zip(&inflows)
             .enumerate()
-            .map(|(a, (&u, f))| self.gpu_attitude(u, a as u32, f, opts.injection, bvh.origin))
+            .map(|(a, (&u, f))| {
+                let key = (opts.first_attitude + a) as u32;
+                self.gpu_attitude(u, key, f, opts.injection, bvh.origin)
+            })
             .collect();
         // Enough attitudes per submission to fill a large GPU, few enough to show progress.
         // Dispatches of at most ~4M particles: up to 64 whole attitudes when they are small,
