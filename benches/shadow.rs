@@ -3,6 +3,10 @@
 //! map on the CPU twin and, when an adapter exists, on the GPU. Each method is checked once
 //! against ray casting before timing. `fmfray bench-shadow` prints the same comparison with
 //! accuracy figures.
+//!
+//! `shadow_stack`: box_wing.obj as shipped and with 20,000 exact copies of each side of one
+//! array face (a face and its reverse), per attitude, for the panel test and the CPU map, built
+//! through `ShadowKind::build` (which runs them on the distinct faces): the stack costs nothing.
 #![expect(missing_docs, reason = "criterion_group! generates undocumented items")]
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -79,5 +83,50 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn stack(c: &mut Criterion) {
+    use fmfray::shadow::ShadowKind;
+    let law = PanelLaw::new(
+        GsiModel::Sentman,
+        &SurfaceParams::default(),
+        &FreeStream::from_speed_ratio(8.0, 1000.0, Species::O).unwrap(),
+    )
+    .unwrap();
+    let reference = Reference {
+        area: 1.0,
+        length: 1.0,
+        point_body: [0.0; 3],
+    };
+    let plain = generate::box_wing().unwrap().0.panels();
+    // An array face (normal ±z) and its reverse, each stacked 20,000 times.
+    let k = (0..plain.panels.len())
+        .find(|&i| plain.panels[i].normal.z.abs() > 0.99 && plain.panels[i].centroid.y.abs() > 1.0)
+        .unwrap();
+    let mut stacked = plain.clone();
+    let mut back = plain.panels[k];
+    back.normal = -back.normal;
+    let tri = plain.corners[k];
+    for _ in 0..20_000 {
+        stacked.panels.extend([plain.panels[k], back]);
+        stacked.corners.extend([tri, [tri[0], tri[2], tri[1]]]);
+    }
+    let mut g = c.benchmark_group("shadow_stack");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(2));
+    let attitude = (25.0, -35.0);
+    for (kind, name) in [(ShadowKind::Panel, "panel"), (ShadowKind::Map, "map-cpu")] {
+        for (label, p) in [("plain", &plain), ("40k_copies", &stacked)] {
+            let m = kind
+                .build(p, &Default::default(), Default::default())
+                .unwrap();
+            let laws = [law; 2];
+            g.bench_with_input(BenchmarkId::new(name, label), p, |b, p| {
+                b.iter(|| black_box(evaluate(m.as_ref(), p, &laws, &reference, attitude).unwrap()))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, stack);
 criterion_main!(benches);

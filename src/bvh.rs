@@ -427,6 +427,38 @@ impl Coincident {
             unique,
         }
     }
+
+    /// Per panel, the index of its first among [`Coincident::unique`] (where a method run on
+    /// the distinct faces put its result).
+    pub fn slots(&self) -> Vec<u32> {
+        let mut slot = vec![0u32; self.first.len()];
+        for (k, &i) in self.unique.iter().enumerate() {
+            slot[i as usize] = k as u32;
+        }
+        for i in 0..slot.len() {
+            slot[i] = slot[self.first[i] as usize];
+        }
+        slot
+    }
+
+    /// The coincidences of the distinct faces alone (the panels `unique`, in that order), from
+    /// `slots` ([`Coincident::slots`]) without a second sort: no copies are left, and a twin —
+    /// the first panel of the other side, so itself a first — keeps its slot.
+    pub fn distinct(&self, slots: &[u32]) -> Coincident {
+        let m = self.unique.len() as u32;
+        Coincident {
+            twin: self
+                .unique
+                .iter()
+                .map(|&i| match self.twin[i as usize] {
+                    u32::MAX => u32::MAX,
+                    t => slots[t as usize],
+                })
+                .collect(),
+            first: (0..m).collect(),
+            unique: (0..m).collect(),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -504,6 +536,21 @@ mod tests {
         // Exact copies stand behind their first; the rotated copy is its own triangle.
         assert_eq!(co.first, vec![0, 1, 0, 1, 0, 5]);
         assert_eq!(co.unique, vec![0, 1, 5]);
+        // The distinct faces' own table, derived, equals a fresh one.
+        let distinct = Panels {
+            panels: co
+                .unique
+                .iter()
+                .map(|&i| stack.panels[i as usize])
+                .collect(),
+            corners: co
+                .unique
+                .iter()
+                .map(|&i| stack.corners[i as usize])
+                .collect(),
+        };
+        assert_eq!(co.distinct(&co.slots()), Coincident::of(&distinct));
+        assert_eq!(co.slots(), vec![0, 1, 0, 1, 0, 2]);
         // The BVH holds the three distinct triangles; every copy points at its first's.
         let bvh = Bvh::build(&stack, &co).unwrap();
         assert_eq!(bvh.tris.len(), 3);

@@ -23,7 +23,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 /// Reference quantities of a coefficient set.
-#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Reference {
     /// Reference area `A_ref` \[m²\].
     pub area: f64,
@@ -42,29 +42,34 @@ impl Reference {
     /// Checks a reference length given as `option`: inside [`Reference::LENGTH_RANGE`], where
     /// moment coefficients stay normal numbers (a length of 1e300 m leaves them denormal).
     pub fn check_length(option: &str, l: f64) -> crate::error::Result<f64> {
-        let (lo, hi) = Self::LENGTH_RANGE;
-        if l.is_finite() && (lo..=hi).contains(&l) {
-            Ok(l)
-        } else {
-            Err(crate::error::Error::parameter(
-                option,
-                l,
-                "a reference length from 1e-9 to 1e9 m",
-            ))
-        }
+        Self::in_range(
+            option,
+            l,
+            Self::LENGTH_RANGE,
+            "a reference length from 1e-9 to 1e9 m",
+        )
     }
 
     /// Checks a reference area given as `option`: inside [`Reference::AREA_RANGE`].
     pub fn check_area(option: &str, a: f64) -> crate::error::Result<f64> {
-        let (lo, hi) = Self::AREA_RANGE;
-        if a.is_finite() && (lo..=hi).contains(&a) {
-            Ok(a)
+        Self::in_range(
+            option,
+            a,
+            Self::AREA_RANGE,
+            "a reference area from 1e-18 to 1e18 m²",
+        )
+    }
+
+    fn in_range(
+        option: &str,
+        x: f64,
+        (lo, hi): (f64, f64),
+        expected: &str,
+    ) -> crate::error::Result<f64> {
+        if x.is_finite() && (lo..=hi).contains(&x) {
+            Ok(x)
         } else {
-            Err(crate::error::Error::parameter(
-                option,
-                a,
-                "a reference area from 1e-18 to 1e18 m²",
-            ))
+            Err(crate::error::Error::parameter(option, x, expected))
         }
     }
 }

@@ -316,22 +316,8 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
             &[crate::plot::ImageFormat::Png, crate::plot::ImageFormat::Svg],
         )?;
     }
-    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
-    if shard.is_some() && a.plot.is_some() {
-        return Err(Error::parameter(
-            "--plot",
-            "given with --shard",
-            "no --plot for a part: merge the parts (fmfray merge), then fmfray plot",
-        ));
-    }
-    let (pieces, shard_record) = match shard {
-        Some((k, n)) => {
-            let (first, count, pieces) = grid.shard(k, n)?;
-            let record = serde_json::json!({ "k": k, "n": n, "first": first, "count": count });
-            (pieces, Some(record))
-        }
-        None => (vec![grid.clone()], None),
-    };
+    let (pieces, shard_record) =
+        shard_pieces(&grid, a.shard.as_deref(), &[("--plot", a.plot.is_some())])?;
     let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
     let owned;
     let loaded = match preloaded {
@@ -364,7 +350,7 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
         shadow: shadow.name(),
     };
     echo_inputs(&echo, a.quiet);
-    let n: usize = pieces.iter().map(|p| p.attitudes().len()).sum();
+    let n: usize = pieces.iter().map(|p| p.1.attitudes().len()).sum();
     let progress = Progress::new(n * flows.len(), "attitudes", a.quiet);
     let t_setup = t0.elapsed();
     // upload, shadow, dispatch (CPU: shadow and sums together), readback
@@ -383,7 +369,7 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
             reference,
         };
         let mut rows = Vec::with_capacity(n);
-        for piece in &pieces {
+        for (_, piece) in &pieces {
             let base = k * n + rows.len();
             let mut part = match &backend {
                 #[cfg(feature = "gpu")]
@@ -431,18 +417,44 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
     })
 }
 
-/// `K/N` of `--shard`.
-fn parse_shard(text: &str) -> Result<(usize, usize)> {
+/// The grid to run as pieces, each with its first attitude's index in the whole grid (which
+/// keys TPMC's random streams): the whole grid, or part `K/N` of it (`--shard`,
+/// [`AngleGrid::shard`]) with the record its JSON output carries. `per_part` names outputs
+/// that a part cannot have (refused with `--shard`).
+type Pieces = (Vec<(usize, AngleGrid)>, Option<serde_json::Value>);
+pub(crate) fn shard_pieces(
+    grid: &AngleGrid,
+    shard: Option<&str>,
+    per_part: &[(&str, bool)],
+) -> Result<Pieces> {
+    let Some(text) = shard else {
+        return Ok((vec![(0, grid.clone())], None));
+    };
     let bad = || Error::parameter("--shard", text, "K/N with integers 1 ≤ K ≤ N, e.g. 3/16");
     let (k, n) = text.split_once('/').ok_or_else(bad)?;
     let (k, n) = (
         k.trim().parse::<usize>().map_err(|_| bad())?,
         n.trim().parse::<usize>().map_err(|_| bad())?,
     );
-    if k == 0 || k > n {
-        return Err(bad());
+    if let Some((flag, _)) = per_part.iter().find(|p| p.1) {
+        return Err(Error::parameter(
+            flag,
+            "given with --shard",
+            "no per-part outputs: merge the parts (fmfray merge) first",
+        ));
     }
-    Ok((k, n))
+    let (first, count, parts) = grid.shard(k, n)?;
+    let mut at = first;
+    let pieces = parts
+        .into_iter()
+        .map(|g| {
+            let start = at;
+            at += g.attitudes().len();
+            (start, g)
+        })
+        .collect();
+    let record = serde_json::json!({ "k": k, "n": n, "first": first, "count": count });
+    Ok((pieces, Some(record)))
 }
 
 /// `fmfray merge`: reads the parts, checks that they are the `N` parts of one run (one
@@ -535,11 +547,8 @@ fn merge(a: args::MergeArgs) -> Result<()> {
     }
     let inputs = parts[0].inputs.clone();
     let input = |e: serde_json::Error| Error::Input(format!("merging the parts: {e}"));
-    let reference = crate::aero::Reference {
-        area: inputs["reference"]["area"].as_f64().unwrap_or(f64::NAN),
-        length: inputs["reference"]["length"].as_f64().unwrap_or(f64::NAN),
-        point_body: [0, 1, 2].map(|i| inputs["reference"]["point_body"][i].as_f64().unwrap_or(0.0)),
-    };
+    let reference: crate::aero::Reference =
+        serde_json::from_value(inputs["reference"].clone()).map_err(input)?;
     let q = inputs["environment"]["dynamic_pressure"].as_f64();
     let mesh_report: crate::mesh::MeshReport =
         serde_json::from_value(parts[0].doc["mesh"].clone()).map_err(input)?;

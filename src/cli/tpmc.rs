@@ -188,37 +188,15 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
     let backend = super::choose_backend(&a.backend, a.quiet)?;
     // The whole grid, or a part of it (`--shard`): pieces with their first attitude's index in
     // the whole grid, which keys their random streams.
-    let (pieces, shard_record): (Vec<(usize, AngleGrid)>, _) =
-        match a.shard.as_deref().map(super::parse_shard).transpose()? {
-            Some((k, n)) => {
-                for (flag, given) in [
-                    ("--panel-out", a.panel_out.is_some()),
-                    ("--plot", a.plot.is_some()),
-                    ("--compare", a.compare),
-                ] {
-                    if given {
-                        return Err(Error::parameter(
-                            flag,
-                            "given with --shard",
-                            "no per-part outputs: merge the parts (fmfray merge) first",
-                        ));
-                    }
-                }
-                let (first, count, parts) = grid.shard(k, n)?;
-                let mut at = first;
-                let pieces = parts
-                    .into_iter()
-                    .map(|g| {
-                        let start = at;
-                        at += g.attitudes().len();
-                        (start, g)
-                    })
-                    .collect();
-                let record = serde_json::json!({ "k": k, "n": n, "first": first, "count": count });
-                (pieces, Some(record))
-            }
-            None => (vec![(0, grid.clone())], None),
-        };
+    let (pieces, shard_record) = super::shard_pieces(
+        &grid,
+        a.shard.as_deref(),
+        &[
+            ("--panel-out", a.panel_out.is_some()),
+            ("--plot", a.plot.is_some()),
+            ("--compare", a.compare),
+        ],
+    )?;
     let n_att: usize = pieces.iter().map(|p| p.1.attitudes().len()).sum();
     let progress = Progress::new(n_att * opts.batches, "batches", a.quiet);
     #[cfg(feature = "gpu")]

@@ -125,15 +125,8 @@ impl ShadowKind {
             return self.build_distinct(panels, &co, opts, accel);
         }
         let distinct = Stacked::gather(panels, &co.unique);
-        let inner_co = crate::bvh::Coincident::of(&distinct);
-        let inner = self.build_distinct(&distinct, &inner_co, opts, accel)?;
-        let mut slot = vec![0u32; panels.panels.len()];
-        for (k, &i) in co.unique.iter().enumerate() {
-            slot[i as usize] = k as u32;
-        }
-        for i in 0..slot.len() {
-            slot[i] = slot[co.first[i] as usize];
-        }
+        let slot = co.slots();
+        let inner = self.build_distinct(&distinct, &co.distinct(&slot), opts, accel)?;
         Ok(Box::new(Stacked {
             inner,
             unique: co.unique,
@@ -166,7 +159,11 @@ impl ShadowKind {
                         open(std::sync::Arc::new(bvh))?,
                     )?)
                 }
-                None => Box::new(raycast::RayCastShadow::new(panels, samples())?),
+                None => Box::new(raycast::RayCastShadow::with_coincident(
+                    panels,
+                    samples(),
+                    co,
+                )?),
             },
             ShadowKind::Map => Box::new(shadow_map::ShadowMap::new(
                 accel

@@ -79,6 +79,16 @@ pub struct RayCastShadow {
 impl RayCastShadow {
     /// Builds the BVH (body frame) and the sample pattern; `samples` must be a perfect square.
     pub fn new(panels: &Panels, samples: usize) -> Result<Self> {
+        Self::with_coincident(panels, samples, &crate::bvh::Coincident::of(panels))
+    }
+
+    /// [`RayCastShadow::new`] with the panels' coincidences already found (`ShadowKind::build`
+    /// has them).
+    pub fn with_coincident(
+        panels: &Panels,
+        samples: usize,
+        co: &crate::bvh::Coincident,
+    ) -> Result<Self> {
         let m = sample_side(samples)?;
         let mut pattern = Vec::with_capacity(samples);
         let mf = m as f64;
@@ -92,7 +102,7 @@ impl RayCastShadow {
         }
         debug_assert_eq!(pattern.len(), samples);
         // A copy in a stack blocks exactly the rays its first blocks: one of them is enough.
-        let (bvh, [lo, hi]) = body_bvh(panels, &crate::bvh::Coincident::of(panels))?;
+        let (bvh, [lo, hi]) = body_bvh(panels, co)?;
         let diag = (hi - lo).length();
         Ok(Self {
             bvh,
