@@ -43,6 +43,9 @@ pub enum Error {
     /// them and what to change).
     #[error("{0}")]
     Input(String),
+    /// The caller asked the job to stop ([`crate::interrupt`]); nothing was computed to the end.
+    #[error("interrupted")]
+    Interrupted,
 }
 
 impl Error {

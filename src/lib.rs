@@ -50,6 +50,7 @@ pub mod frames;
 pub mod gpu;
 pub mod gsi;
 pub mod input;
+pub mod interrupt;
 pub mod kernels;
 pub mod layout;
 pub mod mesh;

@@ -884,3 +884,52 @@ fn a_part_of_the_grid_equals_the_whole_run() {
         );
     }
 }
+
+/// Particles spread over machines: batch ranges traced apart, joined in any order, give the
+/// rows of one run bit for bit (what `fmfray.distributed.tpmc` relies on); bad covers refused.
+#[test]
+fn batch_ranges_traced_apart_join_into_the_whole_run_bit_for_bit() {
+    use fmfray::tpmc::BatchSums;
+    let (mesh, _) = generate::box_wing().unwrap();
+    let panels = mesh.panels();
+    let l = maxwell(8.0, 0.3, 0.9);
+    let laws = vec![l; mesh.material_names.len()];
+    let t = Tpmc::new(&panels, &laws).unwrap();
+    let r = reference(1.0, 1.0);
+    let grid = AngleGrid {
+        alpha_deg: vec![0.0, 30.0],
+        beta_deg: vec![0.0, 45.0],
+    };
+    let opts = TpmcOptions {
+        particles: 30_000,
+        batches: 7,
+        seed: 11,
+        ..TpmcOptions::default()
+    };
+    let whole = t.run(&grid, &r, &opts, &|_| {}).unwrap();
+    let part = |b: std::ops::Range<usize>| {
+        (
+            b.clone(),
+            t.trace_batches(&grid, &r, &opts, b, &|_| {}).unwrap(),
+        )
+    };
+    let parts = vec![part(5..7), part(0..2), part(2..5)];
+    let sums = BatchSums::interleave(parts.clone(), 4, 7).unwrap();
+    let joined = t.rows_from_batches(&grid, &r, &opts, &sums).unwrap();
+    assert_eq!(joined.len(), 4);
+    for (a, b) in whole.iter().zip(&joined) {
+        // Debug prints every f64 in shortest round-trip form: equal text, equal bits.
+        assert_eq!(
+            format!("{a:?}"),
+            format!("{b:?}"),
+            "joined rows equal the whole run's"
+        );
+    }
+    // A gap, an overlap or a missing part is refused with what to do.
+    let gap = BatchSums::interleave(vec![parts[1].clone(), parts[0].clone()], 4, 7).unwrap_err();
+    assert!(gap.to_string().contains("starting at batch 2"), "{gap}");
+    let short = BatchSums::interleave(vec![parts[1].clone(), parts[2].clone()], 4, 7).unwrap_err();
+    assert!(short.to_string().contains("end at 5 of 7"), "{short}");
+    assert!(t.rows_from_batches(&grid, &r, &opts, &sums[1..]).is_err());
+    assert!(t.trace_batches(&grid, &r, &opts, 3..9, &|_| {}).is_err());
+}

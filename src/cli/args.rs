@@ -301,7 +301,8 @@ pub struct EnvOpts {
     #[arg(long, conflicts_with_all = ["speed_ratio", "velocity"], allow_hyphen_values = true)]
     pub altitude_km: Option<f64>,
     /// Date and time, ISO 8601 UTC (e.g. 2024-05-10T12:00:00Z) [default: day 172, 29000 s UT].
-    #[arg(long, requires = "altitude_km")]
+    /// (Needs `--altitude-km`, or `fmfray env --profile`; checked by `EnvOpts::resolve`.)
+    #[arg(long)]
     pub date: Option<String>,
     /// Latitude [deg north].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
@@ -512,6 +513,11 @@ pub struct TpmcArgs {
     /// parts gives the whole run's CSV bit for bit.
     #[arg(long)]
     pub shard: Option<String>,
+    /// Every batch's sums, traced already (`fmfray.distributed.tpmc` splits particles over
+    /// workers with [`crate::cli::tpmc::tpmc_batches`]): the run joins them instead of tracing.
+    /// Not a flag.
+    #[arg(skip)]
+    pub batch_sums: Option<Vec<crate::tpmc::BatchSums>>,
     /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
     #[arg(skip)]
     pub quiet: bool,

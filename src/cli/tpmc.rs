@@ -139,24 +139,13 @@ fn checked(a: &TpmcArgs) -> Result<AngleGrid> {
 /// front; the input echo, the estimate and progress go to stderr unless `a.quiet`.
 pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<TpmcOutput> {
     let grid = checked(a)?;
-    let opts = TpmcOptions {
-        particles: a.particles,
-        seed: a.seed,
-        max_bounces: a.max_bounces,
-        batches: a.batches,
-        injection: a.injection.parse()?,
-        first_attitude: 0,
-    };
+    let opts = options(a)?;
     let shadow_kind: ShadowKind = a.shadow.parse()?;
-    let (flows, environment, accommodation_note) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
-    if flows.len() != 1 {
-        return Err(Error::parameter(
-            "--species",
-            &a.env.species,
-            "mean for tpmc (one gas per run)",
-        ));
-    }
+    let (flows, environment, accommodation_note) = gas(a, loaded)?;
     let flow = &flows[0].1;
+    if a.batch_sums.is_some() {
+        cpu_sums_only(a)?;
+    }
     let choice = a.reference.resolve(loaded)?;
     let reference = choice.reference;
     let engine = Tpmc::new(&loaded.panels, &flow.laws)?;
@@ -225,6 +214,11 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
         };
         let base = done * opts.batches;
         let tick = |d| progress.tick(base + d);
+        if let Some(sums) = &a.batch_sums {
+            parts.push(job.run(&engine, Engine::Sums(sums), &tick)?);
+            done += piece.attitudes().len();
+            continue;
+        }
         #[cfg(feature = "gpu")]
         if let Some((bvh, dev)) = &device {
             parts.push(job.run(&engine, Engine::Device { bvh, device: dev }, &tick)?);
@@ -262,6 +256,79 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
         shadow: shadow.name().to_string(),
         result,
     })
+}
+
+/// The run's particle options from the flags.
+fn options(a: &TpmcArgs) -> Result<TpmcOptions> {
+    Ok(TpmcOptions {
+        particles: a.particles,
+        seed: a.seed,
+        max_bounces: a.max_bounces,
+        batches: a.batches,
+        injection: a.injection.parse()?,
+        first_attitude: 0,
+    })
+}
+
+/// The one gas of a TPMC run (flows, environment, accommodation note).
+fn gas(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<env::SweepFlows> {
+    let flows = env::flows(&a.flow, &a.env, &loaded.mesh)?;
+    if flows.0.len() != 1 {
+        return Err(Error::parameter(
+            "--species",
+            &a.env.species,
+            "mean for tpmc (one gas per run)",
+        ));
+    }
+    Ok(flows)
+}
+
+/// Batch sums are the CPU engine's (the ray engine's streams differ): `--backend cpu`, and
+/// the whole grid at once.
+fn cpu_sums_only(a: &TpmcArgs) -> Result<()> {
+    if a.backend != "cpu" {
+        return Err(Error::parameter(
+            "--backend",
+            &a.backend,
+            "cpu when particles are split into batch ranges (the sums are the CPU engine's)",
+        ));
+    }
+    if a.shard.is_some() && a.batch_sums.is_some() {
+        return Err(Error::parameter(
+            "--shard",
+            a.shard.as_deref().unwrap_or_default(),
+            "no shard when joining batch sums (they are the whole grid's)",
+        ));
+    }
+    Ok(())
+}
+
+/// Traces batches `batches` (of `--batches`) of every attitude of the run (or of its part
+/// `--shard K/N`) on the CPU engine, without the panel method or any output: one task of a run
+/// whose particles are spread over machines. Attitude-major, as [`Tpmc::trace_batches`];
+/// joined by [`tpmc_output`] with [`TpmcArgs::batch_sums`] into the rows of the whole run,
+/// bit for bit.
+pub fn tpmc_batches(
+    a: &TpmcArgs,
+    loaded: &super::config::LoadedMesh,
+    batches: std::ops::Range<usize>,
+) -> Result<Vec<crate::tpmc::BatchSums>> {
+    let grid = checked(a)?;
+    cpu_sums_only(a)?;
+    let opts = options(a)?;
+    let (flows, _, _) = gas(a, loaded)?;
+    let reference = a.reference.resolve(loaded)?.reference;
+    let engine = Tpmc::new(&loaded.panels, &flows[0].1.laws)?;
+    let (pieces, _) = super::shard_pieces(&grid, a.shard.as_deref(), &[])?;
+    let mut out = Vec::new();
+    for (first, piece) in &pieces {
+        let o = TpmcOptions {
+            first_attitude: *first,
+            ..opts
+        };
+        out.extend(engine.trace_batches(piece, &reference, &o, batches.clone(), &|_| {})?);
+    }
+    Ok(out)
 }
 
 pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {

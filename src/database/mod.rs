@@ -234,13 +234,15 @@ impl Case<'_> {
     }
 
     /// Evaluates every attitude of `grid` on the CPU (f64 reference), in parallel, in grid
-    /// order. `progress` is called with the number of attitudes done so far (from worker threads).
+    /// order. `progress` is called with the number of attitudes done so far (from worker threads);
+    /// a [`crate::interrupt`] request stops it before the next attitude.
     pub fn sweep(&self, grid: &AngleGrid, progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Row>> {
         let done = AtomicUsize::new(0);
         let sums = grid
             .attitudes()
             .par_iter()
             .map(|&(a, b)| {
+                crate::interrupt::check()?;
                 let s = self.sums(FlowAngles::from_degrees(a, b))?;
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                 Ok(s)

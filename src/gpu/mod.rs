@@ -671,6 +671,7 @@ pub fn sweep_with_progress(
         .collect();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let (sums, timing) = engine.sums(&dirs, &|r: std::ops::Range<usize>| {
+        crate::interrupt::check()?;
         let n = r.len();
         let lit = case.shadow.lit_many(case.panels, &dirs[r]);
         progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);

@@ -172,6 +172,7 @@ pub fn array_capacity(
     let base = at(0.0)?;
     let mut samples = Vec::new();
     for (k, theta) in grid(limit_deg, steps).into_iter().enumerate() {
+        crate::interrupt::check()?;
         let c = at(theta)?;
         samples.push(([theta, 0.0], [c.cmx, c.cmy, c.cmz], c.cd));
         progress(k + 1);

@@ -27,6 +27,10 @@ pub enum Engine<'d> {
         /// The device.
         device: &'d dyn RayDevice,
     },
+    /// Nothing flies: every batch's sums were traced already by the CPU engine
+    /// ([`Tpmc::trace_batches`], e.g. on the workers of a cluster), attitude-major; the rows are
+    /// the CPU engine's, bit for bit.
+    Sums(&'d [crate::tpmc::BatchSums]),
 }
 
 /// The inputs of one run.
@@ -135,6 +139,19 @@ impl Job<'_> {
                     (tpmc.run(grid, r, o, progress)?, None)
                 },
             ),
+            Engine::Sums(sums) => {
+                if self.panel_loads {
+                    return Err(Error::parameter(
+                        "--panel-out",
+                        "given with batch sums traced elsewhere",
+                        "a run that traces its particles (per-panel loads are not in the sums)",
+                    ));
+                }
+                (
+                    "cpu: parry3d".to_string(),
+                    (tpmc.rows_from_batches(grid, r, o, sums)?, None),
+                )
+            }
             Engine::Device { bvh, device } => (
                 device.name(),
                 if self.panel_loads {
@@ -188,7 +205,7 @@ impl Job<'_> {
                 &self.reference,
                 &self.opts,
             )?)),
-            Engine::Device { .. } => Ok(None),
+            Engine::Device { .. } | Engine::Sums(_) => Ok(None),
         }
     }
 

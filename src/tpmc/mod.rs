@@ -195,11 +195,90 @@ pub struct Tpmc<'a> {
     nodes: Vec<InjectionNode>,
 }
 
+/// One batch's raw sums (one attitude, one contiguous range of particles): what
+/// [`Tpmc::trace_batches`] returns and [`Tpmc::rows_from_batches`] turns into rows, so batches
+/// traced apart (on several machines) give the rows of one run bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BatchSums {
+    /// Σ of the momentum change per molecule over the batch, body frame (before the flux
+    /// weight of the attitude and the division by its particles).
+    pub force: [f64; 3],
+    /// Σ of the moment of that change about the reference point, body frame.
+    pub moment: [f64; 3],
+    /// The batch's counts.
+    pub stats: TpmcStats,
+}
+
+impl BatchSums {
+    /// Joins the sums of batch ranges traced apart (each part: its range of batches and its
+    /// sums, attitude-major as [`Tpmc::trace_batches`] gives them) into the attitude-major
+    /// sums of all `batches` of `attitudes` attitudes that [`Tpmc::rows_from_batches`] takes.
+    /// The parts may come in any order; together they must cover `0..batches` once.
+    pub fn interleave(
+        mut parts: Vec<(std::ops::Range<usize>, Vec<BatchSums>)>,
+        attitudes: usize,
+        batches: usize,
+    ) -> Result<Vec<BatchSums>> {
+        parts.sort_by_key(|p| p.0.start);
+        let mut next = 0;
+        for (r, sums) in &parts {
+            if r.start != next || r.end <= r.start {
+                return Err(Error::Input(format!(
+                    "batch ranges: expected one starting at batch {next}, found {}..{}; the parts must cover 0..{batches} once",
+                    r.start, r.end
+                )));
+            }
+            if sums.len() != attitudes * r.len() {
+                return Err(Error::Input(format!(
+                    "batches {}..{}: {} sums for {attitudes} attitudes × {} batches",
+                    r.start,
+                    r.end,
+                    sums.len(),
+                    r.len()
+                )));
+            }
+            next = r.end;
+        }
+        if next != batches {
+            return Err(Error::Input(format!(
+                "batch ranges end at {next} of {batches}; the parts must cover 0..{batches} once"
+            )));
+        }
+        let mut out = Vec::with_capacity(attitudes * batches);
+        for a in 0..attitudes {
+            for (r, sums) in &parts {
+                out.extend_from_slice(&sums[a * r.len()..(a + 1) * r.len()]);
+            }
+        }
+        Ok(out)
+    }
+}
+
 #[derive(Default)]
 struct Acc {
     force: DVec3,
     moment: DVec3,
     stats: TpmcStats,
+}
+
+impl From<&Acc> for BatchSums {
+    fn from(a: &Acc) -> Self {
+        Self {
+            force: a.force.to_array(),
+            moment: a.moment.to_array(),
+            stats: a.stats,
+        }
+    }
+}
+
+impl From<&BatchSums> for Acc {
+    fn from(b: &BatchSums) -> Self {
+        Self {
+            force: DVec3::from_array(b.force),
+            moment: DVec3::from_array(b.moment),
+            stats: b.stats,
+        }
+    }
 }
 
 impl<'a> Tpmc<'a> {
@@ -575,6 +654,100 @@ impl<'a> Tpmc<'a> {
         progress: &(dyn Fn(usize) + Sync),
         record_first: bool,
     ) -> Result<(Vec<TpmcRow>, Option<PanelLoads>)> {
+        let (accs, loads) = self.trace_inner(
+            grid,
+            reference,
+            opts,
+            0..opts.batches,
+            progress,
+            record_first,
+        )?;
+        let rows = self.rows_of(grid, reference, opts, &accs);
+        Ok((rows, loads))
+    }
+
+    /// Traces batches `batches` (of `opts.batches`) of every attitude of `grid` on the CPU
+    /// engine, as [`Tpmc::run`] does: the sums of attitude `a`'s batch `j` are element
+    /// `a · batches.len() + (j − batches.start)`. [`Tpmc::rows_from_batches`] joins them.
+    pub fn trace_batches(
+        &self,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        batches: std::ops::Range<usize>,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<BatchSums>> {
+        if batches.start >= batches.end || batches.end > opts.batches {
+            return Err(Error::parameter(
+                "batches",
+                format!("{}..{}", batches.start, batches.end),
+                &format!(
+                    "a non-empty range within the run's 0..{} batches",
+                    opts.batches
+                ),
+            ));
+        }
+        let (accs, _) = self.trace_inner(grid, reference, opts, batches, progress, false)?;
+        Ok(accs.iter().map(BatchSums::from).collect())
+    }
+
+    /// The rows of [`Tpmc::run`] from the sums of all its batches (attitude-major, as
+    /// [`Tpmc::trace_batches`] gives them for `0..opts.batches`, or its parts over batch
+    /// ranges re-interleaved per attitude): bit for bit the same.
+    pub fn rows_from_batches(
+        &self,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        sums: &[BatchSums],
+    ) -> Result<Vec<TpmcRow>> {
+        Self::check(opts)?;
+        let want = grid.attitudes().len() * opts.batches;
+        if sums.len() != want {
+            return Err(Error::Input(format!(
+                "{} batch sums for {} attitudes × {} batches; give every batch of every attitude once",
+                sums.len(),
+                grid.attitudes().len(),
+                opts.batches
+            )));
+        }
+        let accs: Vec<Acc> = sums.iter().map(Acc::from).collect();
+        Ok(self.rows_of(grid, reference, opts, &accs))
+    }
+
+    /// Rows from every batch's sums (attitude-major), with each attitude's inflow weight.
+    fn rows_of(
+        &self,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        accs: &[Acc],
+    ) -> Vec<TpmcRow> {
+        let attitudes = grid.attitudes();
+        let weights: Vec<f64> = attitudes
+            .iter()
+            .map(|&(al, be)| {
+                self.inflow(
+                    FlowAngles::from_degrees(al, be).flow_dir_body(),
+                    opts.injection,
+                )
+                .total
+            })
+            .collect();
+        self.rows(&attitudes, &weights, accs, opts, reference)
+    }
+
+    /// Traces batches `batches` of every attitude; with `record_first` (and every batch) also
+    /// the first attitude's per-panel loads.
+    fn trace_inner(
+        &self,
+        grid: &AngleGrid,
+        reference: &Reference,
+        opts: &TpmcOptions,
+        batches: std::ops::Range<usize>,
+        progress: &(dyn Fn(usize) + Sync),
+        record_first: bool,
+    ) -> Result<(Vec<Acc>, Option<PanelLoads>)> {
         Self::check(opts)?;
         self.parry()?;
         let attitudes = grid.attitudes();
@@ -583,7 +756,7 @@ impl<'a> Tpmc<'a> {
         let ref_point = DVec3::from_array(reference.point_body);
         let done = AtomicUsize::new(0);
         let tasks: Vec<(usize, usize)> = (0..attitudes.len())
-            .flat_map(|a| (0..b).map(move |j| (a, j)))
+            .flat_map(|a| batches.clone().map(move |j| (a, j)))
             .collect();
         let inflows: Vec<Inflow> = attitudes
             .par_iter()
@@ -597,6 +770,7 @@ impl<'a> Tpmc<'a> {
         let traced: Vec<(Acc, Vec<(u32, DVec3)>)> = tasks
             .par_iter()
             .map(|&(a, j)| {
+                crate::interrupt::check()?;
                 let (al, be) = attitudes[a];
                 let u = FlowAngles::from_degrees(al, be).flow_dir_body();
                 let range = (j * n / b)..((j + 1) * n / b);
@@ -605,9 +779,9 @@ impl<'a> Tpmc<'a> {
                 let key = (opts.first_attitude + a) as u64;
                 let acc = self.trace(u, &inflows[a], key, range, opts, ref_point, record);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                (acc, hits)
+                Ok((acc, hits))
             })
-            .collect();
+            .collect::<Result<_>>()?;
         // Loads of the first attitude, summed in batch order (thread-count independent).
         let loads = record_first.then(|| {
             let scale = inflows[0].total / n as f64;
@@ -623,18 +797,7 @@ impl<'a> Tpmc<'a> {
             out
         });
         let accs: Vec<Acc> = traced.into_iter().map(|t| t.0).collect();
-        let weights: Vec<f64> = attitudes
-            .iter()
-            .map(|&(al, be)| {
-                self.inflow(
-                    FlowAngles::from_degrees(al, be).flow_dir_body(),
-                    opts.injection,
-                )
-                .total
-            })
-            .collect();
-        let rows = self.rows(&attitudes, &weights, &accs, opts, reference);
-        Ok((rows, loads))
+        Ok((accs, loads))
     }
 
     /// The scattering kernels as the ray kernels read them (one per material).
@@ -901,6 +1064,7 @@ impl<'a> Tpmc<'a> {
                 (0..slots.len()).map(|_| Vec::with_capacity(b)).collect();
             let mut j0 = 0;
             while j0 < b {
+                crate::interrupt::check()?;
                 let j1 = (j0 + batches_per).min(b);
                 let p = crate::layout::TpmcParams {
                     loads_scale: if c == 0 { params.loads_scale } else { 0.0 },
