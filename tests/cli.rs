@@ -702,6 +702,29 @@ fn env_command_formats() {
         &["env", "--altitude-km", "300", "--date", "yesterday"],
         &["--date"],
     );
+    // A profile takes the date (the altitudes are the profile's); a sweep without an altitude
+    // refuses one.
+    let o = fmfray(&[
+        "env",
+        "--profile",
+        "200:300:100",
+        "--date",
+        "2014-06-01",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(stdout(&o).lines().count(), 3, "{}", stdout(&o));
+    fails(
+        &[
+            "sweep",
+            "meshes/cube.obj",
+            "--alpha",
+            "0",
+            "--date",
+            "2014-06-01",
+        ],
+        &["--date", "--altitude-km as well"],
+    );
     fails(
         &["env", "--altitude-km", "300", "--date", "1900-01-01"],
         &["record", "--f107"],

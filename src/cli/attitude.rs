@@ -10,7 +10,7 @@ use crate::stability::Inertia;
 /// A body ready for attitude analysis: mesh, mean-gas panel laws, environment, reference about
 /// the centre of mass, and shadow method (shared by `stability` and `dumping`).
 struct Body {
-    loaded: config::LoadedMesh,
+    loaded: std::sync::Arc<config::LoadedMesh>,
     laws: Vec<crate::gsi::PanelLaw>,
     environment: Option<crate::environment::Environment>,
     choice: crate::database::ReferenceChoice,
@@ -20,8 +20,16 @@ struct Body {
 }
 
 impl Body {
-    fn new(o: &args::BodyOpts, command: &str) -> Result<Self> {
-        let loaded = o.mesh.load()?;
+    /// `preloaded` replaces loading `o.mesh` (a mesh made or loaded in Python).
+    fn new(
+        o: &args::BodyOpts,
+        command: &str,
+        preloaded: Option<std::sync::Arc<config::LoadedMesh>>,
+    ) -> Result<Self> {
+        let loaded = match preloaded {
+            Some(l) => l,
+            None => std::sync::Arc::new(o.mesh.load()?),
+        };
         let (mut flows, environment, _) = env::flows(&o.flow, &o.env, &loaded.mesh)?;
         if flows.len() != 1 {
             return Err(Error::parameter(
@@ -256,7 +264,36 @@ const CHART: (u32, u32) = (1000, 650);
 const RESPONSE: (u32, u32) = (1000, 900);
 const MAP: (u32, u32) = (1400, 700);
 
+/// `fmfray stability`'s analysis, before anything is printed: the JSON document
+/// (`--format json`) and the text report; what the command line prints and the Python package
+/// returns (the same code for both).
+pub struct StabilityOutput {
+    /// Trim, derivatives \[1/rad\], inertia ratios, stiffness, conditions, verdict, scan and
+    /// response summary.
+    pub doc: serde_json::Value,
+    /// The text report.
+    pub text: String,
+}
+
+/// `fmfray stability`: prints [`stability_output`].
 pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
+    let out = stability_output(&a, None)?;
+    if a.format == "json" {
+        let text =
+            serde_json::to_string_pretty(&out.doc).map_err(|e| Error::Output(e.to_string()))?;
+        emit(None, &(text + "\n"))
+    } else {
+        emit(None, &out.text)
+    }
+}
+
+/// Sets up and runs the stability analysis (trim, derivatives, conditions, the optional
+/// centre-of-mass scan and response, whose plots and CSV are written where their options say);
+/// `preloaded` replaces loading the mesh.
+pub fn stability_output(
+    a: &args::StabilityArgs,
+    preloaded: Option<std::sync::Arc<config::LoadedMesh>>,
+) -> Result<StabilityOutput> {
     use crate::stability::{
         cog_scan, conditions, derivatives, neutral_point, orbit_rate, stiffness, trim,
     };
@@ -292,7 +329,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
         ));
     }
     let inertia = inertia_of(&a.inertia)?;
-    let body = Body::new(&a.body, "stability")?;
+    let body = Body::new(&a.body, "stability", preloaded)?;
     let env_inputs = a.body.env.altitude_km.map(|h| a.body.env.inputs(h));
     let modulation = modulation(&a.integrate, env_inputs.as_ref())?;
     let (environment, choice) = (&body.environment, &body.choice);
@@ -387,18 +424,16 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
         }
         None => None,
     };
-    let text = if a.format == "json" {
-        let doc = serde_json::json!({
-            "trim_alpha_deg": ta, "trim_beta_deg": tb, "step_deg": crate::stability::STEP_DEG,
-            "derivatives_per_rad": d, "cm_alpha": d.cm_alpha(), "cn_beta": d.cn_beta(),
-            "inertia_kg_m2": inertia.principal, "k1_k2_k3": k, "q_pa": q, "orbit_rate_rad_s": n,
-            "a_p": a_p, "a_y": a_y, "conditions": conds, "verdict": verdict,
-            "reference": choice.reference, "environment": environment,
-            "cog_scan": scan, "neutral_point_x_m": neutral,
-            "response": response.as_ref().map(|r| &r.1),
-        });
-        serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n"
-    } else {
+    let doc = serde_json::json!({
+        "trim_alpha_deg": ta, "trim_beta_deg": tb, "step_deg": crate::stability::STEP_DEG,
+        "derivatives_per_rad": d, "cm_alpha": d.cm_alpha(), "cn_beta": d.cn_beta(),
+        "inertia_kg_m2": inertia.principal, "k1_k2_k3": k, "q_pa": q, "orbit_rate_rad_s": n,
+        "a_p": a_p, "a_y": a_y, "conditions": conds, "verdict": verdict,
+        "reference": choice.reference, "environment": environment,
+        "cog_scan": scan, "neutral_point_x_m": neutral,
+        "response": response.as_ref().map(|r| &r.1),
+    });
+    let text = {
         let mut s = String::new();
         let f = |v: Option<f64>| v.map_or("none within ±10°".to_string(), |x| format!("{x:.4}°"));
         s += &format!("trim: α* = {}, β* = {} (C_m = 0, C_n = 0)\n", f(ta), f(tb));
@@ -465,7 +500,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
         }
         s
     };
-    emit(None, &text)
+    Ok(StabilityOutput { doc, text })
 }
 
 pub(super) fn response(a: args::ResponseArgs) -> Result<()> {
@@ -615,7 +650,7 @@ pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
             return Err(Error::parameter("--mass", m, "a mass > 0 kg"));
         }
     }
-    let body = Body::new(&a.body, "dumping")?;
+    let body = Body::new(&a.body, "dumping", None)?;
     let env = body.environment.as_ref().expect("altitude given");
     let choice = &body.choice;
     let case = body.case();

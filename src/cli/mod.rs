@@ -2,7 +2,7 @@
 //! `--out`; inputs, warnings, progress and timing go to stderr.
 
 pub mod args;
-mod attitude;
+pub mod attitude;
 pub mod case;
 pub mod config;
 pub mod env;
@@ -457,13 +457,67 @@ pub(crate) fn shard_pieces(
     Ok((pieces, Some(record)))
 }
 
-/// `fmfray merge`: reads the parts, checks that they are the `N` parts of one run (one
-/// command, the same inputs apart from `shard`, the same version, each `K` once, contiguous),
-/// and writes the whole run's database with the same code as `sweep` / `tpmc` (rows read back
-/// bit for bit: the JSON numbers are shortest round-trip decimals, parsed exactly).
+/// `fmfray merge`: reads the parts and writes [`merge_output`]'s database.
 fn merge(a: args::MergeArgs) -> Result<()> {
     check_database_format(&a.format)?;
     crate::output::check_outputs(&[("--out", a.out.as_deref())], Some(&a.format))?;
+    let mut texts = Vec::with_capacity(a.parts.len());
+    for path in &a.parts {
+        texts.push((
+            path.display().to_string(),
+            crate::input::read_text(path, "database part", 16 << 30)?,
+        ));
+    }
+    let merged = merge_output(&texts)?;
+    let text = if a.format == "csv" {
+        merged.csv()
+    } else {
+        merged.json()?
+    };
+    match &a.out {
+        Some(p) => write_atomic(p, text.as_bytes()),
+        None => emit(None, &text),
+    }
+}
+
+/// The whole run that [`merge_output`] rebuilds from its parts.
+pub enum Merged {
+    /// Parts of a sweep.
+    Sweep(Box<SweepOutput>),
+    /// Parts of a TPMC run.
+    Tpmc(Box<tpmc::TpmcOutput>),
+}
+
+impl Merged {
+    /// The database as `--format csv` writes it.
+    pub fn csv(&self) -> String {
+        match self {
+            Merged::Sweep(o) => o.csv(),
+            Merged::Tpmc(o) => o.csv(),
+        }
+    }
+
+    /// The database as `--format json` writes it.
+    pub fn json(&self) -> Result<String> {
+        match self {
+            Merged::Sweep(o) => o.json(),
+            Merged::Tpmc(o) => o.json(),
+        }
+    }
+}
+
+/// `fmfray merge` (and `fmfray.merge` in Python): `parts` are (name for messages, JSON text)
+/// of parts written by `sweep|tpmc --shard K/N --format json`, in any order; checks that they
+/// are the `N` parts of one run (one command, the same inputs apart from `shard`, the same
+/// version, each `K` once, contiguous) and rebuilds the whole run's output with the same code
+/// as `sweep` / `tpmc` (rows read back bit for bit: the JSON numbers are shortest round-trip
+/// decimals, parsed exactly).
+pub fn merge_output(texts: &[(String, String)]) -> Result<Merged> {
+    if texts.is_empty() {
+        return Err(Error::Input(
+            "no parts to merge: give the N parts of one run".into(),
+        ));
+    }
     struct Part {
         k: usize,
         n: usize,
@@ -472,17 +526,15 @@ fn merge(a: args::MergeArgs) -> Result<()> {
         doc: serde_json::Value,
         inputs: serde_json::Value,
     }
-    let mut parts = Vec::with_capacity(a.parts.len());
-    for path in &a.parts {
+    let mut parts = Vec::with_capacity(texts.len());
+    for (name, text) in texts {
         let bad = |what: String| {
             Error::Input(format!(
-                "{}: {what} (expected a part written by fmfray sweep|tpmc --shard K/N --format json)",
-                path.display()
+                "{name}: {what} (expected a part written by fmfray sweep|tpmc --shard K/N --format json)"
             ))
         };
-        let text = crate::input::read_text(path, "database part", 16 << 30)?;
         let mut doc: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+            serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
         if doc["command"] != "sweep" && doc["command"] != "tpmc" {
             return Err(bad("not a sweep or tpmc database".into()));
         }
@@ -560,7 +612,7 @@ fn merge(a: args::MergeArgs) -> Result<()> {
                 .collect(),
         )
     };
-    let text = if parts[0].doc["command"] == "sweep" {
+    Ok(if parts[0].doc["command"] == "sweep" {
         let rows: Vec<crate::database::Row> =
             serde_json::from_value(joined("rows")).map_err(input)?;
         crate::database::check_finite(&rows)?;
@@ -575,11 +627,7 @@ fn merge(a: args::MergeArgs) -> Result<()> {
             backend_name: String::new(),
             panels: 0,
         };
-        if a.format == "csv" {
-            out.csv()
-        } else {
-            out.json()?
-        }
+        Merged::Sweep(Box::new(out))
     } else {
         let rows: Vec<crate::tpmc::TpmcRow> =
             serde_json::from_value(joined("rows")).map_err(input)?;
@@ -608,16 +656,8 @@ fn merge(a: args::MergeArgs) -> Result<()> {
             mesh_report,
             title: String::new(),
         };
-        if a.format == "csv" {
-            out.csv()
-        } else {
-            out.json()?
-        }
-    };
-    match &a.out {
-        Some(p) => write_atomic(p, text.as_bytes()),
-        None => emit(None, &text),
-    }
+        Merged::Tpmc(Box::new(out))
+    })
 }
 
 fn sweep(a: SweepArgs) -> Result<()> {

@@ -14,17 +14,31 @@ use crate::plot::{read_database, DatabasePlot, ImageFormat, PlotRow};
 use crate::shadow::ShadowKind;
 use std::path::Path;
 
-/// Per-panel fields of one attitude, with the loaded mesh and the dynamic pressure (when an
-/// atmosphere was given). Mixtures (`--species each`) are summed by mass fraction.
-pub(super) struct AttitudeFields {
-    pub loaded: LoadedMesh,
+/// Per-panel fields of one attitude (`fmfray panels`, `render` and Python's `panels`), with the
+/// loaded mesh and the dynamic pressure (when an atmosphere was given). Mixtures
+/// (`--species each`) are summed by mass fraction.
+pub struct AttitudeFields {
+    /// The mesh the fields are on (panels in triangle order, body frame).
+    pub loaded: std::sync::Arc<LoadedMesh>,
+    /// One field per panel.
     pub fields: Vec<PanelField>,
+    /// Dynamic pressure \[Pa\] with `--altitude-km`.
     pub q: Option<f64>,
+    /// The attitude.
     pub angles: FlowAngles,
 }
 
-pub(super) fn attitude_fields(o: &AttitudeOpts, command: &str) -> Result<AttitudeFields> {
-    let loaded = o.mesh.load()?;
+/// Sets up and evaluates one attitude's per-panel fields: mesh (`preloaded` or loaded from
+/// `o.mesh`), flows, shadow method, the input echo (unless quiet); nothing is written.
+pub fn attitude_fields(
+    o: &AttitudeOpts,
+    command: &str,
+    preloaded: Option<std::sync::Arc<LoadedMesh>>,
+) -> Result<AttitudeFields> {
+    let loaded = match preloaded {
+        Some(l) => l,
+        None => std::sync::Arc::new(o.mesh.load()?),
+    };
     let (flows, environment, accommodation_note) = env::flows(&o.flow, &o.env, &loaded.mesh)?;
     let kind = o.shadows.shadow.parse::<ShadowKind>()?;
     let shadow = kind.build(
@@ -87,7 +101,7 @@ pub(super) fn attitude_fields(o: &AttitudeOpts, command: &str) -> Result<Attitud
 pub(super) fn panels(a: PanelsArgs) -> Result<()> {
     let format = VtkFormat::of(&a.out)?;
     crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
-    let r = attitude_fields(&a.at, "panels")?;
+    let r = attitude_fields(&a.at, "panels", None)?;
     let title = format!(
         "fmfray panels {} alpha_deg={} beta_deg={} model={}{}",
         a.at.mesh.mesh.display(),
@@ -248,7 +262,7 @@ pub(super) fn render(a: RenderArgs) -> Result<()> {
             "--altitude-km as well (pressure and shear in Pa need the dynamic pressure); or use cp / ctau",
         ));
     }
-    let r = attitude_fields(&a.at, "render")?;
+    let r = attitude_fields(&a.at, "render", None)?;
     let q = r.q.unwrap_or(1.0);
     let values: Vec<f64> = r
         .fields

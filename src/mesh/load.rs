@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// How to read a mesh file.
-#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct LoadOptions {
     /// Factor from file units to metres (e.g. 0.001 for a CAD mesh in mm).
     pub scale: f64,
