@@ -5,7 +5,11 @@
 //! command line's own definitions (so names, defaults and checks are the same) and runs the same
 //! library code (`engine::cli::sweep_output`); results come back as arrays instead of text. Long
 //! calls release the GIL. Errors raise `fmfray.Error` (a `ValueError`) with the command line's
-//! messages.
+//! messages. Long calls run on a thread of their own while Python waits with the GIL released,
+//! checking for Ctrl-C: a `KeyboardInterrupt` stops the job between attitudes.
+//!
+//! This is the extension module `fmfray._fmfray`; `python/pkg/fmfray/` is the Python package
+//! around it (`fmfray.distributed` for Dask clusters).
 
 use clap::Parser;
 use engine::cli::args::{Cli, Command};
@@ -15,7 +19,7 @@ use numpy::{
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -103,6 +107,117 @@ fn parse(argv: &[String]) -> PyResult<Command> {
     Cli::try_parse_from(argv)
         .map(|c| c.command)
         .map_err(|e| err(e.render().to_string().trim_end()))
+}
+
+/// Runs `job` on a thread of its own while the calling thread waits with the GIL released,
+/// looking for Ctrl-C (Python's signal handlers) every 20 ms. On `KeyboardInterrupt` the job
+/// is asked to stop ([`engine::interrupt`]: it does before its next attitude, TPMC batch or ray
+/// dispatch) and the exception is raised once it has, with no partial result.
+fn run_job<T: Send>(
+    py: Python<'_>,
+    job: impl FnOnce() -> engine::error::Result<T> + Send,
+) -> PyResult<T> {
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(job);
+        while !handle.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
+            if let Err(e) = py.check_signals() {
+                engine::interrupt::request();
+                let _ = py.detach(move || handle.join());
+                engine::interrupt::release();
+                return Err(e);
+            }
+        }
+        match handle.join() {
+            Ok(r) => r.map_err(err),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    })
+}
+
+/// The bytes of a [`LoadedMesh`] for pickling (a `Mesh` sent to the workers of a cluster): a
+/// little-endian u64 header length, a JSON header (source path, material names, report, load
+/// options, counts), then the vertices (f64 × 3), triangles (u32 × 3) and material ids (u32),
+/// little-endian. The panels are rebuilt from them with the same code, bit for bit.
+fn mesh_state(l: &LoadedMesh, path: &std::path::Path) -> PyResult<Vec<u8>> {
+    let m = &l.mesh;
+    let header = serde_json::json!({
+        "path": path, "source": m.source, "material_names": m.material_names,
+        "report": l.report, "options": l.options,
+        "vertices": m.vertices.len(), "triangles": m.triangles.len(),
+    })
+    .to_string();
+    let mut out =
+        Vec::with_capacity(8 + header.len() + m.vertices.len() * 24 + m.triangles.len() * 16);
+    out.extend_from_slice(&(header.len() as u64).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    for v in &m.vertices {
+        for x in v.to_array() {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    for t in &m.triangles {
+        for i in t {
+            out.extend_from_slice(&i.to_le_bytes());
+        }
+    }
+    for id in &m.material {
+        out.extend_from_slice(&id.to_le_bytes());
+    }
+    Ok(out)
+}
+
+/// The inverse of [`mesh_state`].
+fn mesh_from_state(state: &[u8]) -> PyResult<(LoadedMesh, PathBuf)> {
+    let bad = || Error::new_err("not a pickled fmfray.Mesh (or one from another fmfray version)");
+    let take = |at: &mut usize, n: usize| -> PyResult<&[u8]> {
+        let s = state.get(*at..*at + n).ok_or_else(bad)?;
+        *at += n;
+        Ok(s)
+    };
+    let mut at = 0;
+    let len = u64::from_le_bytes(take(&mut at, 8)?.try_into().map_err(|_| bad())?) as usize;
+    let header: serde_json::Value =
+        serde_json::from_slice(take(&mut at, len)?).map_err(|_| bad())?;
+    fn field<T: serde::de::DeserializeOwned>(h: &serde_json::Value, k: &str) -> PyResult<T> {
+        serde_json::from_value(h[k].clone())
+            .map_err(|e| Error::new_err(format!("a pickled fmfray.Mesh without a valid {k}: {e}")))
+    }
+    let (nv, nt): (usize, usize) = (field(&header, "vertices")?, field(&header, "triangles")?);
+    let f64s = take(&mut at, nv * 24)?;
+    let vertices = f64s
+        .chunks_exact(24)
+        .map(|c| {
+            let x = |k: usize| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes"));
+            glam::DVec3::new(x(0), x(1), x(2))
+        })
+        .collect();
+    let u32s = |bytes: &[u8]| -> Vec<u32> {
+        bytes
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
+            .collect()
+    };
+    let tri = u32s(take(&mut at, nt * 12)?);
+    let material = u32s(take(&mut at, nt * 4)?);
+    if at != state.len() {
+        return Err(bad());
+    }
+    let mesh = engine::mesh::Mesh {
+        vertices,
+        triangles: tri.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        material,
+        material_names: field(&header, "material_names")?,
+        source: field(&header, "source")?,
+    };
+    let panels = mesh.panels();
+    let loaded = LoadedMesh {
+        mesh,
+        report: field(&header, "report")?,
+        panels,
+        options: field(&header, "options")?,
+    };
+    Ok((loaded, field(&header, "path")?))
 }
 
 #[pymethods]
@@ -267,6 +382,29 @@ impl PyMesh {
         self.loaded.mesh.triangles.len()
     }
 
+    /// Pickling (a `Mesh` sent to the workers of a cluster): the checked mesh as bytes, rebuilt
+    /// without reading the file again or repeating the checks.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let m = slf.get();
+        let state = mesh_state(&m.loaded, &m.path)?;
+        Ok((
+            slf.get_type().getattr("_from_state")?,
+            (PyBytes::new(slf.py(), &state),),
+        ))
+    }
+
+    /// The mesh from [`PyMesh::__reduce__`]'s bytes.
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &[u8]) -> PyResult<Self> {
+        let (loaded, path) = py.detach(|| mesh_from_state(state))?;
+        Ok(Self {
+            loaded: Arc::new(loaded),
+            path,
+        })
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "fmfray.Mesh({}: {} triangles, materials {})",
@@ -285,6 +423,8 @@ struct PyResult_ {
     names: Vec<String>,
     columns: Vec<Vec<f64>>,
     csv: String,
+    /// `--format json`'s document (for `fmfray.merge` of parts).
+    json: String,
     inputs: String,
     /// TPMC: the panel method's columns at the same attitudes.
     panel_method: Option<(Vec<String>, Vec<Vec<f64>>)>,
@@ -347,12 +487,70 @@ impl PyResult_ {
         self.csv.clone()
     }
 
+    /// The database exactly as `--format json` writes it (what `fmfray.merge` takes for a part
+    /// run with `shard="K/N"`).
+    fn to_json(&self) -> String {
+        self.json.clone()
+    }
+
     /// The inputs as recorded in `--format json` (`inputs`): mesh, model, flow, materials,
     /// reference, grid, shadow method, atmosphere, backend.
     #[getter]
     fn inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         py.import("json")?
             .call_method1("loads", (self.inputs.as_str(),))
+    }
+
+    /// Pickling (a result returned by a task on a cluster): its columns, texts and inputs.
+    #[expect(
+        clippy::type_complexity,
+        reason = "the pickled state as Python sees it"
+    )]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (
+            Vec<String>,
+            Vec<Vec<f64>>,
+            String,
+            String,
+            String,
+            Option<(Vec<String>, Vec<Vec<f64>>)>,
+        ),
+    )> {
+        let r = slf.get();
+        Ok((
+            slf.get_type().getattr("_from_state")?,
+            (
+                r.names.clone(),
+                r.columns.clone(),
+                r.csv.clone(),
+                r.json.clone(),
+                r.inputs.clone(),
+                r.panel_method.clone(),
+            ),
+        ))
+    }
+
+    /// The result from [`PyResult_::__reduce__`]'s state.
+    #[staticmethod]
+    fn _from_state(
+        names: Vec<String>,
+        columns: Vec<Vec<f64>>,
+        csv: String,
+        json: String,
+        inputs: String,
+        panel_method: Option<(Vec<String>, Vec<Vec<f64>>)>,
+    ) -> Self {
+        Self {
+            names,
+            columns,
+            csv,
+            json,
+            inputs,
+            panel_method,
+        }
     }
 
     fn __repr__(&self) -> String {
@@ -438,15 +636,29 @@ fn command_line(
     Ok((argv, preloaded.map(|p| p.0)))
 }
 
-fn result_of(csv: String, inputs: &serde_json::Value) -> PyResult<PyResult_> {
+fn result_of(csv: String, json: String, inputs: &serde_json::Value) -> PyResult<PyResult_> {
     let (names, columns) = columns_of(&csv)?;
     Ok(PyResult_ {
         names,
         columns,
         csv,
+        json,
         inputs: inputs.to_string(),
         panel_method: None,
     })
+}
+
+/// A TPMC result with the panel method's columns beside it.
+fn tpmc_result(out: &engine::cli::tpmc::TpmcOutput) -> PyResult<PyResult_> {
+    let mut r = result_of(out.csv(), out.json().map_err(err)?, &out.inputs)?;
+    let panel = engine::output::to_csv(
+        &out.result.panel_rows,
+        out.reference.area,
+        out.reference.length,
+        out.q,
+    );
+    r.panel_method = Some(columns_of(&panel)?);
+    Ok(r)
 }
 
 /// `fmfray sweep`: the attitude database of `mesh` (a `Mesh` or a path) over `alpha` × `beta`
@@ -469,10 +681,8 @@ fn sweep(
         unreachable!("parsed as sweep")
     };
     a.quiet = !progress;
-    let out = py
-        .detach(move || engine::cli::sweep_output(&a, loaded.as_deref()))
-        .map_err(err)?;
-    result_of(out.csv(), &out.inputs)
+    let out = run_job(py, move || engine::cli::sweep_output(&a, loaded.as_deref()))?;
+    result_of(out.csv(), out.json().map_err(err)?, &out.inputs)
 }
 
 /// `fmfray tpmc`: test-particle Monte Carlo (multiple reflections) with the same inputs as
@@ -496,29 +706,278 @@ fn tpmc(
         unreachable!("parsed as tpmc")
     };
     a.quiet = !progress;
-    let out = py
-        .detach(move || {
-            let owned;
-            let l = match loaded.as_deref() {
-                Some(l) => l,
-                None => {
-                    owned = a.mesh.load()?;
-                    &owned
-                }
-            };
-            engine::cli::tpmc::tpmc_output(&a, l)
-        })
+    let out = run_job(py, move || {
+        let l = loaded_or_load(loaded, &a.mesh)?;
+        engine::cli::tpmc::tpmc_output(&a, &l)
+    })?;
+    tpmc_result(&out)
+}
+
+/// The `Mesh` given, or the mesh file of the command line loaded.
+fn loaded_or_load(
+    loaded: Option<Arc<LoadedMesh>>,
+    mesh: &engine::cli::args::MeshOpts,
+) -> engine::error::Result<Arc<LoadedMesh>> {
+    match loaded {
+        Some(l) => Ok(l),
+        None => Ok(Arc::new(mesh.load()?)),
+    }
+}
+
+/// A TPMC command line (`tpmc` on `mesh` with the keyword options) for a batch task.
+fn tpmc_args(
+    mesh: &Bound<'_, PyAny>,
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(Box<engine::cli::args::TpmcArgs>, Option<Arc<LoadedMesh>>)> {
+    let (argv, loaded) = command_line("tpmc", mesh, alpha, beta, kwargs)?;
+    let Command::Tpmc(mut a) = parse(&argv)? else {
+        unreachable!("parsed as tpmc")
+    };
+    a.quiet = true;
+    Ok((a, loaded))
+}
+
+/// One task of a TPMC run whose particles are spread over workers (`fmfray.distributed`):
+/// traces batches `first..end` (of `batches`) of every attitude (of part `shard` when given)
+/// on the CPU engine and returns their raw sums as JSON (exact: shortest round-trip numbers).
+/// The same inputs as `tpmc`; `backend="cpu"` is required.
+#[pyfunction]
+#[pyo3(signature = (mesh, first, end, alpha = None, beta = None, **kwargs))]
+fn _tpmc_batches(
+    py: Python<'_>,
+    mesh: &Bound<'_, PyAny>,
+    first: usize,
+    end: usize,
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<String> {
+    let (a, loaded) = tpmc_args(mesh, alpha, beta, kwargs)?;
+    let sums = run_job(py, move || {
+        let l = loaded_or_load(loaded, &a.mesh)?;
+        engine::cli::tpmc::tpmc_batches(&a, &l, first..end)
+    })?;
+    serde_json::to_string(&sums).map_err(err)
+}
+
+/// Joins the batch tasks of [`_tpmc_batches`] into the `tpmc` result of the same inputs, bit
+/// for bit. `parts`: `(first, end, jsons)` per batch range, in any order, covering every batch
+/// once; `jsons` the sums of the grid's parts (`shard` 1/N … N/N) in order, or of the whole
+/// grid.
+#[pyfunction]
+#[pyo3(signature = (mesh, parts, alpha = None, beta = None, **kwargs))]
+fn _tpmc_join(
+    py: Python<'_>,
+    mesh: &Bound<'_, PyAny>,
+    parts: Vec<(usize, usize, Vec<String>)>,
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyResult_> {
+    let (mut a, loaded) = tpmc_args(mesh, alpha, beta, kwargs)?;
+    let attitudes = engine::database::AngleGrid::parse(&a.alpha, &a.beta)
+        .map_err(err)?
+        .attitudes()
+        .len();
+    let mut ranges = Vec::with_capacity(parts.len());
+    for (first, end, jsons) in parts {
+        let mut sums: Vec<engine::tpmc::BatchSums> = Vec::new();
+        for json in jsons {
+            let part: Vec<engine::tpmc::BatchSums> = serde_json::from_str(&json)
+                .map_err(|e| err(format!("batch sums {first}..{end}: {e}")))?;
+            sums.extend(part);
+        }
+        ranges.push((first..end, sums));
+    }
+    a.batch_sums =
+        Some(engine::tpmc::BatchSums::interleave(ranges, attitudes, a.batches).map_err(err)?);
+    let out = run_job(py, move || {
+        let l = loaded_or_load(loaded, &a.mesh)?;
+        engine::cli::tpmc::tpmc_output(&a, &l)
+    })?;
+    tpmc_result(&out)
+}
+
+/// `fmfray merge`: the whole run's result from the JSON of its parts (`Result.to_json()` of
+/// runs with `shard="K/N"`, or the files `--shard … --format json` wrote), in any order; the
+/// same checks and the same numbers as the command line (bit for bit the whole run's).
+#[pyfunction]
+fn merge(py: Python<'_>, parts: Vec<String>) -> PyResult<PyResult_> {
+    let texts: Vec<(String, String)> = parts
+        .into_iter()
+        .enumerate()
+        .map(|(i, t)| (format!("part {}", i + 1), t))
+        .collect();
+    let merged = py
+        .detach(move || engine::cli::merge_output(&texts))
         .map_err(err)?;
-    let mut r = result_of(out.csv(), &out.inputs)?;
-    let panel = engine::output::to_csv(
-        &out.result.panel_rows,
-        out.reference.area,
-        out.reference.length,
-        out.q,
-    );
-    let (names, columns) = columns_of(&panel)?;
-    r.panel_method = Some((names, columns));
-    Ok(r)
+    match &merged {
+        engine::cli::Merged::Sweep(o) => result_of(o.csv(), o.json().map_err(err)?, &o.inputs),
+        engine::cli::Merged::Tpmc(o) => tpmc_result(o),
+    }
+}
+
+/// `fmfray panels`: per-panel fields of one attitude (`alpha`, `beta` \[deg\], numbers), as
+/// a dict of NumPy arrays in triangle order: `cp`, `ctau` (pressure and shear coefficients,
+/// panel-averaged), `lit_fraction`, `incidence_deg`, `material_id`, `area_m2`, and (M, 3)
+/// arrays `force_per_area_body` and `force_per_area_mesh` (force per area over q, body / mesh
+/// frame; Σ area × this = F/q), `centroid_body_m`, `normal_body`; with `altitude_km` also
+/// `pressure_pa` and `shear_pa`. The same numbers as the cells of `--out FILE.vtk`.
+#[pyfunction]
+#[pyo3(signature = (mesh, alpha = None, beta = None, progress = false, **kwargs))]
+fn panels<'py>(
+    py: Python<'py>,
+    mesh: &Bound<'py, PyAny>,
+    alpha: Option<&Bound<'py, PyAny>>,
+    beta: Option<&Bound<'py, PyAny>>,
+    progress: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (mut argv, loaded) = command_line("panels", mesh, alpha, beta, kwargs)?;
+    // `--out` is required by the command line and refused from Python: the fields come back
+    // as arrays, and this placeholder is never written.
+    argv.push("--out=unwritten.vtk".into());
+    let Command::Panels(mut a) = parse(&argv)? else {
+        unreachable!("parsed as panels")
+    };
+    a.at.quiet = !progress;
+    let r = run_job(py, move || {
+        engine::cli::visual::attitude_fields(&a.at, "panels", loaded)
+    })?;
+    let d = PyDict::new(py);
+    let scalars = |f: &dyn Fn(&engine::aero::PanelField) -> f64| -> Vec<f64> {
+        r.fields.iter().map(f).collect()
+    };
+    let vectors = |v: Vec<glam::DVec3>| -> Bound<'py, PyArray2<f64>> {
+        let n = v.len();
+        let flat: Vec<f64> = v.iter().flat_map(|x| x.to_array()).collect();
+        flat.into_pyarray(py)
+            .reshape([n, 3])
+            .expect("n × 3 elements")
+    };
+    let p = &r.loaded.panels.panels;
+    d.set_item("cp", scalars(&|f| f.cp).into_pyarray(py))?;
+    d.set_item("ctau", scalars(&|f| f.ctau).into_pyarray(py))?;
+    d.set_item("lit_fraction", scalars(&|f| f.lit).into_pyarray(py))?;
+    d.set_item(
+        "incidence_deg",
+        scalars(&|f| f.incidence_deg).into_pyarray(py),
+    )?;
+    d.set_item(
+        "material_id",
+        r.loaded
+            .mesh
+            .material
+            .iter()
+            .map(|&m| i64::from(m))
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "area_m2",
+        p.iter()
+            .map(|p| p.area)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "force_per_area_body",
+        vectors(r.fields.iter().map(|f| f.force_per_area).collect()),
+    )?;
+    d.set_item(
+        "force_per_area_mesh",
+        vectors(
+            r.fields
+                .iter()
+                .map(|f| engine::frames::body_to_mesh(f.force_per_area))
+                .collect(),
+        ),
+    )?;
+    d.set_item(
+        "centroid_body_m",
+        vectors(p.iter().map(|p| p.centroid).collect()),
+    )?;
+    d.set_item("normal_body", vectors(p.iter().map(|p| p.normal).collect()))?;
+    if let Some(q) = r.q {
+        d.set_item("pressure_pa", scalars(&|f| q * f.cp).into_pyarray(py))?;
+        d.set_item("shear_pa", scalars(&|f| q * f.ctau).into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+/// `fmfray env`: the atmosphere (NRLMSISE-00) and flow at `altitude_km` or over
+/// `profile="start:end:step"` \[km\], with the command line's options (`date`, `f107`, `ap`,
+/// `latitude_deg`, …). Columns as `--format csv` (`altitude_km`, `rho_kg_m3`, `t_k`, `s`,
+/// `q_pa`, `kn`, number densities \[1/m³\] and speed ratios per species); `.inputs` holds
+/// `--format json`'s list of environments.
+#[pyfunction]
+#[pyo3(signature = (**kwargs))]
+fn env(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PyResult_> {
+    let mut argv = vec!["fmfray".to_string(), "env".into()];
+    options(kwargs, &mut argv)?;
+    if argv.iter().any(|x| x.starts_with("--format")) {
+        return Err(Error::new_err(
+            "--format is not taken here: the result holds the table (to_csv(), to_pandas(), inputs)",
+        ));
+    }
+    let Command::Env(a) = parse(&argv)? else {
+        unreachable!("parsed as env")
+    };
+    let out = run_job(py, move || engine::cli::env::env_output(&a))?;
+    let json = out.json().map_err(err)?;
+    let list: serde_json::Value = serde_json::from_str(&json).map_err(err)?;
+    result_of(out.csv(), json, &list)
+}
+
+/// `fmfray stability`: trim, stability derivatives \[1/rad\], the linear and Lyapunov
+/// conditions and the verdict, as `--format json`'s document (a dict); the command line's
+/// options as keywords (`inertia`, `cog`, `altitude_km`, `cog_scan`, `map`, `response`, …;
+/// files named by `map`, `cog_scan_plot`, `response`, `response_plot` are written as there).
+#[pyfunction]
+#[pyo3(signature = (mesh, **kwargs))]
+fn stability<'py>(
+    py: Python<'py>,
+    mesh: &Bound<'py, PyAny>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (argv, loaded) = command_line("stability", mesh, None, None, kwargs)?;
+    let Command::Stability(a) = parse(&argv)? else {
+        unreachable!("parsed as stability")
+    };
+    let out = run_job(py, move || {
+        engine::cli::attitude::stability_output(&a, loaded)
+    })?;
+    py.import("json")?
+        .call_method1("loads", (out.doc.to_string(),))
+}
+
+/// The size of a run, for splitting it into tasks (`fmfray.distributed`): the number of
+/// attitudes of `command` (`sweep` or `tpmc`) over `alpha` × `beta` with the keyword options,
+/// and its TPMC batches (the `batches` option or its default). Nothing is loaded or run.
+#[pyfunction]
+#[pyo3(signature = (command, alpha = None, beta = None, **kwargs))]
+fn _plan(
+    py: Python<'_>,
+    command: &str,
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(usize, usize)> {
+    let placeholder = pyo3::types::PyString::new(py, "mesh");
+    let (argv, _) = command_line(command, placeholder.as_any(), alpha, beta, kwargs)?;
+    let (a, b, batches) = match parse(&argv)? {
+        Command::Sweep(a) => (a.alpha, a.beta, 1),
+        Command::Tpmc(a) => (a.alpha, a.beta, a.batches),
+        _ => {
+            return Err(Error::new_err(format!(
+                "no plan for {command}: sweep or tpmc"
+            )))
+        }
+    };
+    let grid = engine::database::AngleGrid::parse(&a, &b).map_err(err)?;
+    Ok((grid.attitudes().len(), batches))
 }
 
 /// The engine's version.
@@ -528,12 +987,20 @@ fn version() -> &'static str {
 }
 
 #[pymodule]
+#[pyo3(name = "_fmfray")]
 fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Error", m.py().get_type::<Error>())?;
     m.add_class::<PyMesh>()?;
     m.add_class::<PyResult_>()?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(tpmc, m)?)?;
+    m.add_function(wrap_pyfunction!(panels, m)?)?;
+    m.add_function(wrap_pyfunction!(env, m)?)?;
+    m.add_function(wrap_pyfunction!(stability, m)?)?;
+    m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_function(wrap_pyfunction!(_tpmc_batches, m)?)?;
+    m.add_function(wrap_pyfunction!(_tpmc_join, m)?)?;
+    m.add_function(wrap_pyfunction!(_plan, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     Ok(())
 }

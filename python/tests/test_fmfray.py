@@ -156,3 +156,110 @@ def test_tpmc_equals_the_command_line_bit_for_bit():
     # The same particles through a loaded Mesh.
     assert fmfray.tpmc(fmfray.Mesh.load(path), alpha=[0, 20], beta=45, **opts).to_csv() == text
     assert fmfray.sweep(path, alpha=0).panel_method is None
+
+
+def vtk_cells(path):
+    """Cell arrays of a legacy ASCII VTK file (`fmfray panels --out F.vtk`): name -> array."""
+    words = pathlib.Path(path).read_text().split()
+    n = int(words[words.index("CELL_DATA") + 1])
+    out, i = {}, words.index("CELL_DATA") + 2
+    while i < len(words):
+        if words[i] == "SCALARS":
+            name, k = words[i + 1], int(words[i + 3])
+            i += 6  # SCALARS name type k LOOKUP_TABLE default
+            out[name] = np.array([float(x) for x in words[i:i + n * k]])
+            i += n * k
+        elif words[i] == "VECTORS":
+            name = words[i + 1]
+            i += 3
+            out[name] = np.array([float(x) for x in words[i:i + 3 * n]]).reshape(n, 3)
+            i += 3 * n
+        else:
+            i += 1
+    return out
+
+
+def test_panels_equal_the_command_lines_vtk_cells_bit_for_bit(tmp_path):
+    path = str(MESHES / "box_wing.obj")
+    opts = dict(shadow="raycast", model="cll", alpha_n=0.5, sigma_t=0.8, altitude_km=300)
+    p = fmfray.panels(path, alpha=12.5, beta=-30, backend="cpu", **opts)
+    vtk = tmp_path / "p.vtk"
+    cli("panels", path, "--alpha", "12.5", "--beta=-30", "--backend", "cpu", "--shadow", "raycast",
+        "--model", "cll", "--alpha-n", "0.5", "--sigma-t", "0.8", "--altitude-km", "300",
+        "--out", str(vtk), "-q")
+    cells = vtk_cells(vtk)
+    m = fmfray.Mesh.load(path)
+    for name in ["cp", "ctau", "lit_fraction", "incidence_deg", "material_id",
+                 "force_per_area_body", "force_per_area_mesh", "pressure_pa", "shear_pa"]:
+        assert p[name].shape == cells[name].shape, name
+        assert np.array_equal(p[name], cells[name]), name
+    assert p["material_id"].dtype == np.int64 and p["cp"].dtype == np.float64
+    assert p["centroid_body_m"].shape == (len(m), 3) and p["normal_body"].shape == (len(m), 3)
+    # Σ A_i (F/q per area) is the sweep's force over q: C = that / A_ref, body frame.
+    s = fmfray.sweep(path, alpha=12.5, beta=-30, backend="cpu", **opts)
+    f = (p["area_m2"][:, None] * p["force_per_area_body"]).sum(axis=0) / s["aref_m2"][0]
+    assert np.allclose(f, [s["cx"][0], s["cy"][0], s["cz"][0]], rtol=1e-12, atol=1e-14)
+    assert np.allclose(np.linalg.norm(p["normal_body"], axis=1), 1.0, rtol=1e-14)
+    # Without an atmosphere there are no pressures in Pa.
+    assert "pressure_pa" not in fmfray.panels(m, alpha=0, beta=0, backend="cpu")
+
+
+def test_env_and_stability_equal_the_command_line():
+    e = fmfray.env(profile="200:400:100", date="2014-06-01", f107=150, f107a=140, ap=15)
+    text = cli("env", "--profile", "200:400:100", "--date", "2014-06-01", "--f107", "150", "--f107a", "140", "--ap", "15",
+               "--format", "csv")
+    assert e.to_csv() == text
+    assert np.array_equal(e["altitude_km"], [200.0, 300.0, 400.0])
+    rho = e["rho_kg_m3"]
+    assert rho.dtype == np.float64 and np.all(np.diff(rho) < 0), rho
+    assert [x["inputs"]["altitude_km"] for x in e.inputs] == [200.0, 300.0, 400.0]
+    with pytest.raises(fmfray.Error, match="--altitude-km"):
+        fmfray.env()
+    path = str(MESHES / "cubesat_3u_panels.obj")
+    opts = ["--cog=-0.05,0,0", "--inertia", "0.05,0.05,0.01", "--altitude-km", "300"]
+    doc = fmfray.stability(path, cog="-0.05,0,0", inertia="0.05,0.05,0.01", altitude_km=300)
+    import json
+    assert doc == json.loads(cli("stability", path, *opts, "--format", "json"))
+    assert doc["cm_alpha"] < 0 and isinstance(doc["verdict"], str)
+    loaded = fmfray.stability(fmfray.Mesh.load(path), cog="-0.05,0,0", inertia="0.05,0.05,0.01",
+                              altitude_km=300)
+    assert loaded == doc
+
+
+def test_merge_of_parts_equals_the_whole_run_and_results_pickle():
+    import pickle
+
+    path = str(MESHES / "box_wing.obj")
+    kw = dict(alpha="-10:10:5", beta=[0, 20], backend="cpu")
+    whole = fmfray.sweep(path, **kw)
+    parts = [fmfray.sweep(path, shard=f"{k}/3", **kw).to_json() for k in (3, 1, 2)]
+    merged = fmfray.merge(parts)
+    assert merged.to_csv() == whole.to_csv() and merged.to_json() == whole.to_json()
+    with pytest.raises(fmfray.Error, match="give each of the 3 parts once"):
+        fmfray.merge(parts[:2])
+    back = pickle.loads(pickle.dumps(whole))
+    assert back.to_csv() == whole.to_csv() and back.columns == whole.columns
+    m = fmfray.Mesh.load(path)
+    m2 = pickle.loads(pickle.dumps(m))
+    assert np.array_equal(m2.vertices, m.vertices) and m2.report == m.report
+    assert fmfray.sweep(m2, **kw).to_csv() == whole.to_csv()
+    with pytest.raises(fmfray.Error, match="pickled"):
+        fmfray.Mesh._from_state(b"\x05\x00\x00\x00\x00\x00\x00\x00{}")
+
+
+def test_ctrl_c_stops_a_long_call_between_attitudes():
+    import _thread
+
+    path = str(MESHES / "icosphere_4.obj")
+    kw = dict(alpha="-90:90:0.25", beta="0:30:10", shadow="raycast", backend="cpu")
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    t0 = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        fmfray.sweep(path, **kw)
+    stopped = time.perf_counter() - t0
+    timer.join()
+    # A full run takes seconds (2,884 attitudes); stopped within a few attitudes of 0.3 s.
+    assert stopped < 1.5, stopped
+    # The request is withdrawn: the next call runs to the end.
+    assert len(fmfray.sweep(path, alpha=[0, 5], beta=0, backend="cpu")) == 2

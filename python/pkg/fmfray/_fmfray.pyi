@@ -1,4 +1,5 @@
-"""Type stubs of `import fmfray` (the Rust extension in python/src/lib.rs).
+"""Type stubs of `fmfray._fmfray`, the Rust extension (python/src/lib.rs) that `import fmfray`
+re-exports.
 
 Units are SI; angles are degrees at this interface (as at the command line); forces and
 coefficients are in the body frame (x forward, y right, z down) unless a column says otherwise.
@@ -37,6 +38,8 @@ class Mesh:
     @property
     def material_names(self) -> list[str]: ...
     def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        """Pickles as its checked arrays (for Dask workers): no file read, no checks repeated."""
 
 class Result:
     """A database: float64 columns named as the CSV's (alpha_deg, beta_deg, cd, cs, cl, cx, cy,
@@ -51,6 +54,8 @@ class Result:
         """A pandas.DataFrame of the columns (needs pandas)."""
     def to_csv(self) -> str:
         """Exactly what `fmfray sweep … --format csv` writes."""
+    def to_json(self) -> str:
+        """Exactly what `--format json` writes (a part for `merge` when run with shard="K/N")."""
     @property
     def inputs(self) -> dict[str, Any]:
         """The inputs' JSON record (`inputs` of --format json)."""
@@ -71,5 +76,26 @@ def tpmc(mesh: Mesh | str | PathLike[str], alpha: float | str | npt.ArrayLike | 
     """`fmfray tpmc`: the sweep's columns plus 1σ errors, particles, rays, multi_hit_frac; the
     same numbers as the command line for the same inputs (streams keyed by seed, attitude,
     particle). The GIL is released while it runs."""
+
+def panels(mesh: Mesh | str | PathLike[str], alpha: float | None = None, beta: float | None = None,
+           progress: bool = False, **options: Any) -> dict[str, npt.NDArray[Any]]:
+    """`fmfray panels`: per-panel fields of one attitude [deg], triangle order: cp, ctau,
+    lit_fraction, incidence_deg [deg], material_id (int64), area_m2 [m²], (M, 3)
+    force_per_area_body / force_per_area_mesh (F/q per area, body / mesh frame),
+    centroid_body_m [m], normal_body; with altitude_km also pressure_pa, shear_pa [Pa]. The
+    numbers of the cells of `--out FILE.vtk`."""
+
+def env(**options: Any) -> Result:
+    """`fmfray env` (NRLMSISE-00): `altitude_km=` or `profile="start:end:step"` [km] with the
+    command line's options; columns as --format csv (rho_kg_m3 [kg/m³], t_k [K], s, q_pa [Pa],
+    kn, n_<species>_m3 [1/m³], s_<species>); `.inputs` is --format json's list."""
+
+def stability(mesh: Mesh | str | PathLike[str], **options: Any) -> dict[str, Any]:
+    """`fmfray stability`: --format json's document (trim [deg], derivatives [1/rad], stiffness,
+    conditions, verdict, scan, response); `inertia`, `cog` required as at the command line."""
+
+def merge(parts: Sequence[str]) -> Result:
+    """`fmfray merge`: the whole run from its parts' JSON (`Result.to_json()` of runs with
+    shard="K/N", any order), bit for bit the whole run's database."""
 
 def version() -> str: ...
