@@ -430,6 +430,14 @@ struct PyResult_ {
     panel_method: Option<(Vec<String>, Vec<Vec<f64>>)>,
 }
 
+/// A pickled `Result`: column names, columns, the CSV / JSON / inputs texts, the panel method.
+type ResultState = (
+    Vec<String>,
+    Vec<Vec<f64>>,
+    [String; 3],
+    Option<(Vec<String>, Vec<Vec<f64>>)>,
+);
+
 #[pymethods]
 impl PyResult_ {
     /// Column names, in the CSV's order.
@@ -502,47 +510,21 @@ impl PyResult_ {
     }
 
     /// Pickling (a result returned by a task on a cluster): its columns, texts and inputs.
-    #[expect(
-        clippy::type_complexity,
-        reason = "the pickled state as Python sees it"
-    )]
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(
-        Bound<'py, PyAny>,
-        (
-            Vec<String>,
-            Vec<Vec<f64>>,
-            String,
-            String,
-            String,
-            Option<(Vec<String>, Vec<Vec<f64>>)>,
-        ),
-    )> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (ResultState,))> {
         let r = slf.get();
-        Ok((
-            slf.get_type().getattr("_from_state")?,
-            (
-                r.names.clone(),
-                r.columns.clone(),
-                r.csv.clone(),
-                r.json.clone(),
-                r.inputs.clone(),
-                r.panel_method.clone(),
-            ),
-        ))
+        let state = (
+            r.names.clone(),
+            r.columns.clone(),
+            [r.csv.clone(), r.json.clone(), r.inputs.clone()],
+            r.panel_method.clone(),
+        );
+        Ok((slf.get_type().getattr("_from_state")?, (state,)))
     }
 
     /// The result from [`PyResult_::__reduce__`]'s state.
     #[staticmethod]
-    fn _from_state(
-        names: Vec<String>,
-        columns: Vec<Vec<f64>>,
-        csv: String,
-        json: String,
-        inputs: String,
-        panel_method: Option<(Vec<String>, Vec<Vec<f64>>)>,
-    ) -> Self {
+    fn _from_state(state: ResultState) -> Self {
+        let (names, columns, [csv, json, inputs], panel_method) = state;
         Self {
             names,
             columns,
