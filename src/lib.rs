@@ -58,6 +58,7 @@ pub mod output;
 pub mod plot;
 pub mod rays;
 pub mod shadow;
+pub mod srp;
 pub mod stability;
 pub mod tpmc;
 

@@ -1617,8 +1617,23 @@ fn run_case_files() {
         "box_wing_panels.vtu",
         "box_wing_cp.png",
         "box_wing_tpmc.csv",
+        "box_wing_srp.csv",
     ] {
         assert!(shipped.join(f).metadata().unwrap().len() > 300, "{f}");
+    }
+    // The [srp] section: the Sun's angles as lists, its own optical materials, the shared
+    // shadow method.
+    let dry = stdout(&fmfray(&["run", "cases/box_wing.toml", "--dry-run"]));
+    let srp = dry
+        .lines()
+        .find(|l| l.starts_with("fmfray srp "))
+        .expect("an srp line");
+    for part in [
+        "--sun-beta 0,45",
+        "--shadow raycast",
+        "--material array:specular=0.05,diffuse=0.15",
+    ] {
+        assert!(srp.contains(part), "{part} not in {srp}");
     }
     assert!(
         stdout(&o).contains("| C_D panel | C_D TPMC |"),
@@ -2697,4 +2712,262 @@ fn shards_merge_into_the_whole_run() {
     let mut a = tpmc.to_vec();
     a.extend(["--shard", "1/2", "--compare"]);
     fails(&a, &["--compare"]);
+}
+
+/// `fmfray srp`: the sweep's columns with the forces at P = Φ/c, per-material optical
+/// properties, per-panel VTK, and the bad inputs refused with what to do.
+#[test]
+fn srp_command_writes_the_sweeps_columns_at_the_suns_pressure() {
+    let d = tempfile::tempdir().unwrap();
+    let vtk = d.path().join("srp.vtk");
+    let o = fmfray(&[
+        "srp",
+        "meshes/box_wing.obj",
+        "--sun-alpha",
+        "-30:30:30",
+        "--sun-beta",
+        "0,60",
+        "--diffuse",
+        "0.1",
+        "--material",
+        "array:specular=0.6,diffuse=0.2",
+        "--shadow",
+        "raycast",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let header = text.lines().next().unwrap();
+    assert_eq!(header, format!("{HEADER},fd_n,fs_n,fl_n,mx_nm,my_nm,mz_nm"));
+    let p = fmfray::srp::pressure(fmfray::srp::SOLAR_FLUX_1AU, 1.0);
+    let mut n = 0;
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let (cd, aref, lref, fd, mx) = (v[2], v[11], v[12], v[14], v[17]);
+        assert!(cd > 0.0, "the light pushes along its travel: {line}");
+        assert!((fd - p * aref * cd).abs() <= 1e-15 * fd.abs(), "{line}");
+        assert!(
+            (mx - p * aref * lref * v[8]).abs() <= 1e-15 * mx.abs().max(1e-30),
+            "{line}"
+        );
+        n += 1;
+    }
+    assert_eq!(n, 6);
+    // Per-panel fields at one attitude, in Pa.
+    let o = fmfray(&[
+        "srp",
+        "meshes/box_wing.obj",
+        "--sun-alpha",
+        "20",
+        "--panel-out",
+        vtk.to_str().unwrap(),
+        "--distance-au",
+        "2",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let body = std::fs::read_to_string(&vtk).unwrap();
+    assert!(body.contains("pressure_pa") && body.contains("lit_fraction"));
+    assert!(
+        body.contains(&format!("pressure_pa={}", p / 4.0)),
+        "P at 2 AU in the title"
+    );
+    for (args, needles) in [
+        (
+            vec!["--material", "panel:specular=0.5"],
+            vec!["--material", "bus, array"],
+        ),
+        (
+            vec!["--material", "array:specular=0.7,diffuse=0.4"],
+            vec!["material array specular + diffuse", "at most 1"],
+        ),
+        (
+            vec!["--material", "array:albedo=0.3"],
+            vec!["specular and diffuse"],
+        ),
+        (
+            vec!["--diffuse", "1.5"],
+            vec!["--specular/--diffuse diffuse"],
+        ),
+        (vec!["--solar-flux=-1"], vec!["--solar-flux", "positive"]),
+        (
+            vec!["--sun-alpha", "0,10", "--panel-out", "x.vtk"],
+            vec!["--panel-out", "a single attitude"],
+        ),
+        (
+            vec!["--sun-alpha", "abc"],
+            vec!["invalid --sun-alpha = abc"],
+        ),
+        (
+            vec!["--sun-beta", "0:400:1"],
+            vec!["invalid --sun-beta = 181"],
+        ),
+    ] {
+        let mut a = vec!["srp", "meshes/box_wing.obj"];
+        a.extend(args);
+        fails(&a, &needles);
+    }
+}
+
+/// A sweep over altitude (`--altitude-km a,b` / `start:end:step`, `--activity`): each block of
+/// rows equals the sweep at that altitude alone, byte for byte, with `fmfray env`'s
+/// environment beside it; the activity levels are ECSS's indices; lists are refused where one
+/// altitude is meant.
+#[test]
+fn sweeps_over_altitude_equal_separate_runs_with_the_environment_beside_them() {
+    let base = [
+        "sweep",
+        "meshes/cubesat_3u_panels.obj",
+        "--alpha",
+        "0,15",
+        "--beta",
+        "0,10",
+        "--shadow",
+        "raycast",
+        "--activity",
+        "low",
+        "--date",
+        "2014-06-01",
+        "-q",
+    ];
+    let mut args = base.to_vec();
+    args.extend(["--altitude-km", "200:400:200"]);
+    let o = fmfray(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        format!("altitude_km,{HEADER},rho_kg_m3,t_inf_k,s,q_pa,fd_n,fs_n,fl_n,mx_nm,my_nm,mz_nm")
+    );
+    let body: Vec<&str> = lines.collect();
+    assert_eq!(body.len(), 8);
+    for (k, h) in ["200", "400"].iter().enumerate() {
+        let mut one = base.to_vec();
+        one.extend(["--altitude-km", h]);
+        let single = stdout(&fmfray(&one));
+        let env = stdout(&fmfray(&[
+            "env",
+            "--altitude-km",
+            h,
+            "--activity",
+            "low",
+            "--date",
+            "2014-06-01",
+            "--format",
+            "csv",
+        ]));
+        let e: Vec<&str> = env.lines().nth(1).unwrap().split(',').collect();
+        // env's columns: altitude_km, rho_kg_m3, t_k, …, s (8), q_pa (9).
+        let (rho, t, s, q) = (e[1], e[2], e[8], e[9]);
+        for (i, row) in single.lines().skip(1).enumerate() {
+            let v: Vec<&str> = row.split(',').collect();
+            let got: Vec<&str> = body[k * 4 + i].split(',').collect();
+            assert_eq!(got[0], *h);
+            assert_eq!(got[1..15], v[..14], "coefficients at {h} km");
+            assert_eq!(got[19..], v[14..], "forces at {h} km");
+            let num = |x: &str| x.parse::<f64>().unwrap();
+            for (g, want, what) in [
+                (got[15], rho, "ρ"),
+                (got[16], t, "T∞"),
+                (got[17], s, "s"),
+                (got[18], q, "q"),
+            ] {
+                assert_eq!(num(g), num(want), "{what} at {h} km");
+            }
+        }
+    }
+    // --activity high is F10.7 = F10.7A = 250, Ap = 45.
+    let j: serde_json::Value = serde_json::from_str(&stdout(&fmfray(&[
+        "env",
+        "--altitude-km",
+        "300",
+        "--activity",
+        "high",
+        "--format",
+        "json",
+    ])))
+    .unwrap();
+    assert_eq!(
+        (
+            j[0]["f107"].as_f64(),
+            j[0]["f107a"].as_f64(),
+            j[0]["ap"].as_f64()
+        ),
+        (Some(250.0), Some(250.0), Some(45.0))
+    );
+    // An env profile from the list syntax too.
+    assert_eq!(
+        stdout(&fmfray(&[
+            "env",
+            "--altitude-km",
+            "200,250,300",
+            "--format",
+            "csv"
+        ]))
+        .lines()
+        .count(),
+        4
+    );
+    let cube = "meshes/cube.obj";
+    fails(
+        &[
+            "sweep",
+            cube,
+            "--altitude-km",
+            "300",
+            "--activity",
+            "extreme",
+        ],
+        &["--activity", "low, moderate or high"],
+    );
+    fails(
+        &[
+            "sweep",
+            cube,
+            "--altitude-km",
+            "300",
+            "--activity",
+            "low",
+            "--f107",
+            "100",
+        ],
+        &["--activity"],
+    );
+    fails(
+        &["sweep", cube, "--altitude-km", "200,300", "--shard", "1/2"],
+        &["--shard", "one altitude per part"],
+    );
+    fails(
+        &["sweep", cube, "--altitude-km", "200:abc:10"],
+        &["--altitude-km", "km"],
+    );
+    fails(
+        &["sweep", cube, "--altitude-km", "200,300", "--plot", "x.png"],
+        &["--plot", "one altitude per plot"],
+    );
+    fails(
+        &[
+            "tpmc",
+            cube,
+            "--altitude-km",
+            "200,300",
+            "--particles",
+            "1000",
+        ],
+        &["--altitude-km", "one altitude here"],
+    );
+    fails(
+        &[
+            "stability",
+            cube,
+            "--cog",
+            "0,0,0",
+            "--inertia",
+            "1,1,1",
+            "--altitude-km",
+            "200,300",
+        ],
+        &["--altitude-km", "one altitude here"],
+    );
 }

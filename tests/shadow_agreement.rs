@@ -590,21 +590,6 @@ fn shadow_analy(p: &Panels, u: DVec3) -> Vec<bool> {
     shad
 }
 
-/// A closed unit box (2 × 2 cells a face) behind a shield: a two-sided 3 m × 3 m plate 1 m
-/// upstream (mesh x forward).
-fn shielded_box() -> Mesh {
-    let mut b = MeshBuilder::default();
-    b.closed_box(DVec3::splat(-0.5), DVec3::splat(0.5), [2, 2, 2]);
-    b.two_sided_grid(
-        DVec3::new(1.0, -1.5, -1.5),
-        DVec3::Y * 3.0,
-        DVec3::Z * 3.0,
-        3,
-        3,
-    );
-    b.build("shielded_box").unwrap().0
-}
-
 /// `--shadow panel` is ADBSat's rule, decision for decision (against the transcription above),
 /// and it differs from the strict rule where ADBSat's does: a box behind a shield, whose faces
 /// parallel to the flow ADBSat shadows — equal for Newton (they carry no Newton load), lower
@@ -612,7 +597,7 @@ fn shielded_box() -> Mesh {
 /// upstream centroids shadow front panels they do not hide.
 #[test]
 fn adbsat_rule_differs_where_adbsat_does() {
-    let m = shielded_box();
+    let m = common::shielded_box();
     let cyl = generate::cylinder(0.5, 2.0, 48, 3).unwrap().0;
     for (mesh, attitudes) in [
         (&m, vec![(0.0, 0.0), (5.0, 0.0), (10.0, -10.0)]),
@@ -698,7 +683,7 @@ fn adbsat_rule_differs_where_adbsat_does() {
 #[test]
 fn stacked_copies_take_their_firsts_lit_part() {
     use fmfray::shadow::{ShadowKind, ShadowOptions};
-    let plain = shielded_box().panels();
+    let plain = common::shielded_box().panels();
     let n = plain.panels.len();
     let mut stacked = plain.clone();
     let picked = [0, 5, n - 1, n - 2, n / 2];

@@ -44,7 +44,8 @@ struct PyMesh {
 }
 
 /// `--opt value` pairs from Python keyword arguments: `_` becomes `-`; `True` is a flag and
-/// `False` leaves it out; lists and tuples repeat the option (`material=["a=…", "b=…"]`); other
+/// `False` leaves it out; lists and tuples repeat the option (`material=["a=…", "b=…"]`), except
+/// `altitude_km`, whose list (or array) is one comma-separated value; other
 /// values are written with `str()` (Python's float repr reads back exactly).
 fn options(kwargs: Option<&Bound<'_, PyDict>>, argv: &mut Vec<String>) -> PyResult<()> {
     let Some(kw) = kwargs else {
@@ -64,6 +65,14 @@ fn options(kwargs: Option<&Bound<'_, PyDict>>, argv: &mut Vec<String>) -> PyResu
             continue;
         }
         // `--name=value`, so that a value starting with `-` is never read as an option.
+        // A list of altitudes is one value (`--altitude-km=200,300`), as angles are.
+        if name == "--altitude-km"
+            && !v.is_instance_of::<pyo3::types::PyString>()
+            && v.hasattr("__iter__")?
+        {
+            argv.push(format!("{name}={}", angles(&v)?));
+            continue;
+        }
         if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
             for item in v.try_iter()? {
                 argv.push(format!("{name}={}", item?.str()?));
@@ -889,6 +898,38 @@ fn panels<'py>(
     Ok(d)
 }
 
+/// `fmfray srp`: solar radiation pressure coefficients over the sunlight's direction of travel
+/// `sun_alpha` × `sun_beta` \[deg\] (as the sweep's flow angles), with `specular`, `diffuse`
+/// and `material=["NAME:specular=…,diffuse=…", …]`, `shadow`, `solar_flux` \[W/m²\],
+/// `distance_au`; the sweep's columns (`cd` along the light) and the forces \[N\] and moments
+/// \[N·m\] at `P = Φ/c`. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (mesh, sun_alpha = None, sun_beta = None, progress = false, **kwargs))]
+fn srp(
+    py: Python<'_>,
+    mesh: &Bound<'_, PyAny>,
+    sun_alpha: Option<&Bound<'_, PyAny>>,
+    sun_beta: Option<&Bound<'_, PyAny>>,
+    progress: bool,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyResult_> {
+    let (mut argv, loaded) = command_line("srp", mesh, None, None, kwargs)?;
+    if let Some(a) = sun_alpha {
+        argv.push(format!("--sun-alpha={}", angles(a)?));
+    }
+    if let Some(b) = sun_beta {
+        argv.push(format!("--sun-beta={}", angles(b)?));
+    }
+    let Command::Srp(mut a) = parse(&argv)? else {
+        unreachable!("parsed as srp")
+    };
+    a.quiet = !progress;
+    let out = run_job(py, move || {
+        engine::cli::srp::srp_output(&a, loaded.as_deref())
+    })?;
+    result_of(out.csv(), out.json().map_err(err)?, &out.inputs)
+}
+
 /// `fmfray env`: the atmosphere (NRLMSISE-00) and flow at `altitude_km` or over
 /// `profile="start:end:step"` \[km\], with the command line's options (`date`, `f107`, `ap`,
 /// `latitude_deg`, …). Columns as `--format csv` (`altitude_km`, `rho_kg_m3`, `t_k`, `s`,
@@ -978,6 +1019,7 @@ fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tpmc, m)?)?;
     m.add_function(wrap_pyfunction!(panels, m)?)?;
     m.add_function(wrap_pyfunction!(env, m)?)?;
+    m.add_function(wrap_pyfunction!(srp, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(_tpmc_batches, m)?)?;

@@ -263,3 +263,27 @@ def test_ctrl_c_stops_a_long_call_between_attitudes():
     assert stopped < 1.5, stopped
     # The request is withdrawn: the next call runs to the end.
     assert len(fmfray.sweep(path, alpha=[0, 5], beta=0, backend="cpu")) == 2
+
+
+def test_srp_equals_the_command_line_bit_for_bit():
+    path = str(MESHES / "box_wing.obj")
+    r = fmfray.srp(path, sun_alpha=[-60, 0, 45], sun_beta=[0, 30], diffuse=0.2, shadow="raycast",
+                   material=["array:specular=0.05,diffuse=0.15"])
+    text = cli("srp", path, "--sun-alpha=-60,0,45", "--sun-beta", "0,30", "--diffuse", "0.2",
+               "--shadow", "raycast", "--material", "array:specular=0.05,diffuse=0.15", "-q")
+    assert r.to_csv() == text
+    assert r.columns[-6:] == ["fd_n", "fs_n", "fl_n", "mx_nm", "my_nm", "mz_nm"]
+    assert np.all(r["cd"] > 0) and r.inputs["pressure_pa"] == pytest.approx(1361 / 299792458, rel=1e-15)
+    with pytest.raises(fmfray.Error, match="at most 1"):
+        fmfray.srp(path, specular=0.8, diffuse=0.5)
+
+
+def test_a_sweep_over_altitude_equals_the_command_line():
+    path = str(MESHES / "cube.obj")
+    r = fmfray.sweep(path, alpha=[0, 10], altitude_km=np.array([200.0, 300.0]), activity="moderate",
+                     backend="cpu")
+    text = cli("sweep", path, "--alpha", "0,10", "--altitude-km", "200,300", "--activity", "moderate",
+               "--backend", "cpu", "-q")
+    assert r.to_csv() == text
+    assert np.array_equal(r["altitude_km"], [200.0, 200.0, 300.0, 300.0])
+    assert np.all(np.diff(r["rho_kg_m3"][::2]) < 0) and len(r.inputs["altitudes"]) == 2

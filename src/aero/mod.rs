@@ -126,10 +126,27 @@ pub struct Coefficients {
 /// result does not depend on the thread count.
 const CHUNK: usize = 8192;
 
+/// A flat-plate law: the pressure and shear coefficients `(c_p, c_τ)` of one panel side at
+/// incidence `γ = cos δ = −u·n` ∈ \[−1, 1\], over the reference pressure of the run (the gas's
+/// `q` for the GSI laws, [`PanelLaw`]; the sunlight's `P = Φ/c` for radiation pressure,
+/// [`crate::srp::Optical`]). Every sum, field and database of the panel method takes any law.
+pub trait SurfaceLaw: Sync {
+    /// `(c_p, c_τ)` at incidence `γ`: `c_p` into the wall along `−n`, `c_τ` along the flow's
+    /// tangential direction.
+    fn coefficients(&self, gamma: f64) -> (f64, f64);
+}
+
+impl SurfaceLaw for PanelLaw {
+    #[inline]
+    fn coefficients(&self, gamma: f64) -> (f64, f64) {
+        PanelLaw::coefficients(self, gamma)
+    }
+}
+
 /// Force per unit area over `q` on one panel: `−c_p n + c_τ t`, with `γ = −u·n` and
 /// `t = (u − (u·n)n)/‖…‖` (0 at normal incidence). Returns `(γ, −c_p n + c_τ t)`.
 #[inline]
-pub fn panel_traction(normal: DVec3, flow_dir_body: DVec3, law: &PanelLaw) -> (f64, DVec3) {
+pub fn panel_traction<L: SurfaceLaw>(normal: DVec3, flow_dir_body: DVec3, law: &L) -> (f64, DVec3) {
     let gamma = -flow_dir_body.dot(normal);
     let t_raw = flow_dir_body + gamma * normal;
     let s_delta = t_raw.length();
@@ -144,9 +161,9 @@ pub fn panel_traction(normal: DVec3, flow_dir_body: DVec3, law: &PanelLaw) -> (f
 
 /// Sums forces and moments over panels for gas direction `flow_dir_body`; `laws[m]` is the law
 /// of material `m`; `lit` is `None` when every panel is fully lit.
-pub fn integrate(
+pub fn integrate<L: SurfaceLaw>(
     panels: &[Panel],
-    laws: &[PanelLaw],
+    laws: &[L],
     lit: Option<&[LitPanel]>,
     flow_dir_body: DVec3,
     ref_point_body: DVec3,
@@ -229,9 +246,9 @@ pub fn pressure_and_shear(normal: DVec3, force_per_area: DVec3) -> (f64, f64) {
 
 /// Per-panel fields for gas direction `flow_dir_body`, with the same laws, lit data and traction
 /// as [`integrate`] (so the area-weighted sum of `force_per_area` is its force).
-pub fn panel_fields(
+pub fn panel_fields<L: SurfaceLaw>(
     panels: &[Panel],
-    laws: &[PanelLaw],
+    laws: &[L],
     lit: Option<&[LitPanel]>,
     flow_dir_body: DVec3,
 ) -> Vec<PanelField> {

@@ -47,6 +47,9 @@ pub enum Command {
     Tpmc(Box<TpmcArgs>),
     /// Per-panel fields at one attitude as a VTK file for ParaView (.vtu or .vtk).
     Panels(Box<PanelsArgs>),
+    /// Solar radiation pressure coefficients over the sunlight's α/β grid (the sweep's columns,
+    /// with the light's direction of travel in place of the gas velocity; docs/physics.md §11).
+    Srp(Box<SrpArgs>),
     /// Plot C_D, C_L, C_S and C_m over α, one curve per β, from a database CSV (.png or .svg).
     Plot(PlotArgs),
     /// Join the parts of `sweep --shard K/N --format json` into the whole run's database.
@@ -293,13 +296,53 @@ pub struct FlowOpts {
     pub materials: Vec<String>,
 }
 
+/// `--altitude-km`: one altitude \[km\], or a list `a,b,c` / range `start:end:step` (a
+/// database dimension of `sweep`; `env` takes it as a profile; the other commands one value).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Altitudes(pub Vec<f64>);
+
+impl std::str::FromStr for Altitudes {
+    type Err = String;
+    fn from_str(text: &str) -> std::result::Result<Self, String> {
+        if text.contains([',', ':']) {
+            return crate::database::parse_range("--altitude-km", text)
+                .map(Altitudes)
+                .map_err(|e| {
+                    e.to_string()
+                        .replace("numbers in degrees", "numbers in km")
+                        .replace("-30:30:5", "150:600:50")
+                });
+        }
+        text.trim()
+            .parse::<f64>()
+            .map(|h| Altitudes(vec![h]))
+            .map_err(|_| {
+                format!("'{text}': an altitude in km, a list a,b,c or a range start:end:step")
+            })
+    }
+}
+
+/// Solar and geomagnetic activity levels (`--activity`): ECSS-E-ST-10-04C's low, moderate and
+/// high (long-term) levels, `(F10.7 = F10.7A [sfu], Ap)`.
+pub const ACTIVITY_LEVELS: [(&str, f64, f64); 3] = [
+    ("low", 65.0, 0.0),
+    ("moderate", 140.0, 15.0),
+    ("high", 250.0, 45.0),
+];
+
 /// The atmosphere (NRLMSISE-00, in process) and orbit. Giving `--altitude-km` replaces
 /// `--speed-ratio`, `--velocity` and `--t-inf`.
 #[derive(Args, Debug, Clone)]
 pub struct EnvOpts {
     /// Geodetic altitude [km] (80–1000): derive V, T∞ and the composition from NRLMSISE-00.
+    /// `sweep` also takes a list a,b,c or a range start:end:step: the database gains an
+    /// altitude_km column and the environment beside the coefficients.
     #[arg(long, conflicts_with_all = ["speed_ratio", "velocity"], allow_hyphen_values = true)]
-    pub altitude_km: Option<f64>,
+    pub altitude_km: Option<Altitudes>,
+    /// Solar and geomagnetic activity: low (F10.7 = F10.7A = 65, Ap = 0), moderate (140, 15) or
+    /// high (250, 45), ECSS-E-ST-10-04C's levels; instead of --f107/--f107a/--ap.
+    #[arg(long, conflicts_with_all = ["f107", "f107a", "ap"])]
+    pub activity: Option<String>,
     /// Date and time, ISO 8601 UTC (e.g. 2024-05-10T12:00:00Z) [default: day 172, 29000 s UT].
     /// (Needs `--altitude-km`, or `fmfray env --profile`; checked by `EnvOpts::resolve`.)
     #[arg(long)]
@@ -436,6 +479,58 @@ pub struct SweepArgs {
     /// `--format json`) into the whole run's database, bit for bit.
     #[arg(long)]
     pub shard: Option<String>,
+    /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
+    #[arg(skip)]
+    pub quiet: bool,
+}
+
+/// `fmfray srp`.
+#[derive(Args, Debug)]
+pub struct SrpArgs {
+    /// Mesh options.
+    #[command(flatten)]
+    pub mesh: MeshOpts,
+    /// Reference quantities (as the sweep's).
+    #[command(flatten)]
+    pub reference: RefOpts,
+    /// Angles of the sunlight's direction of travel in the body frame, as the sweep's flow
+    /// angles [deg]: start:end:step or a,b,c (α = β = 0: the light travels along −x, the Sun
+    /// is ahead of the nose).
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub sun_alpha: String,
+    /// Sideslip angles of the sunlight's direction of travel [deg].
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    pub sun_beta: String,
+    /// Specular reflectivity ρ_s of every material (0…1) [default: 0, a black absorber].
+    #[arg(long, default_value_t = 0.0)]
+    pub specular: f64,
+    /// Diffuse (Lambertian) reflectivity ρ_d of every material (0…1, ρ_s + ρ_d ≤ 1).
+    #[arg(long, default_value_t = 0.0)]
+    pub diffuse: f64,
+    /// Optical properties of one material, NAME:specular=…,diffuse=… (repeatable).
+    #[arg(long)]
+    pub material: Vec<String>,
+    /// Shadow method along the sunlight, and its settings.
+    #[command(flatten)]
+    pub shadows: ShadowOpts,
+    /// Total solar irradiance at 1 AU [W/m²].
+    #[arg(long, default_value_t = crate::srp::SOLAR_FLUX_1AU)]
+    pub solar_flux: f64,
+    /// Distance from the Sun [AU] (the pressure falls with its square).
+    #[arg(long, default_value_t = 1.0)]
+    pub distance_au: f64,
+    /// Output format: csv or json.
+    #[arg(long, default_value = "csv")]
+    pub format: String,
+    /// Output file (written whole or not at all) [default: stdout].
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Also plot the database (.png or .svg).
+    #[arg(long)]
+    pub plot: Option<std::path::PathBuf>,
+    /// Per-panel fields of a single attitude as VTK (.vtu or .vtk; pressure_pa, shear_pa in Pa).
+    #[arg(long)]
+    pub panel_out: Option<std::path::PathBuf>,
     /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
     #[arg(skip)]
     pub quiet: bool,

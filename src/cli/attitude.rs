@@ -330,7 +330,10 @@ pub fn stability_output(
     }
     let inertia = inertia_of(&a.inertia)?;
     let body = Body::new(&a.body, "stability", preloaded)?;
-    let env_inputs = a.body.env.altitude_km.map(|h| a.body.env.inputs(h));
+    let env_inputs = match a.body.env.altitude()? {
+        Some(h) => Some(a.body.env.inputs(h)?),
+        None => None,
+    };
     let modulation = modulation(&a.integrate, env_inputs.as_ref())?;
     let (environment, choice) = (&body.environment, &body.choice);
     let case = body.case();

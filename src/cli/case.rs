@@ -16,13 +16,14 @@ use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// The commands a case may hold, in the order they run.
-pub const SECTIONS: [&str; 7] = [
+pub const SECTIONS: [&str; 8] = [
     "sweep",
     "tpmc",
     "panels",
     "render",
     "stability",
     "dumping",
+    "srp",
     "plot",
 ];
 
@@ -63,7 +64,7 @@ fn value_text(path: &Path, key: &str, v: &toml::Value) -> Result<String> {
         toml::Value::String(s) => s.clone(),
         toml::Value::Integer(i) => i.to_string(),
         toml::Value::Float(f) => f.to_string(),
-        toml::Value::Array(a) if key == "alpha" || key == "beta" => a
+        toml::Value::Array(a) if matches!(key, "alpha" | "beta" | "sun-alpha" | "sun-beta") => a
             .iter()
             .map(|x| value_text(path, key, x))
             .collect::<Result<Vec<_>>>()?
@@ -123,9 +124,12 @@ pub fn expand(case_path: &Path, table: &toml::Table, out_dir: &Path) -> Result<V
         let mut keys: Vec<(String, toml::Value)> = if section == "plot" {
             Vec::new()
         } else {
+            // `srp`'s `material` holds optical properties, not the gas's: a shared `material`
+            // is the gas's and stays out of `[srp]` (give its own in the section).
             shared
                 .iter()
                 .filter(|(k, _)| k == "mesh" || accepted.contains(k))
+                .filter(|(k, _)| !(section == "srp" && k == "material"))
                 .cloned()
                 .collect()
         };
@@ -161,7 +165,9 @@ pub fn expand(case_path: &Path, table: &toml::Table, out_dir: &Path) -> Result<V
             match v {
                 toml::Value::Boolean(true) => argv.push(format!("--{k}")),
                 toml::Value::Boolean(false) => {}
-                toml::Value::Array(items) if k != "alpha" && k != "beta" => {
+                toml::Value::Array(items)
+                    if !matches!(k.as_str(), "alpha" | "beta" | "sun-alpha" | "sun-beta") =>
+                {
                     for item in &items {
                         argv.push(format!("--{k}"));
                         argv.push(value_text(case_path, &k, item)?);

@@ -9,27 +9,71 @@ use crate::gsi::FreeStream;
 use crate::mesh::Mesh;
 
 impl EnvOpts {
+    /// The one altitude \[km\] of a command that takes one (`None` without `--altitude-km`).
+    pub fn altitude(&self) -> Result<Option<f64>> {
+        match &self.altitude_km {
+            None => Ok(None),
+            Some(h) if h.0.len() == 1 => Ok(Some(h.0[0])),
+            Some(h) => Err(Error::parameter(
+                "--altitude-km",
+                format!("{} altitudes", h.0.len()),
+                "one altitude here (a list or range is a database dimension of sweep, and a profile of env)",
+            )),
+        }
+    }
+
+    /// These options at the one altitude `h` \[km\] (one altitude of a sweep over several).
+    pub fn at_altitude(&self, h: f64) -> Self {
+        Self {
+            altitude_km: Some(super::args::Altitudes(vec![h])),
+            ..self.clone()
+        }
+    }
+
+    /// `(F10.7, F10.7A, Ap)` of `--activity`, or the flags as given.
+    fn indices(&self) -> Result<(Option<f64>, Option<f64>, Option<f64>)> {
+        let Some(level) = &self.activity else {
+            return Ok((self.f107, self.f107a, self.ap));
+        };
+        match super::args::ACTIVITY_LEVELS
+            .iter()
+            .find(|l| l.0 == level.as_str())
+        {
+            Some(&(_, f, ap)) => Ok((Some(f), Some(f), Some(ap))),
+            None => Err(Error::parameter(
+                "--activity",
+                level,
+                "low, moderate or high (or --f107, --f107a and --ap)",
+            )),
+        }
+    }
+
     /// The inputs at altitude `h` \[km\].
-    pub fn inputs(&self, h: f64) -> EnvInputs {
-        EnvInputs {
+    pub fn inputs(&self, h: f64) -> Result<EnvInputs> {
+        let (f107, f107a, ap) = self.indices()?;
+        Ok(EnvInputs {
             altitude_km: h,
             date: self.date.clone(),
             latitude_deg: self.lat,
             longitude_deg: self.lon,
-            f107: self.f107,
-            f107a: self.f107a,
-            ap: self.ap,
+            f107,
+            f107a,
+            ap,
             inclination_deg: self.inclination,
             arg_latitude_deg: self.arg_latitude,
-        }
+        })
     }
 
     /// The environment, when `--altitude-km` is given.
     pub fn resolve(&self) -> Result<Option<Environment>> {
         // Every number must be a number, also those only used with --altitude-km: a NaN that is
         // ignored today is a wrong answer when the command line grows an altitude.
+        let first_bad_altitude = self
+            .altitude_km
+            .as_ref()
+            .and_then(|h| h.0.iter().copied().find(|x| !x.is_finite()));
         let given = [
-            ("--altitude-km", self.altitude_km),
+            ("--altitude-km", first_bad_altitude),
             ("--lat", Some(self.lat)),
             ("--lon", Some(self.lon)),
             ("--f107", self.f107),
@@ -46,16 +90,17 @@ impl EnvOpts {
         {
             return Err(Error::parameter(name, v, "a finite number"));
         }
-        if let (None, Some(d)) = (self.altitude_km, &self.date) {
+        if let (None, Some(d)) = (&self.altitude_km, &self.date) {
             return Err(Error::parameter(
                 "--date",
                 d,
                 "--altitude-km as well (the date sets the atmosphere)",
             ));
         }
-        self.altitude_km
-            .map(|h| compute(&self.inputs(h)))
-            .transpose()
+        match self.altitude()? {
+            Some(h) => Ok(Some(compute(&self.inputs(h)?)?)),
+            None => Ok(None),
+        }
     }
 
     /// Energy accommodation from the accommodation model (`None` for `constant`).
@@ -287,11 +332,11 @@ impl EnvOutput {
 /// Checks `env`'s inputs and computes the atmosphere at every altitude (NRLMSISE-00).
 pub fn env_output(a: &EnvArgs) -> Result<EnvOutput> {
     crate::aero::Reference::check_length("--lref", a.lref)?;
-    let heights = match (&a.profile, a.env.altitude_km) {
+    let heights = match (&a.profile, a.env.altitude_km.as_ref().map(|h| h.0.clone())) {
         (Some(p), _) => parse_range("--profile", p).map_err(|_| {
             Error::parameter("--profile", p, "start:end:step in km, e.g. 150:600:10")
         })?,
-        (None, Some(h)) => vec![h],
+        (None, Some(h)) => h,
         (None, None) => {
             return Err(Error::parameter(
                 "--altitude-km",
@@ -302,7 +347,7 @@ pub fn env_output(a: &EnvArgs) -> Result<EnvOutput> {
     };
     let envs: Vec<Environment> = heights
         .iter()
-        .map(|&h| compute(&a.env.inputs(h)))
+        .map(|&h| compute(&a.env.inputs(h)?))
         .collect::<Result<_>>()?;
     Ok(EnvOutput { envs, lref: a.lref })
 }

@@ -6,6 +6,7 @@ pub mod attitude;
 pub mod case;
 pub mod config;
 pub mod env;
+pub mod srp;
 pub mod tpmc;
 pub mod visual;
 
@@ -50,6 +51,10 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Panels(mut a) => {
             a.at.quiet = quiet;
             visual::panels(*a)
+        }
+        Command::Srp(mut a) => {
+            a.quiet = quiet;
+            srp::srp(*a)
         }
         Command::Plot(a) => visual::plot(a),
         Command::Merge(a) => merge(a),
@@ -252,6 +257,26 @@ pub(crate) fn check_database_format(format: &str) -> Result<()> {
     }
 }
 
+/// The outputs of a database command, checked before any work: `--format` (csv or json),
+/// `--out`, `--plot` (.png or .svg) and the per-panel file `--panel-out`, one file each.
+pub(crate) fn check_database_outputs(
+    format: &str,
+    out: Option<&std::path::Path>,
+    plot: Option<&std::path::Path>,
+    panel_out: Option<&std::path::Path>,
+) -> Result<()> {
+    check_database_format(format)?;
+    crate::output::check_outputs(
+        &[("--out", out), ("--plot", plot), ("--panel-out", panel_out)],
+        Some(format),
+    )?;
+    if let Some(p) = plot {
+        use crate::plot::ImageFormat;
+        ImageFormat::of(p, "--plot", &[ImageFormat::Png, ImageFormat::Svg])?;
+    }
+    Ok(())
+}
+
 /// A finished sweep, before anything is written: what the command line prints and the Python
 /// package returns (the same code for both).
 pub struct SweepOutput {
@@ -259,7 +284,10 @@ pub struct SweepOutput {
     pub rows: Vec<crate::database::Row>,
     /// Reference area \[m²\] and length \[m\] of the rows.
     pub reference: crate::aero::Reference,
-    /// Dynamic pressure \[Pa\] with `--altitude-km`.
+    /// With several altitudes (`--altitude-km a,b,c`): the environment of each, in order; the
+    /// rows are one block of the grid per altitude. Empty otherwise.
+    pub altitudes: Vec<crate::environment::Environment>,
+    /// Dynamic pressure \[Pa\] with `--altitude-km` (the first altitude's with several).
     pub q: Option<f64>,
     /// The JSON record of the inputs (`inputs` of `--format json`).
     pub inputs: serde_json::Value,
@@ -274,13 +302,41 @@ pub struct SweepOutput {
 }
 
 impl SweepOutput {
-    /// The database as `--format csv` writes it.
+    /// The database as `--format csv` writes it; with several altitudes each row starts with
+    /// its `altitude_km` and ends with its environment (`rho_kg_m3`, `t_inf_k`, `s`, `q_pa`)
+    /// and its dimensional loads at that `q`.
     pub fn csv(&self) -> String {
-        to_csv(
+        if self.altitudes.is_empty() {
+            return to_csv(
+                &self.rows,
+                self.reference.area,
+                self.reference.length,
+                self.q,
+            );
+        }
+        crate::output::to_csv_over_altitude(
             &self.rows,
             self.reference.area,
             self.reference.length,
-            self.q,
+            &self.altitudes,
+        )
+    }
+
+    /// The dimensional loads of each row at its `q` (none without an atmosphere).
+    fn dimensional(&self) -> Option<Vec<[f64; 6]>> {
+        let (a, l) = (self.reference.area, self.reference.length);
+        if self.altitudes.is_empty() {
+            return self
+                .q
+                .map(|q| crate::output::dimensional(&self.rows, a, l, q));
+        }
+        let per = self.rows.len() / self.altitudes.len();
+        Some(
+            self.rows
+                .chunks(per)
+                .zip(&self.altitudes)
+                .flat_map(|(rows, e)| crate::output::dimensional(rows, a, l, e.dynamic_pressure))
+                .collect(),
         )
     }
 
@@ -292,7 +348,7 @@ impl SweepOutput {
             "inputs": self.inputs,
             "mesh": self.mesh_report,
             "rows": self.rows,
-            "dimensional": self.q.map(|q| crate::output::dimensional(&self.rows, self.reference.area, self.reference.length, q)),
+            "dimensional": self.dimensional(),
         });
         Ok(serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n")
     }
@@ -304,18 +360,7 @@ impl SweepOutput {
 pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Result<SweepOutput> {
     let t0 = Instant::now();
     let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
-    check_database_format(&a.format)?;
-    crate::output::check_outputs(
-        &[("--out", a.out.as_deref()), ("--plot", a.plot.as_deref())],
-        Some(&a.format),
-    )?;
-    if let Some(p) = &a.plot {
-        crate::plot::ImageFormat::of(
-            p,
-            "--plot",
-            &[crate::plot::ImageFormat::Png, crate::plot::ImageFormat::Svg],
-        )?;
-    }
+    check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
     let (pieces, shard_record) =
         shard_pieces(&grid, a.shard.as_deref(), &[("--plot", a.plot.is_some())])?;
     let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
@@ -328,7 +373,33 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
         }
     };
     let t_load = t0.elapsed();
-    let (flows, environment, accommodation_note) = env::flows(&a.flow, &a.env, &loaded.mesh)?;
+    // Several altitudes (`--altitude-km a,b,c`): the grid at each, one block of rows per
+    // altitude, the environment beside the coefficients.
+    let several: Option<Vec<f64>> = a
+        .env
+        .altitude_km
+        .as_ref()
+        .filter(|h| h.0.len() > 1)
+        .map(|h| h.0.clone());
+    if let (Some(_), Some(_)) = (&several, &a.plot) {
+        return Err(Error::parameter(
+            "--plot",
+            "given with several altitudes",
+            "one altitude per plot (fmfray plot draws over α and β): plot a sweep at each altitude",
+        ));
+    }
+    if let (Some(_), Some(k)) = (&several, &a.shard) {
+        return Err(Error::parameter(
+            "--shard",
+            k,
+            "one altitude per part: run the parts per altitude (a list of --altitude-km with --shard is not split)",
+        ));
+    }
+    let env_first = match &several {
+        Some(hs) => a.env.at_altitude(hs[0]),
+        None => a.env.clone(),
+    };
+    let (flows, environment, accommodation_note) = env::flows(&a.flow, &env_first, &loaded.mesh)?;
     let flow = &flows[0].1;
     let choice = a.reference.resolve(loaded)?;
     let backend = choose_backend(&a.backend, a.quiet)?;
@@ -350,8 +421,15 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
         shadow: shadow.name(),
     };
     echo_inputs(&echo, a.quiet);
+    if let (false, Some(hs)) = (a.quiet, &several) {
+        eprintln!(
+            "  altitudes [km]: {} (the environment above is the first's; each is computed the same way)",
+            hs.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")
+        );
+    }
     let n: usize = pieces.iter().map(|p| p.1.attitudes().len()).sum();
-    let progress = Progress::new(n * flows.len(), "attitudes", a.quiet);
+    let heights = several.as_ref().map_or(1, Vec::len);
+    let progress = Progress::new(n * flows.len() * heights, "attitudes", a.quiet);
     let t_setup = t0.elapsed();
     // upload, shadow, dispatch (CPU: shadow and sums together), readback
     let mut stages = [std::time::Duration::ZERO; 4];
@@ -360,52 +438,76 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
         expect(unused_mut, reason = "only the GPU backend renames it")
     )]
     let mut backend_name = "cpu-f64".to_string();
-    let mut weighted: Vec<(f64, Vec<crate::database::Row>)> = Vec::new();
-    for (k, (w, f)) in flows.iter().enumerate() {
-        let case = crate::database::Case {
-            panels: &loaded.panels,
-            laws: f.laws.clone(),
-            shadow: shadow.as_ref(),
-            reference,
-        };
-        let mut rows = Vec::with_capacity(n);
-        for (_, piece) in &pieces {
-            let base = k * n + rows.len();
-            let mut part = match &backend {
-                #[cfg(feature = "gpu")]
-                Backend::Gpu(ctx) => {
-                    let (rows, t) =
-                        crate::gpu::sweep_with_progress(ctx, &case, piece, None, &|d| {
-                            progress.tick(base + d)
-                        })?;
-                    stages[0] += t.upload;
-                    stages[1] += t.shadow;
-                    stages[2] += t.dispatch;
-                    stages[3] += t.readback;
-                    backend_name = format!("gpu: {}", ctx.info.name);
-                    rows
-                }
-                Backend::Cpu => {
-                    let t = Instant::now();
-                    let rows = case.sweep(piece, &|d| progress.tick(base + d))?;
-                    stages[2] += t.elapsed();
-                    rows
-                }
+    let mut done = 0;
+    let mut run_flows = |flows: &[(f64, config::FlowSetup)]| -> Result<Vec<crate::database::Row>> {
+        let mut weighted: Vec<(f64, Vec<crate::database::Row>)> = Vec::new();
+        for (w, f) in flows.iter() {
+            let case = crate::database::Case {
+                panels: &loaded.panels,
+                laws: f.laws.clone(),
+                shadow: shadow.as_ref(),
+                reference,
             };
-            rows.append(&mut part);
+            let mut rows = Vec::with_capacity(n);
+            for (_, piece) in &pieces {
+                let base = done + rows.len();
+                let mut part = match &backend {
+                    #[cfg(feature = "gpu")]
+                    Backend::Gpu(ctx) => {
+                        let (rows, t) =
+                            crate::gpu::sweep_with_progress(ctx, &case, piece, None, &|d| {
+                                progress.tick(base + d)
+                            })?;
+                        stages[0] += t.upload;
+                        stages[1] += t.shadow;
+                        stages[2] += t.dispatch;
+                        stages[3] += t.readback;
+                        backend_name = format!("gpu: {}", ctx.info.name);
+                        rows
+                    }
+                    Backend::Cpu => {
+                        let t = Instant::now();
+                        let rows = case.sweep(piece, &|d| progress.tick(base + d))?;
+                        stages[2] += t.elapsed();
+                        rows
+                    }
+                };
+                rows.append(&mut part);
+            }
+            done += rows.len();
+            weighted.push((*w, rows));
         }
-        weighted.push((*w, rows));
+        let rows = crate::database::combine(&weighted);
+        crate::database::check_finite(&rows)?;
+        Ok(rows)
+    };
+    let mut rows = run_flows(&flows)?;
+    let mut altitudes = Vec::new();
+    if let Some(hs) = &several {
+        altitudes.push(
+            environment
+                .clone()
+                .expect("an altitude gives an environment"),
+        );
+        for &h in &hs[1..] {
+            let (flows_h, env_h, _) = env::flows(&a.flow, &a.env.at_altitude(h), &loaded.mesh)?;
+            rows.extend(run_flows(&flows_h)?);
+            altitudes.push(env_h.expect("an altitude gives an environment"));
+        }
     }
     drop(progress);
-    let rows = crate::database::combine(&weighted);
-    crate::database::check_finite(&rows)?;
     let mut extra = serde_json::json!({ "backend": backend_name });
     if let Some(s) = shard_record {
         extra["shard"] = s;
     }
+    if !altitudes.is_empty() {
+        extra["altitudes"] =
+            serde_json::to_value(&altitudes).map_err(|e| Error::Output(e.to_string()))?;
+    }
     let inputs = inputs_json(&echo, a.case_file.as_deref(), extra);
     Ok(SweepOutput {
         rows,
+        altitudes,
         reference,
         q: environment.as_ref().map(|e| e.dynamic_pressure),
         inputs,
@@ -618,6 +720,7 @@ pub fn merge_output(texts: &[(String, String)]) -> Result<Merged> {
         crate::database::check_finite(&rows)?;
         let out = SweepOutput {
             rows,
+            altitudes: Vec::new(),
             reference,
             q,
             inputs,
@@ -669,18 +772,13 @@ fn sweep(a: SweepArgs) -> Result<()> {
     } else {
         out.json()?
     };
-    // Every output is made before any is written, then all are written together.
-    let plot_rows = visual::plot_rows(&out.rows, None);
-    visual::write_database_and_plot(
+    visual::write_database(
         a.out.as_deref(),
         &text,
-        a.plot
-            .as_deref()
-            .map(|p| (p, &plot_rows[..], out.title.as_str())),
+        &out.rows,
+        a.plot.as_deref(),
+        &out.title,
     )?;
-    if a.out.is_none() {
-        emit(None, &text)?;
-    }
     if a.timing {
         let t_out = t0.elapsed();
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;

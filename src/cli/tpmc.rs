@@ -2,7 +2,7 @@
 //! and the side-by-side comparison with the panel method.
 
 use super::args::TpmcArgs;
-use super::{check_database_format, echo_inputs, emit, env, Echo, Progress};
+use super::{echo_inputs, emit, env, Echo, Progress};
 use crate::database::{AngleGrid, Row};
 use crate::error::{Error, Result};
 use crate::output::{format_number, to_csv_with, write_atomic};
@@ -106,19 +106,12 @@ impl TpmcOutput {
 /// loaded yet).
 fn checked(a: &TpmcArgs) -> Result<AngleGrid> {
     let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
-    check_database_format(&a.format)?;
-    crate::output::check_outputs(
-        &[
-            ("--out", a.out.as_deref()),
-            ("--plot", a.plot.as_deref()),
-            ("--panel-out", a.panel_out.as_deref()),
-        ],
-        Some(&a.format),
+    super::check_database_outputs(
+        &a.format,
+        a.out.as_deref(),
+        a.plot.as_deref(),
+        a.panel_out.as_deref(),
     )?;
-    if let Some(p) = &a.plot {
-        use crate::plot::ImageFormat;
-        ImageFormat::of(p, "--plot", &[ImageFormat::Png, ImageFormat::Svg])?;
-    }
     if let Some(p) = &a.panel_out {
         if !matches!(
             p.extension().and_then(|e| e.to_str()),

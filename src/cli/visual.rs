@@ -174,6 +174,23 @@ pub(super) fn write_plot(
     crate::output::write_atomic(out, &plot_image(rows, title, out, size)?)
 }
 
+/// A database command's outputs: the database `text` to `out` (or stdout without one) and, with
+/// `plot`, the plot of `rows` under `title`, all made before any is written.
+pub(super) fn write_database(
+    out: Option<&Path>,
+    text: &str,
+    rows: &[Row],
+    plot: Option<&Path>,
+    title: &str,
+) -> Result<()> {
+    let plot_rows = plot_rows(rows, None);
+    write_database_and_plot(out, text, plot.map(|p| (p, &plot_rows[..], title)))?;
+    if out.is_none() {
+        super::emit(None, text)?;
+    }
+    Ok(())
+}
+
 /// Writes a database (`out`, when given) and its plot (`plot`, when given) together, all or none:
 /// the plot is drawn first, then both are written by [`crate::output::write_all`].
 pub(super) fn write_database_and_plot(

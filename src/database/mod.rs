@@ -202,19 +202,21 @@ pub fn check_finite(rows: &[Row]) -> Result<()> {
     Ok(())
 }
 
-/// Everything an attitude evaluation needs, built once per run.
-pub struct Case<'a> {
+/// Everything an attitude evaluation needs, built once per run: GSI laws for the gas
+/// ([`PanelLaw`], the default), or any other flat-plate law ([`crate::aero::SurfaceLaw`]: the
+/// sunlight's, [`crate::srp::Optical`]).
+pub struct Case<'a, L = PanelLaw> {
     /// Body-frame panels (computed once per mesh).
     pub panels: &'a Panels,
     /// Panel law of each material id.
-    pub laws: Vec<PanelLaw>,
+    pub laws: Vec<L>,
     /// The shadow method.
     pub shadow: &'a dyn ShadowMethod,
     /// Reference area, length and point.
     pub reference: Reference,
 }
 
-impl Case<'_> {
+impl<L: crate::aero::SurfaceLaw> Case<'_, L> {
     /// The dimensional panel sums (over `q`) at one attitude, f64 reference path.
     pub fn sums(&self, angles: FlowAngles) -> Result<PanelSums> {
         let u = angles.flow_dir_body();

@@ -199,17 +199,20 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
     if n_given != 0 && n_given != 3 {
         return Err(Error::parameter("--f107/--f107a/--ap", format!("{given:?}"), "all three solar indices together, or none (then the embedded record for --date is used)"));
     }
-    for (name, v, lo, hi) in [
-        ("--f107", inputs.f107, 0.0, 500.0),
-        ("--f107a", inputs.f107a, 0.0, 500.0),
-        ("--ap", inputs.ap, 0.0, 400.0),
+    // Ap is 0 on the quietest days (ECSS's low activity); a flux of 0 is no Sun.
+    for (name, v, zero_ok, hi) in [
+        ("--f107", inputs.f107, false, 500.0),
+        ("--f107a", inputs.f107a, false, 500.0),
+        ("--ap", inputs.ap, true, 400.0),
     ] {
         if let Some(v) = v {
-            if !(v.is_finite() && v > lo && v <= hi) {
+            let lo_ok = if zero_ok { v >= 0.0 } else { v > 0.0 };
+            if !(v.is_finite() && lo_ok && v <= hi) {
+                let open = if zero_ok { "[" } else { "(" };
                 return Err(Error::parameter(
                     name,
                     v,
-                    &format!("a value in ({lo}, {hi}]"),
+                    &format!("a value in {open}0, {hi}]"),
                 ));
             }
         }

@@ -3,7 +3,7 @@
 //!
 //! **This is a fit**, not an exact solution of the CLL kernel: its parameters were fitted per
 //! species to test-particle results, and the form has not been checked against the paper's
-//! own equation (docs/physics.md §11). For `α_n = 1` it switches to Schaaf–Chambré with
+//! own equation (docs/physics.md §12). For `α_n = 1` it switches to Schaaf–Chambré with
 //! `σ_n = 1`, as ADBSat does.
 
 use super::flux::{sin_delta, FaceFlux, SQRT_PI};

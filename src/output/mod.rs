@@ -40,6 +40,38 @@ pub fn to_csv(rows: &[Row], aref: f64, lref: f64, q: Option<f64>) -> String {
     to_csv_with(rows, aref, lref, q, &[], &[])
 }
 
+/// A sweep over altitude as CSV: `rows` are one block of the grid per environment of `envs`
+/// (in order); each row is `altitude_km`, the sweep's columns, the environment (`rho_kg_m3`,
+/// `t_inf_k`, `s` of the mean gas, `q_pa`) and the dimensional loads at its `q`.
+pub fn to_csv_over_altitude(
+    rows: &[Row],
+    aref: f64,
+    lref: f64,
+    envs: &[crate::environment::Environment],
+) -> String {
+    let per = rows.len() / envs.len().max(1);
+    let mut s = format!("altitude_km,{CSV_HEADER},rho_kg_m3,t_inf_k,s,q_pa,{CSV_DIMENSIONAL}\n");
+    for (block, e) in rows.chunks(per.max(1)).zip(envs) {
+        let table = to_csv(block, aref, lref, Some(e.dynamic_pressure));
+        for line in table.lines().skip(1) {
+            let cut = line
+                .match_indices(',')
+                .nth(13)
+                .map_or(line.len(), |(i, _)| i);
+            let (coefficients, loads) = line.split_at(cut);
+            s.push_str(&format!(
+                "{},{coefficients},{},{},{},{}{loads}\n",
+                format_number(e.inputs.altitude_km),
+                format_number(e.density),
+                format_number(e.temperature),
+                format_number(e.speed_ratio),
+                format_number(e.dynamic_pressure),
+            ));
+        }
+    }
+    s
+}
+
 /// [`to_csv`] with `extra_header` columns appended, `extra[i]` holding row `i`'s values (TPMC's
 /// statistical errors and counts).
 pub fn to_csv_with(

@@ -5,8 +5,10 @@ use fmfray::aero::{Coefficients, Reference};
 use fmfray::database::Case;
 use fmfray::frames::FlowAngles;
 use fmfray::gsi::{FreeStream, GsiModel, PanelLaw, Species, SurfaceParams};
+use fmfray::mesh::generate::MeshBuilder;
 use fmfray::mesh::{Mesh, Panels};
 use fmfray::shadow::BackFaceOnly;
+use glam::DVec3;
 
 /// The thesis reference flow: s = 8, T∞ = 1000 K (so τ_w = 0.3 at T_w = 300 K).
 pub fn stream(s: f64) -> FreeStream {
@@ -135,4 +137,19 @@ pub fn assert_rows_close(
     }
     assert_eq!(got.len(), reference.len());
     worst
+}
+
+/// A closed unit box (2 × 2 cells a face) behind a shield: a two-sided 3 m × 3 m plate 1 m
+/// upstream (mesh x forward).
+pub fn shielded_box() -> Mesh {
+    let mut b = MeshBuilder::default();
+    b.closed_box(DVec3::splat(-0.5), DVec3::splat(0.5), [2, 2, 2]);
+    b.two_sided_grid(
+        DVec3::new(1.0, -1.5, -1.5),
+        DVec3::Y * 3.0,
+        DVec3::Z * 3.0,
+        3,
+        3,
+    );
+    b.build("shielded_box").unwrap().0
 }

@@ -90,6 +90,14 @@ def env(**options: Any) -> Result:
     command line's options; columns as --format csv (rho_kg_m3 [kg/m³], t_k [K], s, q_pa [Pa],
     kn, n_<species>_m3 [1/m³], s_<species>); `.inputs` is --format json's list."""
 
+def srp(mesh: Mesh | str | PathLike[str], sun_alpha: float | str | npt.ArrayLike | None = None,
+        sun_beta: float | str | npt.ArrayLike | None = None, progress: bool = False,
+        **options: Any) -> Result:
+    """`fmfray srp`: solar radiation pressure over the sunlight's direction of travel [deg] (the
+    sweep's flow angles); `specular`, `diffuse`, `material=["NAME:specular=…,diffuse=…"]`,
+    `shadow`, `solar_flux` [W/m²], `distance_au`; the sweep's columns (cd along the light) and
+    fd_n … mz_nm [N, N·m] at P = Φ/c."""
+
 def stability(mesh: Mesh | str | PathLike[str], **options: Any) -> dict[str, Any]:
     """`fmfray stability`: --format json's document (trim [deg], derivatives [1/rad], stiffness,
     conditions, verdict, scan, response); `inertia`, `cog` required as at the command line."""
