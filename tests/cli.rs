@@ -2946,6 +2946,17 @@ fn sweeps_over_altitude_equal_separate_runs_with_the_environment_beside_them() {
         &["sweep", cube, "--altitude-km", "200,300", "--plot", "x.png"],
         &["--plot", "one altitude per plot"],
     );
+    // Options that only shape the atmosphere are refused without an altitude, not ignored.
+    fails(
+        &["sweep", cube, "--activity", "low"],
+        &["--activity", "--altitude-km as well"],
+    );
+    fails(
+        &[
+            "sweep", cube, "--f107", "100", "--f107a", "100", "--ap", "4",
+        ],
+        &["--f107", "--altitude-km as well"],
+    );
     fails(
         &[
             "tpmc",

@@ -90,12 +90,22 @@ impl EnvOpts {
         {
             return Err(Error::parameter(name, v, "a finite number"));
         }
-        if let (None, Some(d)) = (&self.altitude_km, &self.date) {
-            return Err(Error::parameter(
-                "--date",
-                d,
-                "--altitude-km as well (the date sets the atmosphere)",
-            ));
+        if self.altitude_km.is_none() {
+            // Options that only shape the atmosphere are refused without one, not ignored.
+            let given = [
+                ("--date", self.date.clone()),
+                ("--activity", self.activity.clone()),
+                ("--f107", self.f107.map(|v| v.to_string())),
+                ("--f107a", self.f107a.map(|v| v.to_string())),
+                ("--ap", self.ap.map(|v| v.to_string())),
+            ];
+            if let Some((name, Some(v))) = given.iter().find(|g| g.1.is_some()) {
+                return Err(Error::parameter(
+                    name,
+                    v,
+                    "--altitude-km as well (it sets the atmosphere)",
+                ));
+            }
         }
         match self.altitude()? {
             Some(h) => Ok(Some(compute(&self.inputs(h)?)?)),

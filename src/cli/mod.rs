@@ -363,16 +363,6 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
     check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
     let (pieces, shard_record) =
         shard_pieces(&grid, a.shard.as_deref(), &[("--plot", a.plot.is_some())])?;
-    let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
-    let owned;
-    let loaded = match preloaded {
-        Some(l) => l,
-        None => {
-            owned = a.mesh.load()?;
-            &owned
-        }
-    };
-    let t_load = t0.elapsed();
     // Several altitudes (`--altitude-km a,b,c`): the grid at each, one block of rows per
     // altitude, the environment beside the coefficients.
     let several: Option<Vec<f64>> = a
@@ -395,6 +385,16 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
             "one altitude per part: run the parts per altitude (a list of --altitude-km with --shard is not split)",
         ));
     }
+    let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
+    let owned;
+    let loaded = match preloaded {
+        Some(l) => l,
+        None => {
+            owned = a.mesh.load()?;
+            &owned
+        }
+    };
+    let t_load = t0.elapsed();
     let env_first = match &several {
         Some(hs) => a.env.at_altitude(hs[0]),
         None => a.env.clone(),
