@@ -407,5 +407,6 @@ pub fn sesam(n_o: f64, v: f64, s: f64, alpha_goodman: f64) -> (f64, f64, f64) {
     ((1.0 - theta) * alpha_goodman + theta, theta, p_o)
 }
 
+pub mod sun;
 #[cfg(test)]
 mod tests;
