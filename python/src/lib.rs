@@ -148,7 +148,7 @@ fn run_job<T: Send>(
 /// little-endian u64 header length, a JSON header (source path, material names, report, load
 /// options, counts), then the vertices (f64 × 3), triangles (u32 × 3) and material ids (u32),
 /// little-endian. The panels are rebuilt from them with the same code, bit for bit.
-fn mesh_state(l: &LoadedMesh, path: &std::path::Path) -> PyResult<Vec<u8>> {
+fn mesh_state(l: &LoadedMesh, path: &std::path::Path) -> Vec<u8> {
     let m = &l.mesh;
     let header = serde_json::json!({
         "path": path, "source": m.source, "material_names": m.material_names,
@@ -173,7 +173,7 @@ fn mesh_state(l: &LoadedMesh, path: &std::path::Path) -> PyResult<Vec<u8>> {
     for id in &m.material {
         out.extend_from_slice(&id.to_le_bytes());
     }
-    Ok(out)
+    out
 }
 
 /// The inverse of [`mesh_state`].
@@ -397,7 +397,7 @@ impl PyMesh {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
         let m = slf.get();
-        let state = mesh_state(&m.loaded, &m.path)?;
+        let state = mesh_state(&m.loaded, &m.path);
         Ok((
             slf.get_type().getattr("_from_state")?,
             (PyBytes::new(slf.py(), &state),),
@@ -692,11 +692,7 @@ fn tpmc(
     progress: bool,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyResult_> {
-    let (argv, loaded) = command_line("tpmc", mesh, alpha, beta, kwargs)?;
-    let Command::Tpmc(mut a) = parse(&argv)? else {
-        unreachable!("parsed as tpmc")
-    };
-    a.quiet = !progress;
+    let (a, loaded) = tpmc_args(mesh, alpha, beta, !progress, kwargs)?;
     let out = run_job(py, move || {
         let l = loaded_or_load(loaded, &a.mesh)?;
         engine::cli::tpmc::tpmc_output(&a, &l)
@@ -715,18 +711,20 @@ fn loaded_or_load(
     }
 }
 
-/// A TPMC command line (`tpmc` on `mesh` with the keyword options) for a batch task.
+/// The parsed `tpmc` command line on `mesh` with the keyword options (for `tpmc` and its batch
+/// tasks), and the `Mesh`'s data when one was given.
 fn tpmc_args(
     mesh: &Bound<'_, PyAny>,
     alpha: Option<&Bound<'_, PyAny>>,
     beta: Option<&Bound<'_, PyAny>>,
+    quiet: bool,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(Box<engine::cli::args::TpmcArgs>, Option<Arc<LoadedMesh>>)> {
     let (argv, loaded) = command_line("tpmc", mesh, alpha, beta, kwargs)?;
     let Command::Tpmc(mut a) = parse(&argv)? else {
         unreachable!("parsed as tpmc")
     };
-    a.quiet = true;
+    a.quiet = quiet;
     Ok((a, loaded))
 }
 
@@ -745,7 +743,7 @@ fn _tpmc_batches(
     beta: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<String> {
-    let (a, loaded) = tpmc_args(mesh, alpha, beta, kwargs)?;
+    let (a, loaded) = tpmc_args(mesh, alpha, beta, true, kwargs)?;
     let sums = run_job(py, move || {
         let l = loaded_or_load(loaded, &a.mesh)?;
         engine::cli::tpmc::tpmc_batches(&a, &l, first..end)
@@ -767,7 +765,7 @@ fn _tpmc_join(
     beta: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyResult_> {
-    let (mut a, loaded) = tpmc_args(mesh, alpha, beta, kwargs)?;
+    let (mut a, loaded) = tpmc_args(mesh, alpha, beta, true, kwargs)?;
     let attitudes = engine::database::AngleGrid::parse(&a.alpha, &a.beta)
         .map_err(err)?
         .attitudes()

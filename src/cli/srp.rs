@@ -100,46 +100,7 @@ pub fn optical_laws(a: &SrpArgs, names: &[String]) -> Result<Vec<Optical>> {
 /// Sets up and runs `srp` (checks, mesh, optical laws, reference, shadows along the light, every
 /// attitude) without writing anything; `preloaded` replaces loading the mesh.
 pub fn srp_output(a: &SrpArgs, preloaded: Option<&LoadedMesh>) -> Result<SrpOutput> {
-    // The grid's own checks, under this command's option names.
-    let grid = AngleGrid::parse(&a.sun_alpha, &a.sun_beta).map_err(|e| match e {
-        Error::Parameter {
-            name,
-            value,
-            expected,
-        } => Error::Parameter {
-            name: name
-                .replace("--alpha", "--sun-alpha")
-                .replace("--beta", "--sun-beta"),
-            value,
-            expected,
-        },
-        other => other,
-    })?;
-    super::check_database_outputs(
-        &a.format,
-        a.out.as_deref(),
-        a.plot.as_deref(),
-        a.panel_out.as_deref(),
-    )?;
-    if let Some(p) = &a.panel_out {
-        VtkFormat::of(p)?;
-        if grid.attitudes().len() != 1 {
-            return Err(Error::parameter(
-                "--panel-out",
-                format!("{} attitudes", grid.attitudes().len()),
-                "a single attitude (one --sun-alpha and one --sun-beta value)",
-            ));
-        }
-    }
-    for (name, v) in [
-        ("--solar-flux", a.solar_flux),
-        ("--distance-au", a.distance_au),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(Error::parameter(name, v, "a positive number"));
-        }
-    }
-    let pressure = crate::srp::pressure(a.solar_flux, a.distance_au);
+    let (grid, pressure) = checked(a)?;
     let owned;
     let loaded = match preloaded {
         Some(l) => l,
@@ -231,8 +192,53 @@ pub fn srp_output(a: &SrpArgs, preloaded: Option<&LoadedMesh>) -> Result<SrpOutp
     })
 }
 
+/// The grid, the outputs and the light's pressure \[Pa\], checked before the mesh loads.
+fn checked(a: &SrpArgs) -> Result<(AngleGrid, f64)> {
+    // The grid's own checks, under this command's option names.
+    let grid = AngleGrid::parse(&a.sun_alpha, &a.sun_beta).map_err(|e| match e {
+        Error::Parameter {
+            name,
+            value,
+            expected,
+        } => Error::Parameter {
+            name: name
+                .replace("--alpha", "--sun-alpha")
+                .replace("--beta", "--sun-beta"),
+            value,
+            expected,
+        },
+        other => other,
+    })?;
+    super::check_database_outputs(
+        &a.format,
+        a.out.as_deref(),
+        a.plot.as_deref(),
+        a.panel_out.as_deref(),
+    )?;
+    if let Some(p) = &a.panel_out {
+        VtkFormat::of(p)?;
+        if grid.attitudes().len() != 1 {
+            return Err(Error::parameter(
+                "--panel-out",
+                format!("{} attitudes", grid.attitudes().len()),
+                "a single attitude (one --sun-alpha and one --sun-beta value)",
+            ));
+        }
+    }
+    for (name, v) in [
+        ("--solar-flux", a.solar_flux),
+        ("--distance-au", a.distance_au),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::parameter(name, v, "a positive number"));
+        }
+    }
+    Ok((grid, crate::srp::pressure(a.solar_flux, a.distance_au)))
+}
+
 /// `fmfray srp`: the database (stdout or `--out`), its plot, and the per-panel fields.
 pub(super) fn srp(a: SrpArgs) -> Result<()> {
+    checked(&a)?;
     let loaded = a.mesh.load()?;
     let out = srp_output(&a, Some(&loaded))?;
     let text = if a.format == "csv" {

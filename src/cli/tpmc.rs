@@ -207,25 +207,26 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
         };
         let base = done * opts.batches;
         let tick = |d| progress.tick(base + d);
-        if let Some(sums) = &a.batch_sums {
-            parts.push(job.run(&engine, Engine::Sums(sums), &tick)?);
-            done += piece.attitudes().len();
-            continue;
-        }
+        let mut which = Engine::Cpu;
         #[cfg(feature = "gpu")]
         if let Some((bvh, dev)) = &device {
-            parts.push(job.run(&engine, Engine::Device { bvh, device: dev }, &tick)?);
-            done += piece.attitudes().len();
-            continue;
+            which = Engine::Device { bvh, device: dev };
         }
-        if let (false, Some((secs, pilot))) = (a.quiet, job.estimate(&engine, &Engine::Cpu)?) {
-            eprintln!(
-                "  tpmc: about {} on {} CPU threads (estimated from a pilot of {pilot} particles)",
-                super::duration(secs),
-                rayon::current_num_threads()
-            );
+        if let Some(sums) = &a.batch_sums {
+            which = Engine::Sums(sums);
         }
-        parts.push(job.run(&engine, Engine::Cpu, &tick)?);
+        // An estimate up front where the CPU engine flies the particles (its pilot is not run
+        // when nothing would print it).
+        if !a.quiet {
+            if let Some((secs, pilot)) = job.estimate(&engine, &which)? {
+                eprintln!(
+                    "  tpmc: about {} on {} CPU threads (estimated from a pilot of {pilot} particles)",
+                    super::duration(secs),
+                    rayon::current_num_threads()
+                );
+            }
+        }
+        parts.push(job.run(&engine, which, &tick)?);
         done += piece.attitudes().len();
     }
     let result = crate::tpmc::job::JobResult::join(parts);

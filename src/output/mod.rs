@@ -49,27 +49,44 @@ pub fn to_csv_over_altitude(
     lref: f64,
     envs: &[crate::environment::Environment],
 ) -> String {
-    let per = rows.len() / envs.len().max(1);
+    let per = (rows.len() / envs.len().max(1)).max(1);
     let mut s = format!("altitude_km,{CSV_HEADER},rho_kg_m3,t_inf_k,s,q_pa,{CSV_DIMENSIONAL}\n");
-    for (block, e) in rows.chunks(per.max(1)).zip(envs) {
-        let table = to_csv(block, aref, lref, Some(e.dynamic_pressure));
-        for line in table.lines().skip(1) {
-            let cut = line
-                .match_indices(',')
-                .nth(13)
-                .map_or(line.len(), |(i, _)| i);
-            let (coefficients, loads) = line.split_at(cut);
-            s.push_str(&format!(
-                "{},{coefficients},{},{},{},{}{loads}\n",
-                format_number(e.inputs.altitude_km),
-                format_number(e.density),
-                format_number(e.temperature),
-                format_number(e.speed_ratio),
-                format_number(e.dynamic_pressure),
-            ));
+    for (block, e) in rows.chunks(per).zip(envs) {
+        let q = e.dynamic_pressure;
+        for (r, d) in block.iter().zip(dimensional(block, aref, lref, q)) {
+            let environment = [e.density, e.temperature, e.speed_ratio, q];
+            let line: Vec<String> = std::iter::once(e.inputs.altitude_km)
+                .chain(row_values(r, aref, lref))
+                .chain(environment)
+                .chain(d)
+                .map(format_number)
+                .collect();
+            s.push_str(&line.join(","));
+            s.push('\n');
         }
     }
     s
+}
+
+/// The values of [`CSV_HEADER`]'s columns for one row.
+fn row_values(r: &Row, aref: f64, lref: f64) -> [f64; 14] {
+    let c = &r.coefficients;
+    [
+        r.alpha_deg,
+        r.beta_deg,
+        c.cd,
+        c.cs,
+        c.cl,
+        c.cx,
+        c.cy,
+        c.cz,
+        c.cmx,
+        c.cmy,
+        c.cmz,
+        aref,
+        lref,
+        c.aproj_m2,
+    ]
 }
 
 /// [`to_csv`] with `extra_header` columns appended, `extra[i]` holding row `i`'s values (TPMC's
@@ -95,23 +112,7 @@ pub fn to_csv_with(
     s.push('\n');
     let dims = q.map(|q| dimensional(rows, aref, lref, q));
     for (i, r) in rows.iter().enumerate() {
-        let c = &r.coefficients;
-        let v = [
-            r.alpha_deg,
-            r.beta_deg,
-            c.cd,
-            c.cs,
-            c.cl,
-            c.cx,
-            c.cy,
-            c.cz,
-            c.cmx,
-            c.cmy,
-            c.cmz,
-            aref,
-            lref,
-            c.aproj_m2,
-        ];
+        let v = row_values(r, aref, lref);
         let mut line: Vec<String> = v.iter().map(|&x| format_number(x)).collect();
         if let Some(d) = &dims {
             line.extend(d[i].iter().map(|&x| format_number(x)));

@@ -654,7 +654,7 @@ impl<'a> Tpmc<'a> {
         progress: &(dyn Fn(usize) + Sync),
         record_first: bool,
     ) -> Result<(Vec<TpmcRow>, Option<PanelLoads>)> {
-        let (accs, loads) = self.trace_inner(
+        let (accs, weights, loads) = self.trace_inner(
             grid,
             reference,
             opts,
@@ -662,7 +662,7 @@ impl<'a> Tpmc<'a> {
             progress,
             record_first,
         )?;
-        let rows = self.rows_of(grid, reference, opts, &accs);
+        let rows = self.rows(&grid.attitudes(), &weights, &accs, opts, reference);
         Ok((rows, loads))
     }
 
@@ -687,7 +687,7 @@ impl<'a> Tpmc<'a> {
                 ),
             ));
         }
-        let (accs, _) = self.trace_inner(grid, reference, opts, batches, progress, false)?;
+        let (accs, _, _) = self.trace_inner(grid, reference, opts, batches, progress, false)?;
         Ok(accs.iter().map(BatchSums::from).collect())
     }
 
@@ -712,20 +712,10 @@ impl<'a> Tpmc<'a> {
             )));
         }
         let accs: Vec<Acc> = sums.iter().map(Acc::from).collect();
-        Ok(self.rows_of(grid, reference, opts, &accs))
-    }
-
-    /// Rows from every batch's sums (attitude-major), with each attitude's inflow weight.
-    fn rows_of(
-        &self,
-        grid: &AngleGrid,
-        reference: &Reference,
-        opts: &TpmcOptions,
-        accs: &[Acc],
-    ) -> Vec<TpmcRow> {
         let attitudes = grid.attitudes();
+        // Each attitude's inflow weight, as the tracing run computed it.
         let weights: Vec<f64> = attitudes
-            .iter()
+            .par_iter()
             .map(|&(al, be)| {
                 self.inflow(
                     FlowAngles::from_degrees(al, be).flow_dir_body(),
@@ -734,11 +724,11 @@ impl<'a> Tpmc<'a> {
                 .total
             })
             .collect();
-        self.rows(&attitudes, &weights, accs, opts, reference)
+        Ok(self.rows(&attitudes, &weights, &accs, opts, reference))
     }
 
-    /// Traces batches `batches` of every attitude; with `record_first` (and every batch) also
-    /// the first attitude's per-panel loads.
+    /// Traces batches `batches` of every attitude: the sums, each attitude's inflow weight and,
+    /// with `record_first` (and every batch), the first attitude's per-panel loads.
     fn trace_inner(
         &self,
         grid: &AngleGrid,
@@ -747,7 +737,7 @@ impl<'a> Tpmc<'a> {
         batches: std::ops::Range<usize>,
         progress: &(dyn Fn(usize) + Sync),
         record_first: bool,
-    ) -> Result<(Vec<Acc>, Option<PanelLoads>)> {
+    ) -> Result<(Vec<Acc>, Vec<f64>, Option<PanelLoads>)> {
         Self::check(opts)?;
         self.parry()?;
         let attitudes = grid.attitudes();
@@ -797,7 +787,8 @@ impl<'a> Tpmc<'a> {
             out
         });
         let accs: Vec<Acc> = traced.into_iter().map(|t| t.0).collect();
-        Ok((accs, loads))
+        let weights = inflows.iter().map(|f| f.total).collect();
+        Ok((accs, weights, loads))
     }
 
     /// The scattering kernels as the ray kernels read them (one per material).
