@@ -54,6 +54,7 @@ pub mod interrupt;
 pub mod kernels;
 pub mod layout;
 pub mod mesh;
+pub mod optimal;
 pub mod output;
 pub mod plot;
 pub mod rays;
