@@ -57,6 +57,40 @@ impl Axis {
     /// The weights `c(x)` and `c'(x)` with `s(x) = Σ c_j y_j`, `s'(x) = Σ c'_j y_j` for any
     /// values `y` on the knots; an error outside `[x_0, x_{n−1}]`.
     pub fn weights(&self, x: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+        self.weights2(x).map(|(c, d, _)| (c, d))
+    }
+
+    /// The cell `i` holding `x` and the local weights of `(y_i, y_{i+1}, M_i, M_{i+1})` in
+    /// `s = u y_i + t y_{i+1} + h²/6 [(u³ − u) M_i + (t³ − t) M_{i+1}]` with their first and
+    /// second derivatives (`[order][term]`); an error outside the grid.
+    fn local(&self, x: f64) -> Result<(usize, [[f64; 4]; 3])> {
+        let (i, x) = self.cell(x)?;
+        let k = &self.knots;
+        let h = k[i + 1] - k[i];
+        let t = (x - k[i]) / h;
+        let u = 1.0 - t;
+        Ok((
+            i,
+            [
+                [
+                    u,
+                    t,
+                    h * h / 6.0 * (u * u * u - u),
+                    h * h / 6.0 * (t * t * t - t),
+                ],
+                [
+                    -1.0 / h,
+                    1.0 / h,
+                    h / 6.0 * (1.0 - 3.0 * u * u),
+                    h / 6.0 * (3.0 * t * t - 1.0),
+                ],
+                [0.0, 0.0, u, t],
+            ],
+        ))
+    }
+
+    /// The cell `i` (`x_i ≤ x ≤ x_{i+1}`) and `x` clamped into the grid; an error outside.
+    fn cell(&self, x: f64) -> Result<(usize, f64)> {
         let k = &self.knots;
         let n = k.len();
         let (lo, hi) = (k[0], k[n - 1]);
@@ -77,11 +111,21 @@ impl Axis {
             0 => 0,
             p => (p - 1).min(n - 2),
         };
+        Ok((i, x))
+    }
+
+    /// [`Axis::weights`] and the second derivative's, `s''(x) = Σ c''_j y_j` (piecewise linear
+    /// in x: `s'' = (1 − t) M_i + t M_{i+1}`).
+    pub fn weights2(&self, x: f64) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        let (i, x) = self.cell(x)?;
+        let k = &self.knots;
+        let n = k.len();
         let h = k[i + 1] - k[i];
         let t = (x - k[i]) / h;
         let u = 1.0 - t;
         let mut c = vec![0.0; n];
         let mut d = vec![0.0; n];
+        let mut e = vec![0.0; n];
         c[i] += u;
         c[i + 1] += t;
         d[i] -= 1.0 / h;
@@ -93,8 +137,9 @@ impl Axis {
             let (si, sj) = (self.second[i * n + j], self.second[(i + 1) * n + j]);
             c[j] += ai * si + bi * sj;
             d[j] += dai * si + dbi * sj;
+            e[j] = u * si + t * sj;
         }
-        Ok((c, d))
+        Ok((c, d, e))
     }
 }
 
@@ -197,9 +242,44 @@ pub struct AeroTable {
     pub lref_m: f64,
     /// Where the data came from (free text: the database file, its inputs).
     pub source: String,
+    /// `derived[mask]`: the values with each axis `a` in `mask` (bit a) replaced by its knot
+    /// second derivatives `S_a y` along that axis, so that an evaluation touches the 4 local
+    /// terms per axis (`u y_i + t y_{i+1} + A (S y)_i + B (S y)_{i+1}`) instead of every knot.
+    derived: Vec<Vec<[f64; 9]>>,
 }
 
 impl AeroTable {
+    /// Fills [`AeroTable::derived`] from the values.
+    fn with_derived(mut self) -> Self {
+        let dims: Vec<usize> = self.axes.iter().map(|a| a.knots.len()).collect();
+        let nd = dims.len();
+        let mut derived = vec![self.values.clone()];
+        for mask in 1usize..(1 << nd) {
+            // Apply S along the highest axis of the mask to the tensor without it.
+            let a = usize::BITS as usize - 1 - mask.leading_zeros() as usize;
+            let src = &derived[mask & !(1 << a)];
+            let n = dims[a];
+            let stride: usize = dims[a + 1..].iter().product();
+            let mut out = vec![[0.0; 9]; src.len()];
+            for (p, o) in out.iter_mut().enumerate() {
+                let i = (p / stride) % n;
+                let base = p - i * stride;
+                for j in 0..n {
+                    let w = self.axes[a].second[i * n + j];
+                    if w != 0.0 {
+                        let v = &src[base + j * stride];
+                        for k in 0..9 {
+                            o[k] += w * v[k];
+                        }
+                    }
+                }
+            }
+            derived.push(out);
+        }
+        self.derived = derived;
+        self
+    }
+
     /// Builds the table from rows of a database: each row's axis values \[deg\] (in `names`'
     /// order) and coefficients; the rows must fill the full grid exactly once, in any order.
     pub fn from_rows(
@@ -259,12 +339,81 @@ impl AeroTable {
             aref_m2,
             lref_m,
             source: source.to_string(),
-        })
+            derived: Vec::new(),
+        }
+        .with_derived())
+    }
+
+    /// A table from a database CSV (any `sweep` or `tpmc` output): the axes (α, β and at most
+    /// one hinge column) and the nine coefficients, with the reference quantities.
+    pub fn from_database(text: &str, source: &str) -> Result<Self> {
+        let db = crate::input::DatabaseText::parse(text, source)?;
+        if db.find("altitude_km").is_some() {
+            return Err(db.error(
+                1,
+                "an altitude_km column: build one table per altitude (the table's axes are α, β and one hinge)",
+            ));
+        }
+        let hinges: Vec<&str> = db
+            .header
+            .iter()
+            .copied()
+            .filter(|h| h.ends_with("_deg") && *h != "alpha_deg" && *h != "beta_deg")
+            .collect();
+        if hinges.len() > 1 {
+            return Err(db.error(
+                1,
+                format!(
+                    "hinge columns {}: a table takes at most one hinge axis",
+                    hinges.join(", ")
+                ),
+            ));
+        }
+        let mut names = vec!["alpha_deg", "beta_deg"];
+        names.extend(&hinges);
+        let ix: Vec<usize> = names.iter().map(|n| db.column(n)).collect::<Result<_>>()?;
+        let ic: Vec<usize> = COLUMNS
+            .iter()
+            .map(|n| db.column(n))
+            .collect::<Result<_>>()?;
+        let (ia, il) = (db.column("aref_m2")?, db.column("lref_m")?);
+        let mut rows = Vec::new();
+        let mut reference = None;
+        for r in 0..db.rows.len() {
+            let x = ix
+                .iter()
+                .map(|&i| db.number(r, i))
+                .collect::<Result<Vec<_>>>()?;
+            let mut c = [0.0; 9];
+            for (v, &i) in c.iter_mut().zip(&ic) {
+                *v = db.number(r, i)?;
+            }
+            let refs = (db.number(r, ia)?, db.number(r, il)?);
+            if *reference.get_or_insert(refs) != refs {
+                return Err(db.error(
+                    db.rows[r].0,
+                    "the reference area or length changes between rows",
+                ));
+            }
+            rows.push((x, c));
+        }
+        let reference = reference.ok_or_else(|| db.error(2, "no data rows"))?;
+        Self::from_rows(&names, &rows, reference, source)
     }
 
     /// The coefficients and their derivatives at `x` \[rad\] (one value per axis); an error
     /// outside the grid.
     pub fn eval(&self, x: &[f64]) -> Result<TableValue> {
+        self.eval_full(x, false).map(|(v, _)| v)
+    }
+
+    /// [`AeroTable::eval`] and the second derivatives `∂²/∂x_a∂x_b` \[1/rad²\] (row-major over
+    /// the axes, symmetric), for optimisers with exact Hessians.
+    pub fn eval_second(&self, x: &[f64]) -> Result<(TableValue, Vec<[f64; 9]>)> {
+        self.eval_full(x, true)
+    }
+
+    fn eval_full(&self, x: &[f64], second: bool) -> Result<(TableValue, Vec<[f64; 9]>)> {
         if x.len() != self.axes.len() {
             return Err(Error::Input(format!(
                 "the table has {} axes ({}), the query {} values",
@@ -277,44 +426,55 @@ impl AeroTable {
                 x.len()
             )));
         }
-        let w = self
-            .axes
-            .iter()
-            .zip(x)
-            .map(|(a, &v)| a.weights(v))
-            .collect::<Result<Vec<_>>>()?;
+        let nd = self.axes.len();
+        // Per axis: the cell, and the 4 local weights (of y_i, y_{i+1}, M_i, M_{i+1}) with their
+        // first and second derivatives.
+        let mut cell = Vec::with_capacity(nd);
+        let mut w = Vec::with_capacity(nd);
+        for (a, &v) in self.axes.iter().zip(x) {
+            let (i, local) = a.local(v)?;
+            cell.push(i);
+            w.push(local);
+        }
         let dims: Vec<usize> = self.axes.iter().map(|a| a.knots.len()).collect();
         let mut out = TableValue {
             values: [0.0; 9],
-            gradient: vec![[0.0; 9]; dims.len()],
+            gradient: vec![[0.0; 9]; nd],
         };
-        let mut idx = vec![0usize; dims.len()];
-        for p in &self.values {
-            // The weight of this point and of its derivative along each axis.
-            let base: f64 = idx.iter().zip(&w).map(|(&i, (c, _))| c[i]).product();
+        let mut hess = vec![[0.0; 9]; if second { nd * nd } else { 0 }];
+        // Every choice of (node i or i+1, value or S-transformed) per axis: 4^nd terms.
+        for choice in 0..(1usize << (2 * nd)) {
+            let mut idx = 0;
+            let mut mask = 0;
+            for a in 0..nd {
+                let c = (choice >> (2 * a)) & 3;
+                idx = idx * dims[a] + cell[a] + (c & 1);
+                mask |= (c >> 1) << a;
+            }
+            let term = |a: usize, order: usize| w[a][order][(choice >> (2 * a)) & 3];
+            let p = &self.derived[mask][idx];
+            let base: f64 = (0..nd).map(|a| term(a, 0)).product();
             for (k, v) in p.iter().enumerate() {
                 out.values[k] += base * v;
             }
-            for a in 0..dims.len() {
-                let g: f64 = idx
-                    .iter()
-                    .zip(&w)
-                    .enumerate()
-                    .map(|(b, (&i, (c, d)))| if a == b { d[i] } else { c[i] })
-                    .product();
+            for d in 0..nd {
+                let g: f64 = (0..nd).map(|a| term(a, (a == d) as usize)).product();
                 for (k, v) in p.iter().enumerate() {
-                    out.gradient[a][k] += g * v;
+                    out.gradient[d][k] += g * v;
                 }
-            }
-            for a in (0..dims.len()).rev() {
-                idx[a] += 1;
-                if idx[a] < dims[a] {
-                    break;
+                if second {
+                    for e in 0..nd {
+                        let h: f64 = (0..nd)
+                            .map(|a| term(a, (a == d) as usize + (a == e) as usize))
+                            .product();
+                        for (k, v) in p.iter().enumerate() {
+                            hess[d * nd + e][k] += h * v;
+                        }
+                    }
                 }
-                idx[a] = 0;
             }
         }
-        Ok(out)
+        Ok((out, hess))
     }
 
     /// The table as JSON: version, axes (name, values in degrees), columns, values, reference,
@@ -382,7 +542,9 @@ impl AeroTable {
             aref_m2: num("aref_m2")?,
             lref_m: num("lref_m")?,
             source: doc["source"].as_str().unwrap_or_default().to_string(),
-        })
+            derived: Vec::new(),
+        }
+        .with_derived())
     }
 }
 
@@ -482,6 +644,105 @@ mod tests {
             let right = (slope(k0 + e) - slope(k0)) / e;
             assert!((left - right).abs() < 1e-4, "{left} vs {right}");
         }
+    }
+
+    /// The second derivatives: exact on a tensor cubic (∂²/∂α², ∂²/∂α∂β, ∂²/∂β²) and equal to
+    /// central differences of the analytic gradient on a smooth function.
+    #[test]
+    fn second_derivatives() {
+        let f = |a: f64, b: f64| 1.0 + a.powi(3) * b - 2.0 * a * b.powi(2) + b.powi(3);
+        let t = table_of(
+            &f,
+            &[-30.0, -10.0, 0.0, 5.0, 20.0, 40.0],
+            &[-20.0, 0.0, 7.0, 25.0],
+        );
+        let (a, b) = (12f64.to_radians(), (-4f64).to_radians());
+        let (v, h) = t.eval_second(&[a, b]).unwrap();
+        assert_eq!(v, t.eval(&[a, b]).unwrap());
+        let want = [
+            6.0 * a * b,
+            3.0 * a * a - 4.0 * b,
+            3.0 * a * a - 4.0 * b,
+            -4.0 * a + 6.0 * b,
+        ];
+        for k in 0..4 {
+            assert!(
+                (h[k][0] - want[k]).abs() < 1e-10,
+                "{k}: {} vs {}",
+                h[k][0],
+                want[k]
+            );
+            assert!((h[k][8] + want[k]).abs() < 1e-10);
+        }
+        let g = |a: f64, b: f64| (2.0 * a).sin() * b.cos() + 0.3 * (a * b).exp();
+        let alphas: Vec<f64> = (0..=24).map(|k| -60.0 + 5.0 * k as f64).collect();
+        let betas: Vec<f64> = (0..=8).map(|k| -40.0 + 10.0 * k as f64).collect();
+        let t = table_of(&g, &alphas, &betas);
+        let x = [17f64.to_radians(), 8f64.to_radians()];
+        let (_, h) = t.eval_second(&x).unwrap();
+        let e = 1e-6;
+        for j in 0..2 {
+            let (mut p, mut m) = (x, x);
+            p[j] += e;
+            m[j] -= e;
+            let (gp, gm) = (t.eval(&p).unwrap(), t.eval(&m).unwrap());
+            for i in 0..2 {
+                let fd = (gp.gradient[i][0] - gm.gradient[i][0]) / (2.0 * e);
+                assert!(
+                    (h[i * 2 + j][0] - fd).abs() < 1e-6,
+                    "({i},{j}) {} vs {fd}",
+                    h[i * 2 + j][0]
+                );
+            }
+        }
+    }
+
+    /// The local evaluation (4 terms per axis over the S-transformed tensors) equals the global
+    /// weight sums `Σ c_j(α) c_k(β) c_l(δ) y_jkl` of [`Axis::weights`] on three axes, value and
+    /// gradient.
+    #[test]
+    fn local_evaluation_equals_the_global_weights() {
+        let (a_deg, b_deg, d_deg) = (
+            [-30.0, -20.0, -5.0, 0.0, 12.0, 30.0],
+            [-10.0, 0.0, 4.0, 20.0],
+            [-90.0, -45.0, 0.0, 30.0, 90.0],
+        );
+        let mut rows = Vec::new();
+        for &a in &a_deg {
+            for &b in &b_deg {
+                for &d in &d_deg {
+                    let v =
+                        (a * 0.07f64).sin() * (b * 0.03f64).cos() + (d * 0.02f64).sin() * a / 30.0;
+                    rows.push((
+                        vec![a, b, d],
+                        [v, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0 * v, 0.0],
+                    ));
+                }
+            }
+        }
+        let t = AeroTable::from_rows(&["alpha_deg", "beta_deg", "w_deg"], &rows, (1.0, 1.0), "t")
+            .unwrap();
+        let x = [7f64.to_radians(), 13f64.to_radians(), (-60f64).to_radians()];
+        let v = t.eval(&x).unwrap();
+        let w: Vec<_> = t
+            .axes
+            .iter()
+            .zip(&x)
+            .map(|(a, &q)| a.weights(q).unwrap())
+            .collect();
+        let (mut s, mut g) = (0.0, 0.0);
+        for (p, val) in t.values.iter().enumerate() {
+            let (i, j, k) = (p / 20, (p / 5) % 4, p % 5);
+            s += w[0].0[i] * w[1].0[j] * w[2].0[k] * val[0];
+            g += w[0].0[i] * w[1].0[j] * w[2].1[k] * val[0];
+        }
+        assert!((v.values[0] - s).abs() < 1e-12, "{} vs {s}", v.values[0]);
+        assert!(
+            (v.gradient[2][0] - g).abs() < 1e-11,
+            "{} vs {g}",
+            v.gradient[2][0]
+        );
+        assert!((v.values[7] - 2.0 * s).abs() < 1e-12);
     }
 
     /// Outside the grid, wrong query sizes, holes and repeats in the rows are errors; the JSON

@@ -1036,7 +1036,7 @@ impl PyTable {
     #[staticmethod]
     fn build(path: PathBuf) -> PyResult<Self> {
         let text = engine::input::read_text(&path, "database CSV", 4 << 30).map_err(err)?;
-        engine::cli::table_from_database(&text, &path.display().to_string())
+        engine::table::AeroTable::from_database(&text, &path.display().to_string())
             .map(Self)
             .map_err(err)
     }

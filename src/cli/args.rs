@@ -63,6 +63,10 @@ pub enum Command {
     /// points (docs/physics.md §9.4).
     #[command(subcommand)]
     Table(TableCommand),
+    /// Optimal attitude manoeuvre through the perigee pass of a transfer orbit (thesis ch. 6):
+    /// the Gauss pseudospectral method over a smooth aerodynamic table, reaction wheels,
+    /// gravity gradient; CSV history, JSON summary, plots (docs/physics.md §10).
+    Perigee(Box<PerigeeArgs>),
     /// Picture of the mesh coloured by a panel field, with a colour bar (.png).
     Render(Box<RenderArgs>),
     /// Run a case file (TOML): every option of sweep, tpmc, panels, render, stability, dumping,
@@ -209,6 +213,128 @@ pub struct DumpingArgs {
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,
+}
+
+/// `fmfray perigee`.
+#[derive(Args, Debug)]
+pub struct PerigeeArgs {
+    /// The aerodynamics: a table (`fmfray table build`, .json) or a database CSV (`fmfray sweep`
+    /// or `tpmc`, built into a table here) over α, β and optionally the arrays' hinge angle,
+    /// with moments about the centre of mass (give the sweep `--cog`).
+    pub database: PathBuf,
+    /// Perigee altitude [km] over the equatorial radius.
+    #[arg(long, default_value_t = 250.0)]
+    pub perigee_km: f64,
+    /// Apogee altitude [km].
+    #[arg(long, default_value_t = 35_786.0)]
+    pub apogee_km: f64,
+    /// Inclination [deg].
+    #[arg(long, default_value_t = 27.0)]
+    pub inclination: f64,
+    /// Right ascension of the ascending node [deg].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub raan: f64,
+    /// Argument of perigee [deg].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub arg_perigee: f64,
+    /// The pass is the arc below this altitude [km].
+    #[arg(long, default_value_t = 500.0)]
+    pub ceiling_km: f64,
+    /// Perigee epoch (ISO 8601 UTC): the Sun, the Earth's turn and NRLMSISE-00's solar drivers.
+    #[arg(long, default_value = "2024-03-20T12:00:00Z")]
+    pub date: String,
+    /// Previous day's F10.7 [sfu] (with --f107a and --ap; else the embedded record for --date).
+    #[arg(long)]
+    pub f107: Option<f64>,
+    /// 81-day average F10.7 [sfu].
+    #[arg(long)]
+    pub f107a: Option<f64>,
+    /// Daily Ap.
+    #[arg(long)]
+    pub ap: Option<f64>,
+    /// Inertia about the centre of mass, body axes [kg·m²]: IXX,IYY,IZZ[,IXY,IXZ,IYZ].
+    #[arg(long, allow_hyphen_values = true)]
+    pub inertia: String,
+    /// Wheel set: orthogonal (three on the body axes) or pyramid (four about body z).
+    #[arg(long, default_value = "orthogonal")]
+    pub wheels: String,
+    /// The pyramid's wheel elevation from the x–y plane [deg].
+    #[arg(long, default_value_t = 35.26)]
+    pub pyramid_deg: f64,
+    /// Momentum limit per wheel [N·m·s].
+    #[arg(long, default_value_t = 50.0)]
+    pub wheel_momentum: f64,
+    /// Torque limit per wheel [N·m].
+    #[arg(long, default_value_t = 0.2)]
+    pub wheel_torque: f64,
+    /// Wheel momenta at entry [N·m·s], one per wheel (default: zero).
+    #[arg(long, allow_hyphen_values = true)]
+    pub wheel_h0: Option<String>,
+    /// What to minimise: final (momentum left at exit), integral (mean square through the
+    /// pass), peak (largest wheel momentum), effort (½∫|τ|²).
+    #[arg(long, default_value = "final")]
+    pub cost: String,
+    /// Weight of the control-effort term added to the final/integral/peak costs (regularises
+    /// singular arcs).
+    #[arg(long, default_value_t = 1e-3)]
+    pub effort_weight: f64,
+    /// Body-rate limit per axis [deg/s].
+    #[arg(long, default_value_t = 0.5)]
+    pub rate_max: f64,
+    /// The arrays: fixed (at --array-angle) or free (the angle a state, its rate a control).
+    #[arg(long, default_value = "fixed")]
+    pub array: String,
+    /// The array angle [deg]: held (fixed) or at entry (free); the table's hinge value.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub array_angle: f64,
+    /// Free array: the angle's range LO:HI [deg] (default: the table's hinge range).
+    #[arg(long, allow_hyphen_values = true)]
+    pub array_range: Option<String>,
+    /// Free array: the most rate [deg/s].
+    #[arg(long, default_value_t = 1.0)]
+    pub array_rate: f64,
+    /// Free array: the hinge axis (mesh frame, the table's hinge sense), e.g. 0,1,0.
+    #[arg(long, allow_hyphen_values = true)]
+    pub array_axis: Option<String>,
+    /// Free array: the cells' normal at angle 0 (mesh frame), e.g. 0,0,1.
+    #[arg(long, allow_hyphen_values = true)]
+    pub sun_face: Option<String>,
+    /// Free array: the largest Sun incidence on the cells in sunlight [deg] (90: no constraint).
+    #[arg(long, default_value_t = 90.0)]
+    pub sun_max_deg: f64,
+    /// No aerodynamic torque.
+    #[arg(long)]
+    pub no_aero: bool,
+    /// No gravity-gradient torque.
+    #[arg(long)]
+    pub no_gravity_gradient: bool,
+    /// Collocation intervals.
+    #[arg(long, default_value_t = 50)]
+    pub intervals: usize,
+    /// Legendre–Gauss points per interval.
+    #[arg(long, default_value_t = 8)]
+    pub nodes: usize,
+    /// NLP tolerance.
+    #[arg(long, default_value_t = 1e-8)]
+    pub tol: f64,
+    /// The most NLP iterations.
+    #[arg(long, default_value_t = 500)]
+    pub max_iter: usize,
+    /// Output format: csv (history) or json (inputs, summary, history).
+    #[arg(long, default_value = "csv")]
+    pub format: String,
+    /// Output file (written whole or not at all) [default: stdout].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The JSON summary to this file too.
+    #[arg(long)]
+    pub summary: Option<PathBuf>,
+    /// Plot wheel momentum (optimal and nominal), attitude and flow angles (.png or .svg).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// The global `-q/--quiet`.
+    #[arg(skip)]
+    pub quiet: bool,
 }
 
 /// `fmfray orbit`.

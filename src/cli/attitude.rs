@@ -1053,3 +1053,321 @@ pub(super) fn orbit(a: args::OrbitArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// `fmfray perigee`: the flags to a [`crate::stability::perigee_job::PerigeeJob`].
+pub fn perigee_job(a: &args::PerigeeArgs) -> Result<crate::stability::perigee_job::PerigeeJob> {
+    use crate::stability::perigee::{ArrayAngle, FreeArray, Wheels};
+    let table = crate::stability::perigee_job::load_table(&a.database)?;
+    let orbit = crate::stability::pass::EllipticOrbit::from_altitudes(
+        a.perigee_km * 1e3,
+        a.apogee_km * 1e3,
+        a.inclination.to_radians(),
+        a.raan.to_radians(),
+        a.arg_perigee.to_radians(),
+    )?;
+    if !(a.ceiling_km.is_finite() && a.ceiling_km <= 1000.0) {
+        return Err(Error::parameter(
+            "--ceiling-km",
+            a.ceiling_km,
+            "an altitude up to 1000 km (NRLMSISE-00's range; the torques above are negligible)",
+        ));
+    }
+    let v: Vec<f64> = a
+        .inertia
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .unwrap_or_default();
+    let inertia = match v.as_slice() {
+        [x, y, z] => glam::DMat3::from_diagonal(glam::DVec3::new(*x, *y, *z)),
+        // Products of inertia as I_xy = −∫xy dm enter the tensor with a minus sign.
+        [x, y, z, xy, xz, yz] => glam::DMat3::from_cols(
+            glam::DVec3::new(*x, -xy, -xz),
+            glam::DVec3::new(-xy, *y, -yz),
+            glam::DVec3::new(-xz, -yz, *z),
+        ),
+        _ => {
+            return Err(Error::parameter(
+                "--inertia",
+                &a.inertia,
+                "IXX,IYY,IZZ[,IXY,IXZ,IYZ] in kg·m² (body axes, about the centre of mass)",
+            ))
+        }
+    };
+    let wheels = match a.wheels.as_str() {
+        "orthogonal" => Wheels::orthogonal(a.wheel_momentum, a.wheel_torque)?,
+        "pyramid" => Wheels::pyramid(a.pyramid_deg.to_radians(), a.wheel_momentum, a.wheel_torque)?,
+        w => return Err(Error::parameter("--wheels", w, "orthogonal or pyramid")),
+    };
+    let h0 = match &a.wheel_h0 {
+        None => vec![0.0; wheels.n()],
+        Some(s) => crate::database::parse_range("--wheel-h0", s)?,
+    };
+    let cost: crate::stability::perigee::Cost = a.cost.parse()?;
+    let array = match a.array.as_str() {
+        "fixed" => ArrayAngle::Fixed(a.array_angle.to_radians()),
+        "free" => {
+            let hinge = table.axes.get(2).ok_or_else(|| {
+                Error::parameter(
+                    "--array",
+                    "free",
+                    &format!(
+                        "a table with a hinge axis ({} has only {}): sweep with --hinge and --hinge-angles",
+                        a.database.display(),
+                        table.axes.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", ")
+                    ),
+                )
+            })?;
+            let range = match &a.array_range {
+                None => (hinge.knots[0], *hinge.knots.last().expect("knots")),
+                Some(r) => {
+                    let v = crate::database::parse_range("--array-range", &r.replace(':', ","))?;
+                    match v.as_slice() {
+                        [lo, hi] => (lo.to_radians(), hi.to_radians()),
+                        _ => return Err(Error::parameter("--array-range", r, "LO:HI in degrees")),
+                    }
+                }
+            };
+            let need = |flag: &str, v: &Option<String>, what: &str| -> Result<glam::DVec3> {
+                let s = v
+                    .as_deref()
+                    .ok_or_else(|| Error::parameter(flag, "(none)", what))?;
+                let b = crate::frames::mesh_to_body(glam::DVec3::from_array(config::three(
+                    flag, s, what,
+                )?));
+                if b.length() == 0.0 {
+                    return Err(Error::parameter(flag, s, what));
+                }
+                Ok(b.normalize())
+            };
+            let axis = need(
+                "--array-axis",
+                &a.array_axis,
+                "the hinge axis X,Y,Z (mesh frame)",
+            )?;
+            let normal = need(
+                "--sun-face",
+                &a.sun_face,
+                "the cells' normal X,Y,Z at angle 0 (mesh frame)",
+            )?;
+            if normal.dot(axis).abs() > 1e-6 {
+                return Err(Error::parameter(
+                    "--sun-face",
+                    a.sun_face.as_deref().unwrap_or_default(),
+                    "a normal at right angles to --array-axis",
+                ));
+            }
+            if !(a.sun_max_deg.is_finite() && (0.0..=180.0).contains(&a.sun_max_deg)) {
+                return Err(Error::parameter(
+                    "--sun-max-deg",
+                    a.sun_max_deg,
+                    "0 to 180 degrees",
+                ));
+            }
+            ArrayAngle::Free {
+                array: FreeArray {
+                    axis,
+                    normal,
+                    range,
+                    rate_max: a.array_rate.to_radians(),
+                    sun_floor: if a.sun_max_deg >= 180.0 {
+                        -2.0
+                    } else {
+                        a.sun_max_deg.to_radians().cos()
+                    },
+                },
+                start: a.array_angle.to_radians(),
+            }
+        }
+        s => return Err(Error::parameter("--array", s, "fixed or free")),
+    };
+    if !(1..=1000).contains(&a.intervals) || !(1..=40).contains(&a.nodes) {
+        return Err(Error::parameter(
+            "--intervals/--nodes",
+            format!("{}/{}", a.intervals, a.nodes),
+            "1 to 1000 intervals of 1 to 40 Legendre–Gauss points",
+        ));
+    }
+    if !(a.tol.is_finite() && a.tol > 0.0 && a.tol < 1e-2) {
+        return Err(Error::parameter("--tol", a.tol, "a tolerance in (0, 0.01)"));
+    }
+    let indices = match (a.f107, a.f107a, a.ap) {
+        (Some(f), Some(fa), Some(ap)) => Some((f, fa, ap)),
+        (None, None, None) => None,
+        _ => {
+            return Err(Error::parameter(
+                "--f107/--f107a/--ap",
+                "(some)",
+                "all three solar indices together, or none",
+            ))
+        }
+    };
+    let inputs = serde_json::json!({
+        "database": a.database.display().to_string(),
+        "table_axes": table.axes.iter().map(|x| &x.name).collect::<Vec<_>>(),
+        "perigee_km": a.perigee_km, "apogee_km": a.apogee_km, "inclination_deg": a.inclination,
+        "raan_deg": a.raan, "arg_perigee_deg": a.arg_perigee, "ceiling_km": a.ceiling_km,
+        "date": a.date, "indices": indices.map(|i| [i.0, i.1, i.2]),
+        "inertia_kgm2": inertia.to_cols_array_2d(), "wheels": a.wheels,
+        "wheel_axes_body": wheels.axes.iter().map(|x| x.to_array()).collect::<Vec<_>>(),
+        "wheel_momentum_nms": a.wheel_momentum, "wheel_torque_nm": a.wheel_torque,
+        "wheel_h0_nms": h0, "cost": a.cost, "effort_weight": a.effort_weight,
+        "rate_max_deg_s": a.rate_max, "array": a.array, "array_angle_deg": a.array_angle,
+        "array_range": a.array_range, "array_rate_deg_s": a.array_rate,
+        "array_axis": a.array_axis, "sun_face": a.sun_face, "sun_max_deg": a.sun_max_deg,
+        "aero": !a.no_aero, "gravity_gradient": !a.no_gravity_gradient,
+        "intervals": a.intervals, "nodes": a.nodes, "tol": a.tol,
+    });
+    Ok(crate::stability::perigee_job::PerigeeJob {
+        table,
+        orbit,
+        ceiling_m: a.ceiling_km * 1e3,
+        date: a.date.clone(),
+        indices,
+        inertia,
+        wheels,
+        h0,
+        cost,
+        effort_weight: a.effort_weight,
+        rate_max: a.rate_max.to_radians(),
+        array,
+        aero: !a.no_aero,
+        gravity_gradient: !a.no_gravity_gradient,
+        mesh: crate::optimal::Mesh::uniform(a.intervals, a.nodes),
+        settings: crate::optimal::SolverSettings {
+            tol: a.tol,
+            max_iter: a.max_iter,
+            progress: !a.quiet,
+        },
+        inputs,
+    })
+}
+
+pub(super) fn perigee(a: args::PerigeeArgs) -> Result<()> {
+    super::check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
+    if let Some(s) = &a.summary {
+        crate::output::check_outputs(&[("--summary", Some(s))], Some("json"))?;
+    }
+    let job = perigee_job(&a)?;
+    let run = crate::stability::perigee_job::run(&job)?;
+    let text = if a.format == "json" {
+        serde_json::to_string_pretty(&run.doc()).map_err(|e| Error::Output(e.to_string()))? + "\n"
+    } else {
+        run.csv()
+    };
+    let image = match &a.plot {
+        None => None,
+        Some(p) => {
+            let format = crate::plot::ImageFormat::of(
+                p,
+                "--plot",
+                &[crate::plot::ImageFormat::Png, crate::plot::ImageFormat::Svg],
+            )?;
+            let title = format!(
+                "{} — perigee {} km, cost {}",
+                a.database.display(),
+                a.perigee_km,
+                a.cost
+            );
+            Some((
+                p,
+                crate::plot::draw_image(format, 1200, 1300, &perigee_chart(&run, &title))?,
+            ))
+        }
+    };
+    super::visual::write_outputs(
+        a.out.as_deref(),
+        &text,
+        image.map(|(p, b)| (p.as_path(), b)),
+    )?;
+    if let Some(s) = &a.summary {
+        let doc = serde_json::to_string_pretty(&run.summary())
+            .map_err(|e| Error::Output(e.to_string()))?;
+        crate::output::write_atomic(s, (doc + "\n").as_bytes())?;
+    }
+    if a.out.is_none() {
+        emit(None, &text)?;
+    }
+    if !a.quiet {
+        eprint!("{}", run.text());
+    }
+    Ok(())
+}
+
+/// Wheel momentum (optimal, nominal dashed by name), attitude from the orbital frame, flow angles
+/// and array angle, stacked.
+fn perigee_chart<'a>(
+    run: &crate::stability::perigee_job::PerigeeRun,
+    title: &'a str,
+) -> crate::plot::charts::Stacked<'a> {
+    let o = &run.optimal.rows;
+    let n = run.axes.len();
+    let mut h: Vec<(String, Vec<(f64, f64)>)> = (0..n)
+        .map(|k| {
+            (
+                format!("wheel {} optimal", k + 1),
+                o.iter().map(|r| (r.t_s, r.h_nms[k])).collect(),
+            )
+        })
+        .collect();
+    h.extend((0..n).map(|k| {
+        (
+            format!("wheel {} nominal attitude", k + 1),
+            run.nominal
+                .iter()
+                .step_by(10)
+                .map(|r| (r.t_s, r.h_nms[k]))
+                .collect(),
+        )
+    }));
+    let euler = ["roll", "pitch", "yaw"]
+        .iter()
+        .enumerate()
+        .map(|(i, nm)| {
+            (
+                nm.to_string(),
+                o.iter().map(|r| (r.t_s, r.euler_deg[i])).collect(),
+            )
+        })
+        .collect();
+    let angles = vec![
+        (
+            "α".to_string(),
+            o.iter().map(|r| (r.t_s, r.alpha_deg)).collect(),
+        ),
+        (
+            "β".to_string(),
+            o.iter().map(|r| (r.t_s, r.beta_deg)).collect(),
+        ),
+        (
+            "array".to_string(),
+            o.iter().map(|r| (r.t_s, r.array_deg)).collect(),
+        ),
+    ];
+    crate::plot::charts::Stacked(vec![
+        LinePlot {
+            title,
+            x_label: "time from perigee [s]",
+            y_label: "wheel momentum [N·m·s]",
+            series: h,
+            markers: false,
+            vlines: Vec::new(),
+        },
+        LinePlot {
+            title: "optimal attitude from the orbital frame (3-2-1)",
+            x_label: "time from perigee [s]",
+            y_label: "angle [deg]",
+            series: euler,
+            markers: false,
+            vlines: Vec::new(),
+        },
+        LinePlot {
+            title: "flow angles and array angle",
+            x_label: "time from perigee [s]",
+            y_label: "angle [deg]",
+            series: angles,
+            markers: false,
+            vlines: Vec::new(),
+        },
+    ])
+}

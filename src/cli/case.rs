@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// The commands a case may hold, in the order they run.
-pub const SECTIONS: [&str; 9] = [
+pub const SECTIONS: [&str; 10] = [
     "sweep",
     "tpmc",
     "panels",
@@ -26,6 +26,7 @@ pub const SECTIONS: [&str; 9] = [
     "orbit",
     "srp",
     "plot",
+    "perigee",
 ];
 
 /// Keys naming output (or `[plot]` input) files, resolved against the output folder.
@@ -103,7 +104,7 @@ pub fn expand(case_path: &Path, table: &toml::Table, out_dir: &Path) -> Result<V
         if k != "mesh"
             && !SECTIONS
                 .iter()
-                .filter(|c| **c != "plot")
+                .filter(|c| !matches!(**c, "plot" | "perigee"))
                 .any(|c| long_options(c).contains(k))
         {
             return Err(case_error(
@@ -122,7 +123,8 @@ pub fn expand(case_path: &Path, table: &toml::Table, out_dir: &Path) -> Result<V
         // Shared keys go to the mesh commands that have such an option (e.g. `aref` reaches
         // `sweep` and `tpmc` but not `panels`); section keys always go, so clap names any typo.
         let accepted = long_options(section);
-        let mut keys: Vec<(String, toml::Value)> = if section == "plot" {
+        // `[plot]` and `[perigee]` read a database, not the mesh: no shared keys.
+        let mut keys: Vec<(String, toml::Value)> = if matches!(section, "plot" | "perigee") {
             Vec::new()
         } else {
             // `srp`'s `material` holds optical properties, not the gas's: a shared `material`
@@ -139,7 +141,7 @@ pub fn expand(case_path: &Path, table: &toml::Table, out_dir: &Path) -> Result<V
             keys.retain(|(s, _)| *s != key);
             keys.push((key, v.clone()));
         }
-        let positional = if section == "plot" {
+        let positional = if matches!(section, "plot" | "perigee") {
             "database"
         } else {
             "mesh"

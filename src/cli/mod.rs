@@ -66,6 +66,10 @@ pub fn run(cli: Cli) -> Result<()> {
             args::TableCommand::Build(a) => table_build(a),
             args::TableCommand::Eval(a) => table_eval(a),
         },
+        Command::Perigee(mut a) => {
+            a.quiet = quiet;
+            attitude::perigee(*a)
+        }
         Command::Render(mut a) => {
             a.at.quiet = quiet;
             visual::render(*a)
@@ -578,67 +582,10 @@ pub(crate) fn shard_pieces(
     Ok((pieces, Some(record)))
 }
 
-/// Reads a database CSV into a table's rows: the axes (α, β and at most one hinge column) and
-/// the nine coefficients, with the reference quantities.
-pub fn table_from_database(text: &str, source: &str) -> Result<crate::table::AeroTable> {
-    let db = crate::input::DatabaseText::parse(text, source)?;
-    if db.find("altitude_km").is_some() {
-        return Err(db.error(
-            1,
-            "an altitude_km column: build one table per altitude (the table's axes are α, β and one hinge)",
-        ));
-    }
-    let hinges: Vec<&str> = db
-        .header
-        .iter()
-        .copied()
-        .filter(|h| h.ends_with("_deg") && *h != "alpha_deg" && *h != "beta_deg")
-        .collect();
-    if hinges.len() > 1 {
-        return Err(db.error(
-            1,
-            format!(
-                "hinge columns {}: a table takes at most one hinge axis",
-                hinges.join(", ")
-            ),
-        ));
-    }
-    let mut names = vec!["alpha_deg", "beta_deg"];
-    names.extend(&hinges);
-    let ix: Vec<usize> = names.iter().map(|n| db.column(n)).collect::<Result<_>>()?;
-    let ic: Vec<usize> = crate::table::COLUMNS
-        .iter()
-        .map(|n| db.column(n))
-        .collect::<Result<_>>()?;
-    let (ia, il) = (db.column("aref_m2")?, db.column("lref_m")?);
-    let mut rows = Vec::new();
-    let mut reference = None;
-    for r in 0..db.rows.len() {
-        let x = ix
-            .iter()
-            .map(|&i| db.number(r, i))
-            .collect::<Result<Vec<_>>>()?;
-        let mut c = [0.0; 9];
-        for (v, &i) in c.iter_mut().zip(&ic) {
-            *v = db.number(r, i)?;
-        }
-        let refs = (db.number(r, ia)?, db.number(r, il)?);
-        if *reference.get_or_insert(refs) != refs {
-            return Err(db.error(
-                db.rows[r].0,
-                "the reference area or length changes between rows",
-            ));
-        }
-        rows.push((x, c));
-    }
-    let reference = reference.ok_or_else(|| db.error(2, "no data rows"))?;
-    crate::table::AeroTable::from_rows(&names, &rows, reference, source)
-}
-
 fn table_build(a: args::TableBuildArgs) -> Result<()> {
     crate::output::check_outputs(&[("--out", Some(&a.out))], Some("json"))?;
     let text = crate::input::read_text(&a.database, "database CSV", 4 << 30)?;
-    let t = table_from_database(&text, &a.database.display().to_string())?;
+    let t = crate::table::AeroTable::from_database(&text, &a.database.display().to_string())?;
     write_atomic(&a.out, t.to_json()?.as_bytes())?;
     eprintln!(
         "table: {} over {} written to {}",

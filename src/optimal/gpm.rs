@@ -153,6 +153,7 @@ pub struct Gpm<'a, P: Ocp, const N: usize> {
     n_con: usize,
     jac: Pattern,
     hess: Pattern,
+    start: Option<Vec<f64>>,
 }
 
 /// Unique (row, column) positions and the slot of each contribution in walking order.
@@ -236,6 +237,7 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
             n_con,
             jac: Pattern::default(),
             hess: Pattern::default(),
+            start: None,
         };
         let mut jac = Vec::new();
         g.walk_jacobian(None, &mut |r, c, _| jac.push((r, c)));
@@ -244,6 +246,49 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
         g.walk_hessian(None, 0.0, &[], &mut |r, c, _| hess.push((r, c)));
         g.hess = Pattern::build(hess.into_iter());
         Ok(g)
+    }
+
+    /// Starts the solve from `guess(t) = (states, controls)` instead of [`Ocp::guess`] (a
+    /// trajectory computed once, e.g. a nominal run).
+    pub fn with_guess(mut self, guess: &dyn Fn(f64) -> (Vec<f64>, Vec<f64>)) -> Self {
+        let mut x = vec![0.0; self.n_var];
+        self.fill_initial(&mut x, guess);
+        self.start = Some(x);
+        self
+    }
+
+    fn fill_initial(&self, x: &mut [f64], guess: &dyn Fn(f64) -> (Vec<f64>, Vec<f64>)) {
+        let (nx, nu) = (self.ocp.nx(), self.ocp.nu());
+        let t0 = self.bounds.t0;
+        let tf = match self.bounds.tf {
+            FinalTime::Fixed(t) => t,
+            FinalTime::Free { guess, .. } => guess,
+        };
+        let k_n = self.mesh.nodes;
+        let put_x = |p: usize, t: f64, x: &mut [f64]| {
+            let (g, _) = guess(t);
+            x[self.xi(p)..self.xi(p) + nx].copy_from_slice(&g);
+        };
+        for s in 0..self.intervals() {
+            put_x(s * (k_n + 1), t0 + (tf - t0) * self.mesh.breaks[s], x);
+            for k in 0..k_n {
+                let t = t0 + (tf - t0) * self.fraction(s, k).0;
+                put_x(s * (k_n + 1) + 1 + k, t, x);
+                let (_, u) = guess(t);
+                let up = self.ui(s, k);
+                x[up..up + nu].copy_from_slice(&u);
+            }
+        }
+        put_x(self.intervals() * (k_n + 1), tf, x);
+        if self.free_tf {
+            x[self.tfi()] = tf;
+        }
+        // Inside the bounds, where the interior point starts anyway.
+        let (mut xl, mut xu) = (vec![0.0; self.n_var], vec![0.0; self.n_var]);
+        self.bounds(&mut xl, &mut xu);
+        for ((v, l), u) in x.iter_mut().zip(&xl).zip(&xu) {
+            *v = v.clamp(*l, *u);
+        }
     }
 
     fn intervals(&self) -> usize {
@@ -634,36 +679,9 @@ impl<P: Ocp, const N: usize> Nlp for Gpm<'_, P, N> {
     }
 
     fn initial(&self, x: &mut [f64]) {
-        let (nx, nu) = (self.ocp.nx(), self.ocp.nu());
-        let t0 = self.bounds.t0;
-        let tf = match self.bounds.tf {
-            FinalTime::Fixed(t) => t,
-            FinalTime::Free { guess, .. } => guess,
-        };
-        let k_n = self.mesh.nodes;
-        let mut put_x = |p: usize, t: f64, x: &mut [f64]| {
-            let (g, _) = self.ocp.guess(t);
-            x[self.xi(p)..self.xi(p) + nx].copy_from_slice(&g);
-        };
-        for s in 0..self.intervals() {
-            put_x(s * (k_n + 1), t0 + (tf - t0) * self.mesh.breaks[s], x);
-            for k in 0..k_n {
-                let t = t0 + (tf - t0) * self.fraction(s, k).0;
-                put_x(s * (k_n + 1) + 1 + k, t, x);
-                let (_, u) = self.ocp.guess(t);
-                let up = self.ui(s, k);
-                x[up..up + nu].copy_from_slice(&u);
-            }
-        }
-        put_x(self.intervals() * (k_n + 1), tf, x);
-        if self.free_tf {
-            x[self.tfi()] = tf;
-        }
-        // Inside the bounds, where the interior point starts anyway.
-        let (mut xl, mut xu) = (vec![0.0; self.n_var], vec![0.0; self.n_var]);
-        self.bounds(&mut xl, &mut xu);
-        for ((v, l), u) in x.iter_mut().zip(&xl).zip(&xu) {
-            *v = v.clamp(*l, *u);
+        match &self.start {
+            Some(s) => x.copy_from_slice(s),
+            None => self.fill_initial(x, &|t| self.ocp.guess(t)),
         }
     }
 
