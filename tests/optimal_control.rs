@@ -1,5 +1,5 @@
 //! The Gauss pseudospectral transcription and its solver against optimal-control problems with
-//! exact answers (docs/physics.md §10.4).
+//! exact answers (docs/physics.md §9.6).
 
 use fmfray::optimal::*;
 
@@ -53,7 +53,8 @@ impl Ocp for Lqr {
 #[test]
 fn linear_quadratic_cost_and_costate_converge_spectrally() {
     let exact = 0.5 * 1f64.tanh();
-    assert!((exact - 0.380_797_077_977_882_44).abs() < 1e-16);
+    // The value, 0.38079707797788244 (to the digits an f64 holds).
+    assert!((exact - 0.380_797_077_977_882_4).abs() < 1e-16);
     let mut errors = Vec::new();
     for n in [2, 4, 6, 8] {
         let (sol, _) = solve(&Lqr, Mesh::uniform(1, n));

@@ -1,4 +1,4 @@
-//! Perigee manoeuvres (docs/physics.md §10.5–10.7): the rigid body with wheels against closed
+//! Perigee manoeuvres (docs/physics.md §9.2, §9.6): the rigid body with wheels against closed
 //! forms and conservation laws, and a perigee pass solved and checked by re-propagation.
 
 use fmfray::optimal::{Mesh, Ripopt, SolverSettings};

@@ -1,5 +1,5 @@
 //! `fmfray perigee` end to end: a database swept by the binary, the pass solved and reported,
-//! the case file, and bad input refused with the flag named (docs/physics.md §10.7).
+//! the case file, and bad input refused with the flag named (docs/physics.md §9.2).
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -198,10 +198,19 @@ fn perigee_with_a_free_array() {
     );
     // The angle stays in its range at every state point (a state bound); the rate bound holds
     // at the Gauss points, where the re-flight (accepted above) confirms the collocation.
+    // The Sun's incidence on the cells stays within 45° while sunlit (a path constraint at the
+    // Gauss points; the interval starts between them are allowed 0.5° more).
+    let mut lit = 0;
     for r in free["rows"].as_array().unwrap() {
         let a = r["array_deg"].as_f64().unwrap();
         assert!((-40.0 - 1e-9..=40.0 + 1e-9).contains(&a), "{a}");
+        if r["sunlit"] == true {
+            lit += 1;
+            let i = r["sun_incidence_deg"].as_f64().unwrap();
+            assert!(i <= 45.5, "incidence {i}° at {}", r["t_s"]);
+        }
     }
+    assert!(lit > 100, "the pass is sunlit ({lit} points)");
     let moved = free["rows"]
         .as_array()
         .unwrap()

@@ -1264,10 +1264,15 @@ pub(super) fn perigee(a: args::PerigeeArgs) -> Result<()> {
                 &[crate::plot::ImageFormat::Png, crate::plot::ImageFormat::Svg],
             )?;
             let title = format!(
-                "{} — perigee {} km, cost {}",
-                a.database.display(),
+                "{} — perigee {} km, cost {}, arrays {}",
+                a.database
+                    .file_name()
+                    .map_or(a.database.display().to_string(), |f| f
+                        .to_string_lossy()
+                        .into_owned()),
                 a.perigee_km,
-                a.cost
+                a.cost,
+                a.array
             );
             Some((
                 p,

@@ -30,7 +30,7 @@ pub const SECTIONS: [&str; 10] = [
 ];
 
 /// Keys naming output (or `[plot]` input) files, resolved against the output folder.
-const OUTPUT_KEYS: [&str; 4] = ["out", "plot", "panel-out", "database"];
+const OUTPUT_KEYS: [&str; 5] = ["out", "plot", "panel-out", "database", "summary"];
 
 fn case_error(path: &Path, what: impl std::fmt::Display) -> Error {
     Error::Output(format!("case file {}: {what}", path.display()))

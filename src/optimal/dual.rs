@@ -1,5 +1,5 @@
 //! Forward-mode automatic differentiation for the optimal-control transcription
-//! (docs/physics.md §10.2): [`Dual`] carries a value and its gradient, [`Dual2`] also its
+//! (docs/physics.md §9.6): [`Dual`] carries a value and its gradient, [`Dual2`] also its
 //! Hessian, over `N` independent variables (the unused trailing ones stay zero). A model written
 //! once, generic over [`Scalar`], gives its values (f64), its exact Jacobian ([`Dual`]) and its
 //! exact Hessian ([`Dual2`]).

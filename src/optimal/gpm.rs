@@ -1,4 +1,4 @@
-//! The Gauss pseudospectral method on several intervals (docs/physics.md §10.1): an
+//! The Gauss pseudospectral method on several intervals (docs/physics.md §9.6): an
 //! optimal-control problem ([`Ocp`]) becomes a sparse nonlinear program ([`Gpm`], an [`Nlp`])
 //! with states at each interval's start and Legendre–Gauss points, controls at the Gauss points,
 //! the dynamics collocated there, each interval's end state by Gauss quadrature (and shared with
@@ -200,7 +200,7 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
         }
         if mesh.breaks[0] != 0.0
             || *mesh.breaks.last().expect("breaks") != 1.0
-            || mesh.breaks.windows(2).any(|w| !(w[1] > w[0]))
+            || !mesh.breaks.windows(2).all(|w| w[1] > w[0])
         {
             return Err(Error::Input(
                 "mesh breaks must increase from 0 to 1 (fractions of the horizon)".into(),
@@ -213,7 +213,7 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
             ("final state", &bounds.xf, nx),
             ("path constraint", &bounds.path, nc),
         ] {
-            if lo.len() != n || hi.len() != n || lo.iter().zip(hi).any(|(l, h)| !(l <= h)) {
+            if lo.len() != n || hi.len() != n || !lo.iter().zip(hi).all(|(l, h)| l <= h) {
                 return Err(Error::Input(format!(
                     "{what} bounds: {n} pairs with lower ≤ upper needed"
                 )));
@@ -531,7 +531,7 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
                 sol.t_u.push(t);
                 let up = self.ui(s, k);
                 sol.u.push(x[up..up + nu].to_vec());
-                // λ(τ_k) = −(Λ_k / w_k + Λ_quad) with L = f + Λᵀg (§10.1).
+                // λ(τ_k) = −(Λ_k / w_k + Λ_quad) with L = f + Λᵀg (§9.6).
                 sol.costate.push(
                     (0..nx)
                         .map(|i| {
@@ -669,10 +669,8 @@ impl<P: Ocp, const N: usize> Nlp for Gpm<'_, P, N> {
             }
             row += k_n * nx + nx;
             for _ in 0..k_n {
-                for j in 0..nc {
-                    gl[row + j] = self.bounds.path.0[j];
-                    gu[row + j] = self.bounds.path.1[j];
-                }
+                gl[row..row + nc].copy_from_slice(&self.bounds.path.0);
+                gu[row..row + nc].copy_from_slice(&self.bounds.path.1);
                 row += nc;
             }
         }

@@ -1,5 +1,5 @@
 //! Legendre–Gauss points, weights and the Gauss pseudospectral differentiation matrix
-//! (docs/physics.md §10.1).
+//! (docs/physics.md §9.6).
 
 /// `P_n(x)` and `P_n'(x)` by the three-term recurrence.
 pub fn legendre(n: usize, x: f64) -> (f64, f64) {

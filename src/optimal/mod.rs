@@ -1,4 +1,4 @@
-//! Optimal control (docs/physics.md §10): the Gauss pseudospectral method on several
+//! Optimal control (docs/physics.md §9.6): the Gauss pseudospectral method on several
 //! Legendre–Gauss intervals ([`gpm`]), forward-mode dual numbers for its exact derivatives
 //! ([`dual`]), and the nonlinear-programming solver behind a small trait ([`nlp`]). Used by the
 //! perigee manoeuvres of [`crate::stability::perigee`].

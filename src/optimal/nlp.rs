@@ -1,4 +1,4 @@
-//! Nonlinear programs and the solvers behind them (docs/physics.md §10.3): [`Nlp`] is what the
+//! Nonlinear programs and the solvers behind them (docs/physics.md §9.6): [`Nlp`] is what the
 //! transcription offers (values, exact sparse first and second derivatives), [`NlpSolver`] what
 //! a solver must do with it; [`Ripopt`] is the one shipped (`ripopt`, a pure-Rust filter
 //! interior-point method). A result is judged by [`kkt_residuals`], computed here from the

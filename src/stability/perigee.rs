@@ -1,5 +1,5 @@
 //! Perigee attitude manoeuvres during electric orbit raising (thesis ch. 6; docs/physics.md
-//! §10.5–10.7): a rigid body with reaction wheels through the perigee pass of a transfer orbit,
+//! §9.2, §9.6): a rigid body with reaction wheels through the perigee pass of a transfer orbit,
 //! with aerodynamic torques from a smooth [`AeroTable`] and the gravity-gradient torque, steered
 //! by the optimal control of [`crate::optimal`] to dump (or not gather) wheel momentum.
 //!
@@ -546,10 +546,11 @@ impl<'a> Manoeuvre<'a> {
             }
             let ax = &a.table.axes[2];
             let (lo, hi) = (ax.knots[0], *ax.knots.last().expect("knots"));
-            if !(array.range.0 >= lo - 1e-12 && array.range.1 <= hi + 1e-12)
-                || !(array.range.0 < array.range.1)
-                || !(start >= array.range.0 && start <= array.range.1)
-            {
+            let inside = array.range.0 >= lo - 1e-12
+                && array.range.1 <= hi + 1e-12
+                && array.range.0 < array.range.1
+                && (array.range.0..=array.range.1).contains(&start);
+            if !inside {
                 return Err(Error::parameter(
                     "--array-range",
                     format!(
@@ -1011,6 +1012,10 @@ pub struct HistoryRow {
     pub gravity_nm: [f64; 3],
     /// Total angular momentum in the entry frame `R(q)(Jω + A h_w)` \[N·m·s\].
     pub momentum_nms: [f64; 3],
+    /// Whether the spacecraft is in sunlight.
+    pub sunlit: bool,
+    /// With a free array: the Sun's incidence on its cells \[deg\] (0: face on).
+    pub sun_incidence_deg: Option<f64>,
 }
 
 /// A solved manoeuvre.
@@ -1116,6 +1121,20 @@ impl Manoeuvre<'_> {
             aero_nm: tq.aero,
             gravity_nm: tq.gravity,
             momentum_nms: total.to_array(),
+            sunlit: c.sunlit,
+            sun_incidence_deg: match self.array {
+                ArrayAngle::Free { array, .. } => {
+                    let d = self.array_angle(x);
+                    let n = array.normal * d.cos() + array.axis.cross(array.normal) * d.sin();
+                    Some(
+                        n.dot(q.inverse() * c.sun)
+                            .clamp(-1.0, 1.0)
+                            .acos()
+                            .to_degrees(),
+                    )
+                }
+                ArrayAngle::Fixed(_) => None,
+            },
         }
     }
 
@@ -1259,7 +1278,9 @@ impl Manoeuvre<'_> {
 
     fn active(&self, sol: &OcpSolution) -> Active {
         let l = self.layout();
-        let tol = 1e-6;
+        // Within 1e-4 of a limit counts as on it (an interior point stops a barrier's width
+        // short of its bounds).
+        let tol = 1e-4;
         let mut a = Active::default();
         let per = self.nodes_hint(sol);
         for (i, u) in sol.u.iter().enumerate() {

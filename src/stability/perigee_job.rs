@@ -1,4 +1,4 @@
-//! The `perigee` job (docs/physics.md §10.7): one perigee pass of a transfer orbit flown at the
+//! The `perigee` job (docs/physics.md §9.2): one perigee pass of a transfer orbit flown at the
 //! nominal attitude and along the optimal manoeuvre, with its CSV history, JSON summary and text
 //! report. The command line, case files and Python build a [`PerigeeJob`] and call [`run`].
 
@@ -185,6 +185,10 @@ impl PerigeeRun {
             .iter()
             .map(|s| s.to_string()),
         );
+        let free = self.optimal.rows[0].sun_incidence_deg.is_some();
+        if free {
+            head.extend(["sunlit".to_string(), "sun_incidence_deg".to_string()]);
+        }
         let mut out = head.join(",") + "\n";
         for r in &self.optimal.rows {
             let mut v: Vec<f64> = vec![r.t_s, r.altitude_km, r.q_dyn_pa];
@@ -196,6 +200,9 @@ impl PerigeeRun {
             v.extend([r.array_deg, r.alpha_deg, r.beta_deg]);
             v.extend(r.aero_nm);
             v.extend(r.gravity_nm);
+            if let Some(i) = r.sun_incidence_deg {
+                v.extend([r.sunlit as u8 as f64, i]);
+            }
             out += &v
                 .iter()
                 .map(|x| format!("{x:.10e}"))
