@@ -291,6 +291,14 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
         }
     }
 
+    /// Interval `s`'s first collocation row, its quadrature rows' start and its path rows'
+    /// start (rows: K·nx collocation, nx quadrature, K·nc path per interval).
+    fn rows_of(&self, s: usize) -> (usize, usize, usize) {
+        let (nx, nc, k_n) = (self.ocp.nx(), self.ocp.nc(), self.mesh.nodes);
+        let row = s * (k_n * nx + nx + k_n * nc);
+        (row, row + k_n * nx, row + k_n * nx + nx)
+    }
+
     fn intervals(&self) -> usize {
         self.mesh.breaks.len() - 1
     }
@@ -393,11 +401,9 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
     fn walk_jacobian(&self, x: Option<&[f64]>, emit: &mut dyn FnMut(usize, usize, f64)) -> bool {
         let (nx, nc) = (self.ocp.nx(), self.ocp.nc());
         let k_n = self.mesh.nodes;
-        let mut row = 0;
         for s in 0..self.intervals() {
             let start = s * (k_n + 1);
-            let quad_row = row + k_n * nx;
-            let path_row = quad_row + nx;
+            let (row, quad_row, path_row) = self.rows_of(s);
             for k in 0..k_n {
                 let (z, idx) = self.node(x.unwrap_or(&[]), s, k);
                 let model = match x {
@@ -432,7 +438,6 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
                 emit(quad_row + i, self.xi(start + k_n + 1) + i, 1.0);
                 emit(quad_row + i, self.xi(start) + i, -1.0);
             }
-            row = path_row + k_n * nc;
         }
         true
     }
@@ -447,7 +452,6 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
     ) -> bool {
         let (nx, nc) = (self.ocp.nx(), self.ocp.nc());
         let k_n = self.mesh.nodes;
-        let mut row = 0;
         let mut put = |idx: &[usize], h: Option<&[[f64; N]; N]>| {
             for (a, &ga) in idx.iter().enumerate() {
                 for (b, &gb) in idx.iter().enumerate() {
@@ -458,8 +462,7 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
             }
         };
         for s in 0..self.intervals() {
-            let quad_row = row + k_n * nx;
-            let path_row = quad_row + nx;
+            let (row, quad_row, path_row) = self.rows_of(s);
             for k in 0..k_n {
                 let (z, idx) = self.node(x.unwrap_or(&[]), s, k);
                 match x {
@@ -483,7 +486,6 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
                     }
                 }
             }
-            row = path_row + k_n * nc;
         }
         let fv = self.final_vars();
         match x {
@@ -517,12 +519,11 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
             cost,
             kkt: kkt_residuals(self, out),
         };
-        let mut row = 0;
         for s in 0..self.intervals() {
             let start = s * (k_n + 1);
             sol.t.push(t0 + (tf - t0) * self.mesh.breaks[s]);
             sol.x.push(x[self.xi(start)..self.xi(start) + nx].to_vec());
-            let quad_row = row + k_n * nx;
+            let (row, quad_row, _) = self.rows_of(s);
             for k in 0..k_n {
                 let t = t0 + (tf - t0) * self.fraction(s, k).0;
                 let xp = self.xi(start + 1 + k);
@@ -540,7 +541,6 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
                         .collect(),
                 );
             }
-            row = quad_row + nx + k_n * self.ocp.nc();
         }
         let end = self.xi(self.intervals() * (k_n + 1));
         sol.t.push(tf);
@@ -659,19 +659,16 @@ impl<P: Ocp, const N: usize> Nlp for Gpm<'_, P, N> {
     }
 
     fn constraint_bounds(&self, gl: &mut [f64], gu: &mut [f64]) {
-        let (nx, nc) = (self.ocp.nx(), self.ocp.nc());
+        let nc = self.ocp.nc();
         let k_n = self.mesh.nodes;
-        let mut row = 0;
-        for _ in 0..self.intervals() {
-            for r in row..row + k_n * nx + nx {
-                gl[r] = 0.0;
-                gu[r] = 0.0;
-            }
-            row += k_n * nx + nx;
-            for _ in 0..k_n {
-                gl[row..row + nc].copy_from_slice(&self.bounds.path.0);
-                gu[row..row + nc].copy_from_slice(&self.bounds.path.1);
-                row += nc;
+        for s in 0..self.intervals() {
+            let (row, _, path_row) = self.rows_of(s);
+            gl[row..path_row].fill(0.0);
+            gu[row..path_row].fill(0.0);
+            for k in 0..k_n {
+                let r = path_row + k * nc;
+                gl[r..r + nc].copy_from_slice(&self.bounds.path.0);
+                gu[r..r + nc].copy_from_slice(&self.bounds.path.1);
             }
         }
     }
@@ -722,11 +719,9 @@ impl<P: Ocp, const N: usize> Nlp for Gpm<'_, P, N> {
     fn constraints(&self, x: &[f64], g: &mut [f64]) -> bool {
         let (nx, nc) = (self.ocp.nx(), self.ocp.nc());
         let k_n = self.mesh.nodes;
-        let mut row = 0;
         for s in 0..self.intervals() {
             let start = s * (k_n + 1);
-            let quad_row = row + k_n * nx;
-            let path_row = quad_row + nx;
+            let (row, quad_row, path_row) = self.rows_of(s);
             for i in 0..nx {
                 g[quad_row + i] = x[self.xi(start + k_n + 1) + i] - x[self.xi(start) + i];
             }
@@ -744,7 +739,6 @@ impl<P: Ocp, const N: usize> Nlp for Gpm<'_, P, N> {
                 }
                 g[path_row + k * nc..path_row + (k + 1) * nc].copy_from_slice(&c);
             }
-            row = path_row + k_n * nc;
         }
         true
     }

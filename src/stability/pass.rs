@@ -131,6 +131,29 @@ impl EllipticOrbit {
         let ecc = cos_e.acos();
         Some((ecc - self.e * ecc.sin()) / self.mean_motion())
     }
+    /// The time from perigee \[s\] at which the orbit climbs through `ceiling_m` altitude (the
+    /// arc below it is `|t| ≤` this); an error naming `--ceiling-km` outside the orbit's range.
+    pub fn arc_exit(&self, ceiling_m: f64) -> Result<f64> {
+        self.time_at_radius(R_EARTH + ceiling_m).ok_or_else(|| {
+            Error::parameter(
+                "--ceiling-km",
+                ceiling_m / 1e3,
+                &format!(
+                    "an altitude above the perigee ({:.1} km) and below the apogee ({:.1} km)",
+                    (self.perigee_radius() - R_EARTH) / 1e3,
+                    (self.a * (1.0 + self.e) - R_EARTH) / 1e3
+                ),
+            )
+        })
+    }
+}
+
+/// The orbital frame at position `r` and velocity `v` (columns, ECI): z nadir, y = −orbit
+/// normal, x = y × z (along track, level).
+pub fn orbital_frame(r: DVec3, v: DVec3) -> DMat3 {
+    let z = -r.normalize();
+    let y = -r.cross(v).normalize();
+    DMat3::from_cols(y.cross(z), y, z)
 }
 
 /// One sample of a pass.
@@ -165,25 +188,14 @@ pub fn perigee_arc(
     if samples < 2 {
         return Err(Error::parameter("--samples", samples, "at least 2"));
     }
-    let t_exit = orbit.time_at_radius(R_EARTH + ceiling_m).ok_or_else(|| {
-        Error::parameter(
-            "--ceiling-km",
-            ceiling_m / 1e3,
-            &format!(
-                "an altitude between the perigee ({:.1} km) and the apogee ({:.1} km)",
-                (orbit.perigee_radius() - R_EARTH) / 1e3,
-                (orbit.a * (1.0 + orbit.e) - R_EARTH) / 1e3
-            ),
-        )
-    })?;
+    let t_exit = orbit.arc_exit(ceiling_m)?;
     Ok((0..samples)
         .map(|k| {
             let t = -t_exit + 2.0 * t_exit * k as f64 / (samples - 1) as f64;
             let (r, v) = orbit.state(t);
             let wind = v - DVec3::Z.cross(r) * OMEGA_EARTH;
-            let z = -r.normalize();
-            let y = -r.cross(v).normalize();
-            let x = y.cross(z);
+            let f = orbital_frame(r, v);
+            let (x, y, z) = (f.x_axis, f.y_axis, f.z_axis);
             let lon = r.y.atan2(r.x) - epoch_gmst - OMEGA_EARTH * t;
             PassPoint {
                 t_s: t,

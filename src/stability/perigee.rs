@@ -172,23 +172,10 @@ impl Pass {
         sun_eci: DVec3,
         density: &dyn Fn(f64, f64, f64, f64) -> Result<f64>,
     ) -> Result<Self> {
-        let t_exit = orbit.time_at_radius(R_EARTH + ceiling_m).ok_or_else(|| {
-            Error::parameter(
-                "--ceiling-km",
-                ceiling_m / 1e3,
-                &format!(
-                    "an altitude above the perigee ({:.1} km) and below the apogee ({:.1} km)",
-                    (orbit.perigee_radius() - R_EARTH) / 1e3,
-                    (orbit.a * (1.0 + orbit.e) - R_EARTH) / 1e3
-                ),
-            )
-        })?;
+        let t_exit = orbit.arc_exit(ceiling_m)?;
         let t_entry = -t_exit;
         let (r0, v0) = orbit.state(t_entry);
-        let z = -r0.normalize();
-        let y = -r0.cross(v0).normalize();
-        let x = y.cross(z);
-        let entry_frame = DMat3::from_cols(x, y, z);
+        let entry_frame = super::pass::orbital_frame(r0, v0);
         let n = ((t_exit - t_entry) / 0.5).ceil() as usize + 1;
         let dt = (t_exit - t_entry) / (n - 1) as f64;
         let ln_rho = (0..n)

@@ -218,11 +218,16 @@ impl PerigeeRun {
     pub fn summary(&self) -> serde_json::Value {
         let o = &self.optimal;
         let first = &o.rows[0];
-        let last = o.rows.last().expect("rows");
-        let nlast = self.nominal.last().expect("rows");
-        let dumped = |a: &HistoryRow, b: &HistoryRow| {
+        // Exit momentum, its norm, what left the wheels per body axis (entry − exit) and the peak.
+        let block = |rows: &[HistoryRow]| {
+            let (a, b) = (&rows[0], rows.last().expect("rows"));
             let (h0, h1) = (body(&self.axes, &a.h_nms), body(&self.axes, &b.h_nms));
-            [h0[0] - h1[0], h0[1] - h1[1], h0[2] - h1[2]]
+            serde_json::json!({
+                "wheel_momentum_exit_nms": b.h_nms,
+                "exit_norm_nms": norm(&b.h_nms),
+                "dumped_body_nms": [h0[0] - h1[0], h0[1] - h1[1], h0[2] - h1[2]],
+                "peak_wheel_nms": peak(rows),
+            })
         };
         serde_json::json!({
             "pass": {
@@ -234,18 +239,8 @@ impl PerigeeRun {
             "objective_scaled": o.objective,
             "accepted": o.accepted,
             "wheel_momentum_entry_nms": first.h_nms,
-            "optimal": {
-                "wheel_momentum_exit_nms": last.h_nms,
-                "exit_norm_nms": norm(&last.h_nms),
-                "dumped_body_nms": dumped(first, last),
-                "peak_wheel_nms": peak(&o.rows),
-            },
-            "nominal": {
-                "wheel_momentum_exit_nms": nlast.h_nms,
-                "exit_norm_nms": norm(&nlast.h_nms),
-                "dumped_body_nms": dumped(&self.nominal[0], nlast),
-                "peak_wheel_nms": peak(&self.nominal),
-            },
+            "optimal": block(&o.rows),
+            "nominal": block(&self.nominal),
             "wheel_limit_nms": self.limits.0,
             "wheel_torque_limit_nm": self.limits.1,
             "active": o.active,
