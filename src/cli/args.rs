@@ -252,7 +252,8 @@ pub struct PerigeeArgs {
     /// Daily Ap.
     #[arg(long)]
     pub ap: Option<f64>,
-    /// Inertia about the centre of mass, body axes [kg·m²]: IXX,IYY,IZZ[,IXY,IXZ,IYZ].
+    /// Inertia about the centre of mass, body axes [kg·m²]: IXX,IYY,IZZ[,IXY,IXZ,IYZ] with
+    /// products I_xy = ∫xy dm (the tensor's off-diagonal entries are −I_xy).
     #[arg(long, allow_hyphen_values = true)]
     pub inertia: String,
     /// Wheel set: orthogonal (three on the body axes) or pyramid (four about body z).

@@ -1080,7 +1080,7 @@ pub fn perigee_job(a: &args::PerigeeArgs) -> Result<crate::stability::perigee_jo
         .unwrap_or_default();
     let inertia = match v.as_slice() {
         [x, y, z] => glam::DMat3::from_diagonal(glam::DVec3::new(*x, *y, *z)),
-        // Products of inertia as I_xy = −∫xy dm enter the tensor with a minus sign.
+        // Products of inertia I_xy = ∫xy dm: the tensor's off-diagonal entries are −I_xy.
         [x, y, z, xy, xz, yz] => glam::DMat3::from_cols(
             glam::DVec3::new(*x, -xy, -xz),
             glam::DVec3::new(-xy, *y, -yz),

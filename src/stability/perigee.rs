@@ -1208,7 +1208,7 @@ impl Manoeuvre<'_> {
             .iter()
             .map(|x| ((x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt() - 1.0).abs())
             .fold(0.0, f64::max);
-        let active = self.active(&sol);
+        let active = self.active(&sol, mesh.nodes);
         let cost = self.physical_cost(&rows, &sol);
         Ok(ManoeuvreResult {
             rows,
@@ -1263,13 +1263,12 @@ impl Manoeuvre<'_> {
         }
     }
 
-    fn active(&self, sol: &OcpSolution) -> Active {
+    fn active(&self, sol: &OcpSolution, per: usize) -> Active {
         let l = self.layout();
         // Within 1e-4 of a limit counts as on it (an interior point stops a barrier's width
         // short of its bounds).
         let tol = 1e-4;
         let mut a = Active::default();
-        let per = self.nodes_hint(sol);
         for (i, u) in sol.u.iter().enumerate() {
             // The state at Gauss point i.
             let s = i / per;
@@ -1310,13 +1309,6 @@ impl Manoeuvre<'_> {
             }
         }
         a
-    }
-
-    fn nodes_hint(&self, sol: &OcpSolution) -> usize {
-        // Gauss points per interval: state points are intervals × (nodes + 1) + 1.
-        let k_total = sol.u.len();
-        let intervals = (sol.x.len() - 1) - k_total;
-        k_total / intervals.max(1)
     }
 
     /// The nominal pass: the wheels hold the orbital pointing (rates and attitude prescribed),
