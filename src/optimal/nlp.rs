@@ -224,7 +224,8 @@ pub struct Kkt {
 }
 
 impl Kkt {
-    /// Accepted: stationarity within `tol · max(1, ‖∇f‖∞, ‖λ‖ scale)`, primal within `tol_primal`.
+    /// Accepted: stationarity within `tol · max(1, ‖∇f‖∞)`, primal within `tol_primal`,
+    /// complementarity within `√tol`.
     pub fn accepted(&self, tol: f64, tol_primal: f64) -> bool {
         self.stationarity <= tol * self.gradient_scale.max(1.0)
             && self.primal <= tol_primal

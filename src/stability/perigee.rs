@@ -26,6 +26,9 @@ pub const TABLE_MARGIN: f64 = 1e-4;
 /// constraints keep the collocation points themselves inside.
 pub const EDGE_SLACK: f64 = 0.017_453_292_519_943_295;
 
+/// RK4 steps of the nominal pass that starts every solve and is reported beside it.
+pub const NOMINAL_STEPS: usize = 2000;
+
 /// The re-flight tolerance: RK4 flying the interpolated optimal control and the collocation
 /// agree on the quaternion (1e-4 ≈ 0.01° of attitude) and on the wheel momenta (relative to the
 /// limit) to this at every interval end.
@@ -1030,6 +1033,10 @@ pub struct ManoeuvreResult {
     pub solver: SolverReport,
     /// Bounds and constraints active at the Gauss points (counts).
     pub active: Active,
+    /// The nominal pass (the solve's starting guess): the wheels holding the orbital pointing,
+    /// [`NOMINAL_STEPS`] RK4 steps.
+    #[serde(skip)]
+    pub nominal: Vec<HistoryRow>,
 }
 
 /// Re-propagation errors.
@@ -1154,7 +1161,7 @@ impl Manoeuvre<'_> {
     ) -> Result<ManoeuvreResult> {
         // Start from the nominal pass (the wheels holding the orbital pointing): a trajectory
         // that satisfies the dynamics, its momenta clamped to the limits by the transcription.
-        let nominal = self.nominal_pass(4000)?;
+        let nominal = self.nominal_pass(NOMINAL_STEPS)?;
         let l = self.layout();
         let guess = |t: f64| -> (Vec<f64>, Vec<f64>) {
             let (mut x, mut u) = self.guess(t);
@@ -1228,6 +1235,7 @@ impl Manoeuvre<'_> {
                 constraints: out.lambda.len(),
             },
             active,
+            nominal,
         })
     }
 

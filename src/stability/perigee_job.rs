@@ -109,8 +109,8 @@ pub fn run(job: &PerigeeJob) -> Result<PerigeeRun> {
         array: job.array,
         ends: Ends::nominal(&pass),
     };
-    let nominal = m.nominal_pass(2000)?;
-    let optimal = m.solve(job.mesh.clone(), &Ripopt, &job.settings)?;
+    let mut optimal = m.solve(job.mesh.clone(), &Ripopt, &job.settings)?;
+    let nominal = std::mem::take(&mut optimal.nominal);
     let (t0, tf) = pass.span();
     let q_peak = (0..=400)
         .map(|k| pass.at(t0 + (tf - t0) * k as f64 / 400.0).q_dyn)
