@@ -58,6 +58,23 @@ impl Error {
         }
     }
 
+    /// This error with its parameter's name passed through `rename` (a job's field under the
+    /// name its caller knows; other errors unchanged).
+    pub fn renamed(self, rename: impl FnOnce(&str) -> String) -> Self {
+        match self {
+            Error::Parameter {
+                name,
+                value,
+                expected,
+            } => Error::Parameter {
+                name: rename(&name),
+                value,
+                expected,
+            },
+            e => e,
+        }
+    }
+
     /// Shorthand for [`Error::Mesh`].
     pub fn mesh(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
         Error::Mesh {
@@ -89,19 +106,19 @@ pub fn short(x: f64) -> String {
 mod tests {
     #[test]
     fn numbers_in_messages_are_short() {
-        let e = super::Error::parameter("--speed-ratio", -1e155, "a speed ratio > 0");
+        let e = super::Error::parameter("speed_ratio", -1e155, "a speed ratio > 0");
         assert_eq!(
             e.to_string(),
-            "invalid --speed-ratio = -1e155: a speed ratio > 0"
+            "invalid speed_ratio = -1e155: a speed ratio > 0"
         );
-        let e = super::Error::parameter("--t-wall", 1e-300, "> 0");
+        let e = super::Error::parameter("t_wall", 1e-300, "> 0");
         assert!(e.to_string().contains("= 1e-300:"), "{e}");
         // Ordinary values and text stay as given.
-        let e = super::Error::parameter("--t-wall", -5.0, "> 0");
+        let e = super::Error::parameter("t_wall", -5.0, "> 0");
         assert!(e.to_string().contains("= -5:"), "{e}");
         assert_eq!(super::short(1e300), "1e300");
         assert_eq!(super::short(15.9994), "15.9994");
-        let e = super::Error::parameter("--model", "newtonian-flow-model-x", "a model");
+        let e = super::Error::parameter("model", "newtonian-flow-model-x", "a model");
         assert!(e.to_string().contains("= newtonian-flow-model-x:"), "{e}");
     }
 }

@@ -193,9 +193,9 @@ impl GpuMaterial {
         let (kind, a, b, c) =
             match law.model {
                 GsiModel::Schamberg => return Err(crate::error::Error::parameter(
-                    "--backend",
+                    "backend",
                     "gpu",
-                    "cpu for --model schamberg (its beam law has no WGSL form: the f64 CPU path \
+                    "cpu for `model` schamberg (its beam law has no WGSL form: the f64 CPU path \
                      evaluates it)",
                 )),
                 GsiModel::Newton => (KIND_HYPERTHERMAL, 2.0, 0.0, 0.0),

@@ -51,6 +51,7 @@ pub mod gpu;
 pub mod gsi;
 pub mod input;
 pub mod interrupt;
+pub mod jobs;
 pub mod kernels;
 pub mod layout;
 pub mod mesh;

@@ -42,12 +42,19 @@ pub struct Optical {
 }
 
 impl Optical {
-    /// Checked properties; `what` names the option or material for the message.
+    /// Checked properties; `what` names the material for the message (`""`: every material).
     pub fn new(specular: f64, diffuse: f64, what: &str) -> Result<Self> {
+        let named = |name: &str| {
+            if what.is_empty() {
+                name.to_string()
+            } else {
+                format!("{name} ({what})")
+            }
+        };
         for (name, v) in [("specular", specular), ("diffuse", diffuse)] {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
                 return Err(Error::parameter(
-                    &format!("{what} {name}"),
+                    &named(name),
                     v,
                     "a reflectivity between 0 and 1",
                 ));
@@ -55,7 +62,7 @@ impl Optical {
         }
         if specular + diffuse > 1.0 + 1e-12 {
             return Err(Error::parameter(
-                &format!("{what} specular + diffuse"),
+                &named("specular + diffuse"),
                 specular + diffuse,
                 "at most 1 (the rest is absorbed; nothing is transmitted)",
             ));
@@ -96,14 +103,15 @@ mod tests {
 
     #[test]
     fn ranges_are_checked_and_the_pressure_is_flux_over_c() {
-        assert!(Optical::new(0.5, 0.5, "--x").is_ok());
+        assert!(Optical::new(0.5, 0.5, "").is_ok());
         let e = Optical::new(0.7, 0.4, "material array").unwrap_err();
         assert!(
-            e.to_string().contains("material array specular + diffuse"),
+            e.to_string()
+                .contains("invalid specular + diffuse (material array) = 1.1"),
             "{e}"
         );
-        assert!(Optical::new(-0.1, 0.0, "--x").is_err());
-        assert!(Optical::new(f64::NAN, 0.0, "--x").is_err());
+        assert!(Optical::new(-0.1, 0.0, "material x").is_err());
+        assert!(Optical::new(f64::NAN, 0.0, "").is_err());
         // 1361 W/m² / c = 4.5398e-6 Pa, the usual 4.56e-6 to 0.5 %.
         let p = pressure(SOLAR_FLUX_1AU, 1.0);
         assert!((p - 4.539_77e-6).abs() < 1e-10, "{p}");

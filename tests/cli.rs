@@ -2786,16 +2786,16 @@ fn srp_command_writes_the_sweeps_columns_at_the_suns_pressure() {
         ),
         (
             vec!["--material", "array:specular=0.7,diffuse=0.4"],
-            vec!["material array specular + diffuse", "at most 1"],
+            vec![
+                "invalid --specular + --diffuse (material array) = 1.1",
+                "at most 1",
+            ],
         ),
         (
             vec!["--material", "array:albedo=0.3"],
             vec!["specular and diffuse"],
         ),
-        (
-            vec!["--diffuse", "1.5"],
-            vec!["--specular/--diffuse diffuse"],
-        ),
+        (vec!["--diffuse", "1.5"], vec!["invalid --diffuse = 1.5"]),
         (vec!["--solar-flux=-1"], vec!["--solar-flux", "positive"]),
         (
             vec!["--sun-alpha", "0,10", "--panel-out", "x.vtk"],

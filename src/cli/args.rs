@@ -522,11 +522,7 @@ impl std::str::FromStr for Altitudes {
 
 /// Solar and geomagnetic activity levels (`--activity`): ECSS-E-ST-10-04C's low, moderate and
 /// high (long-term) levels, `(F10.7 = F10.7A [sfu], Ap)`.
-pub const ACTIVITY_LEVELS: [(&str, f64, f64); 3] = [
-    ("low", 65.0, 0.0),
-    ("moderate", 140.0, 15.0),
-    ("high", 250.0, 45.0),
-];
+pub use crate::jobs::atmosphere::ACTIVITY_LEVELS;
 
 /// The atmosphere (NRLMSISE-00, in process) and orbit. Giving `--altitude-km` replaces
 /// `--speed-ratio`, `--velocity` and `--t-inf`.
@@ -1009,7 +1005,8 @@ pub struct RunArgs {
     /// The case file (TOML).
     pub case: PathBuf,
     /// Folder for relative output paths (out, plot, panel-out, map, …) and the [plot] database
-    /// [default: the current folder; `mesh` is relative to the case file's folder].
+    /// [default: the current folder; `mesh` is relative to the case file's folder]; made when
+    /// missing (its parent must exist).
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
     /// Print the commands the case expands to, without running them.

@@ -1246,7 +1246,7 @@ pub fn perigee_job(a: &args::PerigeeArgs) -> Result<crate::stability::perigee_jo
 pub(super) fn perigee(a: args::PerigeeArgs) -> Result<()> {
     super::check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
     if let Some(s) = &a.summary {
-        crate::output::check_outputs(&[("--summary", Some(s))], Some("json"))?;
+        crate::output::check_outputs(&[("--summary", Some(s))], None)?;
     }
     let job = perigee_job(&a)?;
     let run = crate::stability::perigee_job::run(&job)?;

@@ -36,30 +36,7 @@ fn case_error(path: &Path, what: impl std::fmt::Display) -> Error {
     Error::Output(format!("case file {}: {what}", path.display()))
 }
 
-/// Reads and parses a case file; TOML syntax errors name the line and column.
-pub fn read_case(path: &Path) -> Result<toml::Table> {
-    let text = crate::input::read_text(path, "case file (TOML)", 16 << 20)?;
-    text.parse::<toml::Table>().map_err(|e| {
-        case_error(
-            path,
-            format!(
-                "malformed TOML: {}",
-                crate::input::short_lines(&e.to_string(), 160)
-            ),
-        )
-    })
-}
-
-/// The record of a case for JSON outputs: its path and contents.
-pub fn case_record(path: Option<&Path>) -> serde_json::Value {
-    match path {
-        None => serde_json::Value::Null,
-        Some(p) => serde_json::json!({
-            "file": p,
-            "contents": read_case(p).ok().map(toml::Value::Table),
-        }),
-    }
-}
+pub use crate::jobs::record::{case_record, read_case};
 
 fn value_text(path: &Path, key: &str, v: &toml::Value) -> Result<String> {
     Ok(match v {
@@ -275,6 +252,15 @@ pub(super) fn run_case(a: RunArgs) -> Result<()> {
             .map(|l| l.iter().map(|x| quote(x)).collect::<Vec<_>>().join(" ") + "\n")
             .collect();
         return super::emit(None, &text);
+    }
+    // The output folder named by `--out-dir` is made when missing (its parent must exist).
+    if let Some(dir) = &a.out_dir {
+        if !dir.is_dir() {
+            std::fs::create_dir(dir).map_err(|source| Error::Io {
+                path: dir.clone(),
+                source,
+            })?;
+        }
     }
     for cli in parsed {
         super::run(cli)?;

@@ -2,30 +2,21 @@
 //! every range checked before any work starts.
 
 use super::args::{FlowOpts, MeshOpts, RefOpts};
-use crate::database::{default_reference, ReferenceChoice};
+use crate::database::ReferenceChoice;
 use crate::error::{Error, Result};
-use crate::gsi::{FreeStream, GsiModel, PanelLaw, Species, SurfaceParams, TrConvention};
-use crate::mesh::{load, LoadOptions, Mesh, MeshReport, Panels};
+use crate::gsi::{GsiModel, Species, SurfaceParams, TrConvention};
+use crate::jobs::setup::{
+    DriveInput, FlowInputs, HingeInput, MaterialEdit, MeshInput, ReferenceInputs, Side, StreamInput,
+};
+use crate::mesh::{LoadOptions, Mesh};
 use glam::DVec3;
 
-/// A loaded, checked mesh with its body-frame panels.
-pub struct LoadedMesh {
-    /// The mesh (mesh frame).
-    pub mesh: Mesh,
-    /// Its report (warnings included).
-    pub report: MeshReport,
-    /// Body-frame panels.
-    pub panels: Panels,
-    /// The load options used.
-    pub options: LoadOptions,
-}
+pub use crate::jobs::setup::{describe_materials, FlowSetup, LoadedMesh};
 
 impl MeshOpts {
     /// The mesh's file name, for titles.
     pub fn label(&self) -> String {
-        self.mesh
-            .file_name()
-            .map_or("mesh".into(), |n| n.to_string_lossy().into_owned())
+        self.input().label()
     }
 
     /// The load options these flags give.
@@ -39,52 +30,26 @@ impl MeshOpts {
         }
     }
 
+    /// The job's mesh input.
+    pub fn input(&self) -> MeshInput {
+        MeshInput {
+            path: self.mesh.clone(),
+            options: self.options(),
+        }
+    }
+
     /// Loads and checks the mesh.
     pub fn load(&self) -> Result<LoadedMesh> {
-        let options = self.options();
-        let (mesh, report) = load(&self.mesh, &options)?;
-        let panels = mesh.panels();
-        Ok(LoadedMesh {
-            mesh,
-            report,
-            panels,
-            options,
-        })
+        self.input().load()
     }
-}
-
-/// The flow and the per-material panel laws of a run.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct FlowSetup {
-    /// The model.
-    pub model: GsiModel,
-    /// The free stream.
-    pub stream: FreeStream,
-    /// Surface parameters of each material id (same order as the mesh's material names).
-    pub materials: Vec<(String, SurfaceParams)>,
-    /// How the speed ratio was obtained.
-    pub speed_ratio_source: String,
-    #[serde(skip)]
-    /// Panel law of each material id.
-    pub laws: Vec<PanelLaw>,
 }
 
 impl FlowOpts {
-    /// Checks the flow options and binds a panel law to each material of `mesh`.
-    pub fn setup(&self, mesh: &Mesh) -> Result<FlowSetup> {
-        self.setup_with(mesh, None, None)
-    }
-
-    /// As [`FlowOpts::setup`], with the free stream (and how it was obtained) and the energy
-    /// accommodation optionally given instead of taken from the flags.
-    pub fn setup_with(
-        &self,
-        mesh: &Mesh,
-        stream: Option<(FreeStream, String)>,
-        accommodation: Option<f64>,
-    ) -> Result<FlowSetup> {
+    /// The typed flow these flags give (model, gas, `T_r` convention and `--material` specs
+    /// parsed; ranges are checked by the job).
+    pub fn inputs(&self) -> Result<FlowInputs> {
         let model: GsiModel = self.model.parse()?;
-        let species: Species = self.gas.parse()?;
+        let gas: Species = self.gas.parse()?;
         let tr_convention = match self.tr_convention.as_str() {
             "koppenwallner" => TrConvention::Koppenwallner,
             "moe" => TrConvention::Moe,
@@ -96,29 +61,17 @@ impl FlowOpts {
                 ))
             }
         };
-        let (stream, speed_ratio_source) = match (stream, self.speed_ratio, self.velocity) {
-            (Some(given), _, _) => given,
-            (None, s, v) => match (s, v) {
-                (Some(s), _) => (
-                    FreeStream::from_speed_ratio(s, self.t_inf, species)?,
-                    "given (--speed-ratio)".to_string(),
-                ),
-                (None, Some(v)) => {
-                    let m = self.molar_mass.unwrap_or(species.molar_mass_g_per_mol());
-                    (
-                        FreeStream::from_velocity(v, m, self.t_inf, species)?,
-                        format!("from V = {v} m/s, M = {m} g/mol, T∞ = {} K", self.t_inf),
-                    )
-                }
-                (None, None) => (
-                    FreeStream::from_speed_ratio(8.0, self.t_inf, species)?,
-                    "default".to_string(),
-                ),
+        let stream = match (self.speed_ratio, self.velocity) {
+            (Some(s), _) => StreamInput::SpeedRatio(s),
+            (None, Some(v)) => StreamInput::Velocity {
+                speed: v,
+                molar_mass: self.molar_mass,
             },
+            (None, None) => StreamInput::Default,
         };
-        let base = SurfaceParams {
+        let surface = SurfaceParams {
             wall_temperature: self.t_wall,
-            accommodation: accommodation.unwrap_or(self.accommodation),
+            accommodation: self.accommodation,
             sigma_n: self.sigma_n,
             sigma_t: self.sigma_t,
             alpha_n: self.alpha_n,
@@ -126,53 +79,36 @@ impl FlowOpts {
             nu: self.nu,
             phi0: self.phi0.to_radians(),
         };
-        base.validate()?;
-        let mut materials: Vec<(String, SurfaceParams)> = mesh
-            .material_names
-            .iter()
-            .map(|n| (n.clone(), base))
-            .collect();
-        for spec in &self.materials {
-            apply_material_spec(spec, &mut materials)?;
-        }
-        let laws = materials
-            .iter()
-            .map(|(name, p)| {
-                PanelLaw::new(model, p, &stream).map_err(|e| match e {
-                    Error::Parameter {
-                        name: n,
-                        value,
-                        expected,
-                    } => Error::Parameter {
-                        name: format!("{n} (material {name})"),
-                        value,
-                        expected,
-                    },
-                    e => e,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
-        Ok(FlowSetup {
+        Ok(FlowInputs {
             model,
+            gas,
             stream,
-            materials,
-            speed_ratio_source,
-            laws,
+            t_inf: self.t_inf,
+            surface,
+            materials: self
+                .materials
+                .iter()
+                .map(|s| material_edit(s))
+                .collect::<Result<_>>()?,
         })
+    }
+
+    /// Checks the flow options and binds a panel law to each material of `mesh`.
+    pub fn setup(&self, mesh: &Mesh) -> Result<FlowSetup> {
+        self.inputs()?.setup(mesh)
     }
 }
 
-/// Applies `NAME:key=value,...` to the named material.
-fn apply_material_spec(spec: &str, materials: &mut [(String, SurfaceParams)]) -> Result<()> {
+/// Parses `NAME:key=value,...` (`--material`).
+fn material_edit(spec: &str) -> Result<MaterialEdit> {
     let bad = |why: String| Error::parameter("--material", spec, &why);
     let (name, kvs) = spec
         .split_once(':')
         .ok_or_else(|| bad("NAME:key=value[,key=value...]".into()))?;
-    let names: Vec<String> = materials.iter().map(|(n, _)| n.clone()).collect();
-    let entry = materials
-        .iter_mut()
-        .find(|(n, _)| n == name)
-        .ok_or_else(|| bad(format!("a material of the mesh: {}", names.join(", "))))?;
+    let mut edit = MaterialEdit {
+        material: name.to_string(),
+        ..Default::default()
+    };
     for kv in kvs.split(',') {
         let (k, v) = kv
             .split_once('=')
@@ -181,75 +117,51 @@ fn apply_material_spec(spec: &str, materials: &mut [(String, SurfaceParams)]) ->
             .trim()
             .parse()
             .map_err(|_| bad(format!("a number for {k}")))?;
-        let p = &mut entry.1;
-        match k.trim() {
-            "accommodation" => p.accommodation = v,
-            "sigma-n" => p.sigma_n = v,
-            "sigma-t" => p.sigma_t = v,
-            "alpha-n" => p.alpha_n = v,
-            "t-wall" => p.wall_temperature = v,
-            "nu" => p.nu = v,
-            "phi0" => p.phi0 = v.to_radians(),
+        let slot = match k.trim() {
+            "accommodation" => &mut edit.accommodation,
+            "sigma-n" => &mut edit.sigma_n,
+            "sigma-t" => &mut edit.sigma_t,
+            "alpha-n" => &mut edit.alpha_n,
+            "t-wall" => &mut edit.t_wall,
+            "nu" => &mut edit.nu,
+            "phi0" => {
+                edit.phi0 = Some(v.to_radians());
+                continue;
+            }
             other => {
                 return Err(bad(format!(
                 "keys accommodation, sigma-n, sigma-t, alpha-n, t-wall, nu, phi0 (not '{other}')"
             )))
             }
-        }
+        };
+        *slot = Some(v);
     }
-    Ok(())
+    Ok(edit)
 }
 
 impl RefOpts {
-    /// Reference area, length and point, with defaults as [`default_reference`] documents.
+    /// The typed reference inputs (`--ref-point` parsed).
+    pub fn inputs(&self) -> Result<ReferenceInputs> {
+        Ok(ReferenceInputs {
+            area: self.aref,
+            length: self.lref,
+            point: match &self.ref_point {
+                None => None,
+                Some(s) => Some(parse_point("--ref-point", s)?),
+            },
+        })
+    }
+
+    /// Reference area, length and point, with defaults as [`crate::database::default_reference`]
+    /// documents.
     pub fn resolve(&self, loaded: &LoadedMesh) -> Result<ReferenceChoice> {
-        let point = match &self.ref_point {
-            None => None,
-            Some(s) => Some(parse_point("--ref-point", s)?),
-        };
-        default_reference(&loaded.mesh, &loaded.panels, self.aref, self.lref, point)
+        self.inputs()?.resolve(loaded)
     }
 }
 
 /// Parses `x,y,z` \[m\].
 pub fn parse_point(name: &str, s: &str) -> Result<DVec3> {
     three(name, s, "three finite numbers x,y,z in metres").map(DVec3::from_array)
-}
-
-/// One line per material describing the parameters the model reads.
-pub fn describe_materials(setup: &FlowSetup) -> Vec<String> {
-    setup
-        .materials
-        .iter()
-        .map(|(name, p)| {
-            let parts: Vec<String> = setup
-                .model
-                .parameter_names()
-                .iter()
-                .map(|k| match *k {
-                    "accommodation" => format!("α_E = {}", p.accommodation),
-                    "t-wall" => format!("T_w = {} K", p.wall_temperature),
-                    "tr-convention" => format!("T_r: {}", p.tr_convention.name()),
-                    "sigma-n" => format!("σ_n = {}", p.sigma_n),
-                    "sigma-t" => format!("σ_t = {}", p.sigma_t),
-                    "alpha-n" => format!("α_n = {}", p.alpha_n),
-                    "nu" => format!("ν = {}", p.nu),
-                    "phi0" => {
-                        let d = format!("{:.10}", p.phi0.to_degrees());
-                        format!("φ₀ = {}°", d.trim_end_matches('0').trim_end_matches('.'))
-                    }
-                    "gas" => format!("fit for {}", setup.stream.species.name()),
-                    _ => String::new(),
-                })
-                .collect();
-            let parts = if parts.is_empty() {
-                "no parameters".to_string()
-            } else {
-                parts.join(", ")
-            };
-            format!("material {name}: {parts}")
-        })
-        .collect()
 }
 
 /// Three comma-separated finite numbers.
@@ -266,13 +178,9 @@ pub(crate) fn three(name: &str, s: &str, what: &str) -> Result<[f64; 3]> {
     }
 }
 
-/// Parses an articulated part, `MATERIAL[@side]:axis=…:point=…[:sense=-1]` (mesh frame), against
-/// the loaded mesh: `--array` of `dumping`, the part after `NAME=` of `--hinge` (`flag` names it).
-pub(crate) fn parse_drive(
-    flag: &str,
-    spec: &str,
-    loaded: &LoadedMesh,
-) -> Result<crate::mesh::Drive> {
+/// Parses an articulated part, `MATERIAL[@side]:axis=…:point=…[:sense=-1]` (mesh frame): `--array`
+/// of `dumping`, `--track` of `orbit`, the part after `NAME=` of `--hinge` (`flag` names it).
+pub(crate) fn drive_input(flag: &str, spec: &str) -> Result<DriveInput> {
     let bad = |why: &str| {
         Error::parameter(
             flag,
@@ -286,17 +194,6 @@ pub(crate) fn parse_drive(
         Some((m, c)) => (m, Some(c)),
         None => (head, None),
     };
-    let id = loaded
-        .mesh
-        .material_names
-        .iter()
-        .position(|n| n == material)
-        .ok_or_else(|| {
-            bad(&format!(
-                "no material '{material}' in the mesh (it has {})",
-                loaded.mesh.material_names.join(", ")
-            ))
-        })?;
     let side = match side {
         None => None,
         Some(c) => {
@@ -306,7 +203,10 @@ pub(crate) fn parse_drive(
                     "'{c}' is not one of x>0, x<0, y>0, y<0, z>0, z<0"
                 )));
             }
-            Some(((b[0] - b'x') as usize, b[1] == b'>'))
+            Some(Side {
+                axis: (b[0] - b'x') as usize,
+                positive: b[1] == b'>',
+            })
         }
     };
     let (mut axis, mut point, mut sense) = (None, None, 1.0);
@@ -327,47 +227,39 @@ pub(crate) fn parse_drive(
             other => return Err(bad(&format!("unknown key '{other}'"))),
         }
     }
-    let axis = glam::DVec3::from_array(axis.ok_or_else(|| bad("axis= is missing"))?);
-    if axis.length() == 0.0 {
-        return Err(bad("the axis is zero"));
-    }
-    let point = glam::DVec3::from_array(point.ok_or_else(|| bad("point= is missing"))?);
-    let panels: Vec<usize> = loaded
-        .panels
-        .panels
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| p.material as usize == id)
-        .filter(|(_, p)| {
-            side.is_none_or(|(k, positive)| {
-                let c = crate::frames::body_to_mesh(p.centroid)[k];
-                if positive {
-                    c > 0.0
-                } else {
-                    c < 0.0
-                }
-            })
-        })
-        .map(|(i, _)| i)
-        .collect();
-    if panels.is_empty() {
-        return Err(bad("it selects no panels"));
-    }
-    Ok(crate::mesh::Drive {
-        panels,
-        axis: crate::frames::mesh_to_body(axis.normalize()),
-        point: crate::frames::mesh_to_body(point),
+    let axis = DVec3::from_array(axis.ok_or_else(|| bad("axis= is missing"))?);
+    let point = DVec3::from_array(point.ok_or_else(|| bad("point= is missing"))?);
+    Ok(DriveInput {
+        material: material.to_string(),
+        side,
+        axis,
+        point,
         sense,
     })
 }
 
-/// The hinge dimensions of a database: `--hinge NAME=SPEC` ([`parse_drive`]'s syntax after the
-/// name), repeatable, each with `--hinge-angles NAME=LIST|RANGE` \[deg\].
-pub fn parse_hinges(
-    hinges: &[String],
-    angles: &[String],
+/// [`drive_input`] resolved on `loaded`; errors in the command line's words, the spec as typed.
+pub(crate) fn parse_drive(
+    flag: &str,
+    spec: &str,
     loaded: &LoadedMesh,
-) -> Result<crate::database::hinge::Hinges> {
+) -> Result<crate::mesh::Drive> {
+    drive_input(flag, spec)?
+        .resolve(flag, loaded)
+        .map_err(|e| match e {
+            Error::Parameter { name, expected, .. } => Error::Parameter {
+                name,
+                value: spec.to_string(),
+                expected,
+            },
+            e => e,
+        })
+}
+
+/// The hinge dimensions of a database: `--hinge NAME=SPEC` ([`drive_input`]'s syntax after the
+/// name), repeatable, each with `--hinge-angles NAME=LIST|RANGE` \[deg\]; resolved on the mesh
+/// by the job.
+pub fn hinge_inputs(hinges: &[String], angles: &[String]) -> Result<Vec<HingeInput>> {
     let mut lists: Vec<(&str, Vec<f64>)> = Vec::new();
     for a in angles {
         let (name, list) = a.split_once('=').ok_or_else(|| {
@@ -403,9 +295,9 @@ pub fn parse_hinges(
                 &format!("its angles as well: --hinge-angles {name}=LIST|RANGE"),
             )
         })?;
-        out.push(crate::database::hinge::Hinge {
+        out.push(HingeInput {
             name: name.to_string(),
-            drive: parse_drive("--hinge", spec, loaded)?,
+            drive: drive_input("--hinge", spec)?,
             angles_deg: lists.remove(k).1,
         });
     }
@@ -416,5 +308,15 @@ pub fn parse_hinges(
             "a --hinge of that name (angles for a hinge that is not defined)",
         ));
     }
-    crate::database::hinge::Hinges::new(out)
+    Ok(out)
+}
+
+/// [`hinge_inputs`] resolved on `loaded` (errors in the command line's words).
+pub fn parse_hinges(
+    hinges: &[String],
+    angles: &[String],
+    loaded: &LoadedMesh,
+) -> Result<crate::database::hinge::Hinges> {
+    crate::jobs::setup::resolve_hinges(&hinge_inputs(hinges, angles)?, loaded)
+        .map_err(super::flags::rename)
 }

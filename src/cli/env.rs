@@ -1,14 +1,42 @@
 //! `fmfray env`, and the environment options of `sweep`: the free stream from NRLMSISE-00.
 
 use super::args::{EnvArgs, EnvOpts, FlowOpts};
-use super::config::FlowSetup;
+use super::flags::rename;
 use crate::database::parse_range;
-use crate::environment::{compute, goodman, sesam, EnvInputs, Environment};
+use crate::environment::{compute, EnvInputs, Environment};
 use crate::error::{Error, Result};
-use crate::gsi::FreeStream;
+use crate::jobs::atmosphere::{AccommodationModel, Activity, Atmosphere, Flows, SpeciesMode};
 use crate::mesh::Mesh;
 
 impl EnvOpts {
+    /// The typed atmosphere these flags give (`--activity`, `--species` and
+    /// `--accommodation-model` parsed; the rest is checked by the job).
+    pub fn atmosphere(&self) -> Result<Atmosphere> {
+        Ok(Atmosphere {
+            altitudes_km: self
+                .altitude_km
+                .as_ref()
+                .map_or(Vec::new(), |h| h.0.clone()),
+            date: self.date.clone(),
+            lat: self.lat,
+            lon: self.lon,
+            activity: self
+                .activity
+                .as_deref()
+                .map(str::parse::<Activity>)
+                .transpose()?,
+            f107: self.f107,
+            f107a: self.f107a,
+            ap: self.ap,
+            inclination: self.inclination,
+            arg_latitude: self.arg_latitude,
+            species: self.species.parse::<SpeciesMode>()?,
+            accommodation_model: self.accommodation_model.parse::<AccommodationModel>()?,
+            surface_mass: self.surface_mass,
+            ks: self.ks,
+        })
+    }
+
     /// The one altitude \[km\] of a command that takes one (`None` without `--altitude-km`).
     pub fn altitude(&self) -> Result<Option<f64>> {
         match &self.altitude_km {
@@ -33,218 +61,40 @@ impl EnvOpts {
     /// These options at each altitude of a list (one element for a single altitude or none).
     pub fn per_altitude(&self) -> Vec<Self> {
         match self.several_altitudes() {
-            Some(hs) => hs.iter().map(|&h| self.at_altitude(h)).collect(),
+            Some(hs) => hs
+                .iter()
+                .map(|&h| Self {
+                    altitude_km: Some(super::args::Altitudes(vec![h])),
+                    ..self.clone()
+                })
+                .collect(),
             None => vec![self.clone()],
-        }
-    }
-
-    /// These options at the one altitude `h` \[km\] (one altitude of a sweep over several).
-    pub fn at_altitude(&self, h: f64) -> Self {
-        Self {
-            altitude_km: Some(super::args::Altitudes(vec![h])),
-            ..self.clone()
-        }
-    }
-
-    /// `(F10.7, F10.7A, Ap)` of `--activity`, or the flags as given.
-    fn indices(&self) -> Result<(Option<f64>, Option<f64>, Option<f64>)> {
-        let Some(level) = &self.activity else {
-            return Ok((self.f107, self.f107a, self.ap));
-        };
-        match super::args::ACTIVITY_LEVELS
-            .iter()
-            .find(|l| l.0 == level.as_str())
-        {
-            Some(&(_, f, ap)) => Ok((Some(f), Some(f), Some(ap))),
-            None => Err(Error::parameter(
-                "--activity",
-                level,
-                "low, moderate or high (or --f107, --f107a and --ap)",
-            )),
         }
     }
 
     /// The inputs at altitude `h` \[km\].
     pub fn inputs(&self, h: f64) -> Result<EnvInputs> {
-        let (f107, f107a, ap) = self.indices()?;
-        Ok(EnvInputs {
-            altitude_km: h,
-            date: self.date.clone(),
-            latitude_deg: self.lat,
-            longitude_deg: self.lon,
-            f107,
-            f107a,
-            ap,
-            inclination_deg: self.inclination,
-            arg_latitude_deg: self.arg_latitude,
-        })
+        Ok(self.atmosphere().map_err(rename)?.inputs(h))
     }
 
-    /// The environment, when `--altitude-km` is given.
+    /// The environment, when `--altitude-km` is given (one altitude).
     pub fn resolve(&self) -> Result<Option<Environment>> {
-        // Every number must be a number, also those only used with --altitude-km: a NaN that is
-        // ignored today is a wrong answer when the command line grows an altitude.
-        let first_bad_altitude = self
-            .altitude_km
-            .as_ref()
-            .and_then(|h| h.0.iter().copied().find(|x| !x.is_finite()));
-        let given = [
-            ("--altitude-km", first_bad_altitude),
-            ("--lat", Some(self.lat)),
-            ("--lon", Some(self.lon)),
-            ("--f107", self.f107),
-            ("--f107a", self.f107a),
-            ("--ap", self.ap),
-            ("--inclination", self.inclination),
-            ("--arg-latitude", Some(self.arg_latitude)),
-            ("--surface-mass", Some(self.surface_mass)),
-            ("--ks", Some(self.ks)),
-        ];
-        if let Some((name, Some(v))) = given
-            .iter()
-            .find(|(_, v)| v.is_some_and(|v| !v.is_finite()))
-        {
-            return Err(Error::parameter(name, v, "a finite number"));
-        }
-        if self.altitude_km.is_none() {
-            // Options that only shape the atmosphere are refused without one, not ignored.
-            let given = [
-                ("--date", self.date.clone()),
-                ("--activity", self.activity.clone()),
-                ("--f107", self.f107.map(|v| v.to_string())),
-                ("--f107a", self.f107a.map(|v| v.to_string())),
-                ("--ap", self.ap.map(|v| v.to_string())),
-            ];
-            if let Some((name, Some(v))) = given.iter().find(|g| g.1.is_some()) {
-                return Err(Error::parameter(
-                    name,
-                    v,
-                    "--altitude-km as well (it sets the atmosphere)",
-                ));
-            }
-        }
-        match self.altitude()? {
-            Some(h) => Ok(Some(compute(&self.inputs(h)?)?)),
-            None => Ok(None),
-        }
+        self.altitude()?;
+        self.atmosphere().and_then(|a| a.resolve()).map_err(rename)
     }
+}
 
-    /// Energy accommodation from the accommodation model (`None` for `constant`).
-    pub fn accommodation(&self, env: &Environment) -> Result<Option<(f64, String)>> {
-        if !(self.surface_mass.is_finite() && self.surface_mass > 0.0) {
-            return Err(Error::parameter(
-                "--surface-mass",
-                self.surface_mass,
-                "a surface molar mass > 0 g/mol",
-            ));
-        }
-        if !(2.4..=3.6).contains(&self.ks) {
-            return Err(Error::parameter(
-                "--ks",
-                self.ks,
-                "Goodman's K_s in [2.4, 3.6] (ADBSat's bounds)",
-            ));
-        }
-        let g = goodman(env.mean_molar_mass, self.surface_mass, self.ks);
-        Ok(match self.accommodation_model.as_str() {
-            "constant" => None,
-            "goodman" => Some((
-                g.min(1.0),
-                format!(
-                    "Goodman: μ = {:.4}, K_s = {} → α_E = {g:.4}",
-                    env.mean_molar_mass / self.surface_mass,
-                    self.ks
-                ),
-            )),
-            "sesam" => {
-                let (a, theta, p) =
-                    sesam(env.oxygen_density(), env.relative_speed, env.speed_ratio, g);
-                Some((
-                    a.min(1.0),
-                    format!(
-                        "SESAM: P_O = {p:.3e} Torr, θ = {theta:.4}, Goodman {g:.4} → α_E = {a:.4}"
-                    ),
-                ))
-            }
-            other => {
-                return Err(Error::parameter(
-                    "--accommodation-model",
-                    other,
-                    "constant, goodman or sesam",
-                ))
-            }
-        })
-    }
+/// The flow setups of a command at the one altitude of `env_opts` (or none):
+/// [`crate::jobs::atmosphere::flows`], in the command line's words.
+pub fn flows(flow: &FlowOpts, env_opts: &EnvOpts, mesh: &Mesh) -> Result<Flows> {
+    env_opts.altitude()?;
+    let flow = flow.inputs()?;
+    let atmosphere = env_opts.atmosphere()?;
+    crate::jobs::atmosphere::flows(&flow, &atmosphere, mesh).map_err(rename)
 }
 
 /// Weighted flow setups, the environment they came from, and the accommodation model's note.
-pub type SweepFlows = (Vec<(f64, FlowSetup)>, Option<Environment>, Option<String>);
-
-/// The flow setups of a sweep: one (weight 1) from the flags, or from the environment either
-/// the mean gas or every species at its own speed ratio with its mass fraction as weight.
-pub fn flows(flow: &FlowOpts, env_opts: &EnvOpts, mesh: &Mesh) -> Result<SweepFlows> {
-    let Some(env) = env_opts.resolve()? else {
-        if env_opts.species != "mean" || env_opts.accommodation_model != "constant" {
-            return Err(Error::parameter(
-                "--species/--accommodation-model",
-                format!("{}/{}", env_opts.species, env_opts.accommodation_model),
-                "--altitude-km as well (they need the atmosphere)",
-            ));
-        }
-        return Ok((vec![(1.0, flow.setup(mesh)?)], None, None));
-    };
-    let acc = env_opts.accommodation(&env)?;
-    let (alpha, note) = match acc {
-        Some((a, n)) => (Some(a), Some(n)),
-        None => (None, None),
-    };
-    let base_species = flow.gas.parse()?;
-    let t = env.temperature;
-    let v = env.relative_speed;
-    let setups = match env_opts.species.as_str() {
-        "mean" => {
-            let fs = FreeStream::from_velocity(v, env.mean_molar_mass, t, base_species)?;
-            let src = format!(
-                "NRLMSISE-00 at {} km: V = {v:.1} m/s, T∞ = {t:.1} K, M̄ = {:.3} g/mol (mean gas)",
-                env.inputs.altitude_km, env.mean_molar_mass
-            );
-            vec![(1.0, flow.setup_with(mesh, Some((fs, src)), alpha)?)]
-        }
-        "each" => {
-            let mut out = Vec::new();
-            for c in env.constituents.iter().filter(|c| c.mass_fraction > 0.0) {
-                let fs = FreeStream::from_velocity(v, c.molar_mass, t, c.species)?;
-                let src = format!(
-                    "NRLMSISE-00 at {} km: species {} (mass fraction {:.4e}), s = {:.4}",
-                    env.inputs.altitude_km, c.name, c.mass_fraction, c.speed_ratio
-                );
-                let setup = match flow.setup_with(mesh, Some((fs, src.clone())), alpha) {
-                    // The CLL fit has no Ar parameters: Ar (a trace) falls back to the mean fit species.
-                    Err(Error::Parameter { name, .. }) if name.starts_with("--gas") => {
-                        let fs = FreeStream::from_velocity(v, c.molar_mass, t, base_species)?;
-                        flow.setup_with(
-                            mesh,
-                            Some((
-                                fs,
-                                format!(
-                                    "{src}; CLL fit of {} (none for {})",
-                                    base_species.name(),
-                                    c.name
-                                ),
-                            )),
-                            alpha,
-                        )?
-                    }
-                    r => r?,
-                };
-                out.push((c.mass_fraction, setup));
-            }
-            out
-        }
-        other => return Err(Error::parameter("--species", other, "mean or each")),
-    };
-    Ok((setups, Some(env), note))
-}
+pub type SweepFlows = Flows;
 
 /// The atmosphere at each altitude of `env`, before anything is printed: what the command line
 /// prints and the Python package returns (the same code for both).

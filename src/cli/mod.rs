@@ -6,6 +6,7 @@ pub mod attitude;
 pub mod case;
 pub mod config;
 pub mod env;
+pub mod flags;
 pub mod srp;
 pub mod tpmc;
 pub mod visual;
@@ -14,7 +15,6 @@ use crate::database::AngleGrid;
 use crate::error::{Error, Result};
 use crate::mesh::generate;
 use crate::output::write_atomic;
-use crate::shadow::ShadowKind;
 use args::{Cli, Command, InfoArgs, MeshGenArgs, SweepArgs};
 use config::describe_materials;
 use std::io::{IsTerminal, Write};
@@ -22,6 +22,10 @@ use std::time::Instant;
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
+    dispatch(cli).map_err(flags::rename)
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
     // `-q/--quiet` is global: every command takes it. Commands whose stderr holds only results,
     // warnings and errors (info, env, plot, bench-shadow, stability, dumping) have
     // nothing for it to silence.
@@ -158,18 +162,7 @@ fn info(a: InfoArgs) -> Result<()> {
     emit(None, &text)
 }
 
-/// A duration for people: `0.42 s`, `12 s`, `3.5 min`, `2.1 h`.
-pub(crate) fn duration(secs: f64) -> String {
-    if secs < 10.0 {
-        format!("{secs:.2} s")
-    } else if secs < 120.0 {
-        format!("{secs:.0} s")
-    } else if secs < 7200.0 {
-        format!("{:.1} min", secs / 60.0)
-    } else {
-        format!("{:.1} h", secs / 3600.0)
-    }
-}
+pub(crate) use crate::output::duration;
 
 /// A progress bar on stderr (indicatif) for work that takes more than a second: hidden for the
 /// first second, when stderr is not a terminal, and with `--quiet`; after the first second it is
@@ -289,297 +282,123 @@ pub(crate) fn check_database_outputs(
     Ok(())
 }
 
-/// A finished sweep, before anything is written: what the command line prints and the Python
-/// package returns (the same code for both).
-pub struct SweepOutput {
-    /// The rows, β-major (species-weighted when `--species each`).
-    pub rows: Vec<crate::database::Row>,
-    /// Reference area \[m²\] and length \[m\] of the rows.
-    pub reference: crate::aero::Reference,
-    /// The outer dimensions (hinge angles, then several altitudes): the rows are one block of
-    /// the grid per combination. `None` for a plain grid.
-    pub blocks: Option<crate::output::Blocks>,
-    /// Dynamic pressure \[Pa\] with `--altitude-km` (the first altitude's with several).
-    pub q: Option<f64>,
-    /// The JSON record of the inputs (`inputs` of `--format json`).
-    pub inputs: serde_json::Value,
-    /// The mesh report.
-    pub mesh_report: crate::mesh::MeshReport,
-    /// The plot title.
-    pub title: String,
-    /// Stage times: load, setup (both from the start), upload, shadow, dispatch, readback.
-    stages: [std::time::Duration; 6],
-    backend_name: String,
-    panels: usize,
+pub use crate::jobs::record::{inputs_json, Echo};
+pub use crate::jobs::sweep::SweepOutput;
+
+/// A [`crate::jobs::Progress`] for the command line: [`Progress`]'s bar (or one-line estimate)
+/// on stderr, made when the job says how much work there is.
+pub struct CliProgress {
+    quiet: bool,
+    bar: std::sync::OnceLock<Progress>,
 }
 
-impl SweepOutput {
-    /// The database as `--format csv` writes it; with outer dimensions each row starts with
-    /// its hinge angles (`NAME_deg`) and `altitude_km`, and with several altitudes carries its
-    /// environment (`rho_kg_m3`, `t_inf_k`, `s`, `q_pa`) and its dimensional loads at that `q`.
-    pub fn csv(&self) -> String {
-        crate::output::to_csv_with(
-            &self.rows,
-            self.reference.area,
-            self.reference.length,
-            self.q,
-            self.blocks.as_ref(),
-            &[],
-            &[],
-        )
-    }
-
-    /// The database as `--format json` writes it (`blocks`: the outer dimensions' columns and
-    /// values, when there are any).
-    pub fn json(&self) -> Result<String> {
-        let (a, l) = (self.reference.area, self.reference.length);
-        let dimensional =
-            crate::output::dimensional_of(&self.rows, a, l, self.q, self.blocks.as_ref());
-        let mut doc = serde_json::json!({
-            "fmfray_version": env!("CARGO_PKG_VERSION"),
-            "command": "sweep",
-            "inputs": self.inputs,
-            "mesh": self.mesh_report,
-            "rows": self.rows,
-            "dimensional": dimensional,
-        });
-        if let Some(b) = &self.blocks {
-            doc["blocks"] = b.record(self.rows.len());
+impl CliProgress {
+    /// Silent with `quiet`.
+    pub fn new(quiet: bool) -> Self {
+        Self {
+            quiet,
+            bar: std::sync::OnceLock::new(),
         }
-        Ok(serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n")
     }
 }
 
-/// Sets up and runs `sweep` (checks, mesh, flows, reference, shadow method, backend, every
-/// attitude) without writing anything; `preloaded` replaces loading `a.mesh.mesh` (a mesh made
-/// from arrays in Python). Output paths are checked up front.
-pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Result<SweepOutput> {
-    let t0 = Instant::now();
-    let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
-    check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
-    let (pieces, shard_record) =
-        shard_pieces(&grid, a.shard.as_deref(), &[("--plot", a.plot.is_some())])?;
-    // Outer dimensions: hinge angles (each combination a geometry with its own shadows) and
-    // several altitudes (`--altitude-km a,b,c`, the environment beside the coefficients).
-    let several = a.env.several_altitudes();
-    let outer = several.is_some() || !a.hinges.hinge.is_empty();
-    if let (true, Some(k)) = (outer, &a.shard) {
-        return Err(Error::parameter(
-            "--shard",
-            k,
-            "one geometry and altitude per part: run the parts per hinge angle and altitude (--shard splits only the α/β grid)",
-        ));
+impl crate::jobs::Progress for CliProgress {
+    fn start(&self, total: usize, unit: &str) {
+        let _ = self.bar.set(Progress::new(total, unit, self.quiet));
     }
-    let shadow_kind: ShadowKind = a.shadows.shadow.parse()?;
-    let owned;
-    let loaded = match preloaded {
-        Some(l) => l,
-        None => {
-            owned = a.mesh.load()?;
-            &owned
-        }
-    };
-    let t_load = t0.elapsed();
-    let hinges = config::parse_hinges(&a.hinges.hinge, &a.hinges.hinge_angles, loaded)?;
-    let combinations = hinges.combinations();
-    let mut heights = a.env.per_altitude();
-    let (flows, environment, accommodation_note) = env::flows(&a.flow, &heights[0], &loaded.mesh)?;
-    let flow = &flows[0].1;
-    let choice = a.reference.resolve(loaded)?;
-    let backend = choose_backend(&a.backend, a.quiet)?;
-    let shadow_opts = crate::shadow::ShadowOptions {
-        samples: a.shadows.shadow_samples,
-        map_res: a.shadows.map_res,
-    };
-    // The geometry of a combination of hinge angles and its shadow method.
-    let geometry = |c: &[f64]| -> Result<(std::borrow::Cow<'_, crate::mesh::Panels>, _)> {
-        let panels = hinges.geometry(&loaded.panels, c);
-        let shadow = shadow_kind.build(&panels, &shadow_opts, accel(&backend, shadow_kind)?)?;
-        Ok((panels, shadow))
-    };
-    let mut first = Some(geometry(&combinations[0])?);
-    let shadow_name = first.as_ref().expect("built").1.name().to_string();
-    let reference = choice.reference;
-    let echo = Echo {
-        command: "sweep",
-        mesh: &a.mesh.mesh,
-        loaded,
-        flows: &flows,
-        environment: environment.as_ref(),
-        accommodation_note: accommodation_note.as_deref(),
-        choice: &choice,
-        grid: &grid,
-        shadow: &shadow_name,
-    };
-    echo_inputs(&echo, a.quiet);
-    if !a.quiet {
-        if let Some(hs) = &several {
-            eprintln!(
-                "  altitudes [km]: {} (the environment above is the first's; each is computed the same way)",
-                hs.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")
-            );
-        }
-        for h in &hinges.0 {
-            eprintln!(
-                "  hinge {}: {} panels about {:?} through {:?} m (body frame), angles [deg]: {}",
-                h.name,
-                h.drive.panels.len(),
-                h.drive.axis.to_array(),
-                h.drive.point.to_array(),
-                h.angles_deg
-                    .iter()
-                    .map(|x| x.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
+    fn tick(&self, done: usize) {
+        if let Some(b) = self.bar.get() {
+            b.tick(done);
         }
     }
-    let n: usize = pieces.iter().map(|p| p.1.attitudes().len()).sum();
-    let progress = Progress::new(
-        n * flows.len() * heights.len() * combinations.len(),
-        "attitudes",
-        a.quiet,
-    );
-    // Every altitude's flows, the first already made.
-    let mut per_height = vec![(flows.clone(), environment.clone())];
-    for h in heights.drain(..).skip(1) {
-        let (f, e, _) = env::flows(&a.flow, &h, &loaded.mesh)?;
-        per_height.push((f, e));
-    }
-    let t_setup = t0.elapsed();
-    // upload, shadow, dispatch (CPU: shadow and sums together), readback
-    let mut stages = [std::time::Duration::ZERO; 4];
-    #[cfg_attr(
-        not(feature = "gpu"),
-        expect(unused_mut, reason = "only the GPU backend renames it")
-    )]
-    let mut backend_name = "cpu-f64".to_string();
-    let mut done = 0;
-    let mut run_flows = |panels: &crate::mesh::Panels,
-                         shadow: &dyn crate::shadow::ShadowMethod,
-                         flows: &[(f64, config::FlowSetup)]|
-     -> Result<Vec<crate::database::Row>> {
-        let mut weighted: Vec<(f64, Vec<crate::database::Row>)> = Vec::new();
-        for (w, f) in flows.iter() {
-            let case = crate::database::Case {
-                panels,
-                laws: f.laws.clone(),
-                shadow,
-                reference,
-            };
-            let mut rows = Vec::with_capacity(n);
-            for (_, piece) in &pieces {
-                let base = done + rows.len();
-                let mut part = match &backend {
-                    #[cfg(feature = "gpu")]
-                    Backend::Gpu(ctx) => {
-                        let (rows, t) =
-                            crate::gpu::sweep_with_progress(ctx, &case, piece, None, &|d| {
-                                progress.tick(base + d)
-                            })?;
-                        stages[0] += t.upload;
-                        stages[1] += t.shadow;
-                        stages[2] += t.dispatch;
-                        stages[3] += t.readback;
-                        backend_name = format!("gpu: {}", ctx.info.name);
-                        rows
-                    }
-                    Backend::Cpu => {
-                        let t = Instant::now();
-                        let rows = case.sweep(piece, &|d| progress.tick(base + d))?;
-                        stages[2] += t.elapsed();
-                        rows
-                    }
-                };
-                rows.append(&mut part);
-            }
-            done += rows.len();
-            weighted.push((*w, rows));
-        }
-        let rows = crate::database::combine(&weighted);
-        crate::database::check_finite(&rows)?;
-        Ok(rows)
-    };
-    // Hinge combinations outermost (each geometry and its shadows built once), then altitudes.
-    let mut rows = Vec::new();
-    let mut runs = Vec::new();
-    for c in &combinations {
-        let (panels, shadow) = match first.take() {
-            Some(g) => g,
-            None => geometry(c)?,
-        };
-        for (flows_h, env_h) in &per_height {
-            rows.extend(run_flows(&panels, shadow.as_ref(), flows_h)?);
-            runs.push((c.clone(), env_h.clone()));
+    fn finish(&self) {
+        if let Some(b) = self.bar.get() {
+            b.bar.finish_and_clear();
         }
     }
-    drop(progress);
-    let blocks = crate::output::Blocks::of_runs(hinges.columns(), runs, several.is_some());
-    let mut extra = serde_json::json!({ "backend": backend_name });
-    if let Some(s) = shard_record {
-        extra["shard"] = s;
+    fn wants_notes(&self) -> bool {
+        !self.quiet
     }
-    if several.is_some() {
-        let envs: Vec<_> = per_height.iter().filter_map(|(_, e)| e.as_ref()).collect();
-        extra["altitudes"] =
-            serde_json::to_value(envs).map_err(|e| Error::Output(e.to_string()))?;
+    fn note(&self, line: &str) {
+        if !self.quiet {
+            eprintln!("{}", flags::rename_text(line));
+        }
     }
-    if !hinges.is_empty() {
-        extra["hinges"] = hinges.record();
-    }
-    let inputs = inputs_json(&echo, a.case_file.as_deref(), extra);
-    Ok(SweepOutput {
-        rows,
-        blocks,
-        reference,
-        q: environment.as_ref().map(|e| e.dynamic_pressure),
-        inputs,
-        mesh_report: loaded.report.clone(),
-        title: format!("{} — {} model", a.mesh.label(), flow.model.name()),
-        stages: [t_load, t_setup, stages[0], stages[1], stages[2], stages[3]],
-        backend_name,
-        panels: loaded.panels.panels.len(),
+}
+
+/// The typed sweep these flags give: texts parsed (`--alpha`, `--beta`, `--ref-point`,
+/// `--hinge`, `--material`, …), degrees kept for the grid's columns; the job checks the rest.
+pub fn sweep_spec(a: &SweepArgs) -> Result<crate::jobs::sweep::SweepSpec> {
+    Ok(crate::jobs::sweep::SweepSpec {
+        mesh: a.mesh.input(),
+        flow: a.flow.inputs()?,
+        reference: a.reference.inputs()?,
+        atmosphere: a.env.atmosphere()?,
+        grid: AngleGrid::parse(&a.alpha, &a.beta)?,
+        hinges: config::hinge_inputs(&a.hinges.hinge, &a.hinges.hinge_angles)?,
+        shadow: a.shadows.shadow.parse()?,
+        shadow_options: crate::shadow::ShadowOptions {
+            samples: a.shadows.shadow_samples,
+            map_res: a.shadows.map_res,
+        },
+        backend: a.backend.parse()?,
+        shard: a.shard.as_deref().map(str::parse).transpose()?,
+        case_file: a.case_file.clone(),
     })
 }
 
-/// The grid to run as pieces, each with its first attitude's index in the whole grid (which
-/// keys TPMC's random streams): the whole grid, or part `K/N` of it (`--shard`,
-/// [`AngleGrid::shard`]) with the record its JSON output carries. `per_part` names outputs
-/// that a part cannot have (refused with `--shard`).
-type Pieces = (Vec<(usize, AngleGrid)>, Option<serde_json::Value>);
-pub(crate) fn shard_pieces(
-    grid: &AngleGrid,
-    shard: Option<&str>,
-    per_part: &[(&str, bool)],
-) -> Result<Pieces> {
-    let Some(text) = shard else {
-        return Ok((vec![(0, grid.clone())], None));
+/// Sets up and runs `sweep` ([`crate::jobs::sweep::SweepJob`]) without writing anything, with
+/// the input echo and progress on stderr unless `a.quiet`; `preloaded` replaces loading
+/// `a.mesh.mesh` (a mesh made from arrays in Python). Output paths are checked up front.
+/// Errors in the command line's words.
+pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Result<SweepOutput> {
+    let run = || -> Result<SweepOutput> {
+        let spec = sweep_spec(a)?;
+        check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
+        if let (Some(_), true) = (&a.shard, a.plot.is_some()) {
+            return Err(per_part("--plot"));
+        }
+        let job = crate::jobs::sweep::SweepJob::new(spec, preloaded)?;
+        if !a.quiet {
+            for n in &job.setup().notices {
+                eprintln!("fmfray: {}", flags::rename_text(n));
+            }
+        }
+        echo_inputs(&job.echo(), a.quiet);
+        if !a.quiet {
+            if let Some(hs) = job.spec().atmosphere.several_altitudes() {
+                eprintln!(
+                    "  altitudes [km]: {} (the environment above is the first's; each is computed the same way)",
+                    hs.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")
+                );
+            }
+            for h in &job.setup().hinges.0 {
+                eprintln!(
+                    "  hinge {}: {} panels about {:?} through {:?} m (body frame), angles [deg]: {}",
+                    h.name,
+                    h.drive.panels.len(),
+                    h.drive.axis.to_array(),
+                    h.drive.point.to_array(),
+                    h.angles_deg
+                        .iter()
+                        .map(|x| x.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+        }
+        job.run(&CliProgress::new(a.quiet))
     };
-    let bad = || Error::parameter("--shard", text, "K/N with integers 1 ≤ K ≤ N, e.g. 3/16");
-    let (k, n) = text.split_once('/').ok_or_else(bad)?;
-    let (k, n) = (
-        k.trim().parse::<usize>().map_err(|_| bad())?,
-        n.trim().parse::<usize>().map_err(|_| bad())?,
-    );
-    if let Some((flag, _)) = per_part.iter().find(|p| p.1) {
-        return Err(Error::parameter(
-            flag,
-            "given with --shard",
-            "no per-part outputs: merge the parts (fmfray merge) first",
-        ));
-    }
-    let (first, count, parts) = grid.shard(k, n)?;
-    let mut at = first;
-    let pieces = parts
-        .into_iter()
-        .map(|g| {
-            let start = at;
-            at += g.attitudes().len();
-            (start, g)
-        })
-        .collect();
-    let record = serde_json::json!({ "k": k, "n": n, "first": first, "count": count });
-    Ok((pieces, Some(record)))
+    run().map_err(flags::rename)
+}
+
+/// An output that a part of a sharded run cannot have.
+fn per_part(flag: &str) -> Error {
+    Error::parameter(
+        flag,
+        "given with --shard",
+        "no per-part outputs: merge the parts (fmfray merge) first",
+    )
 }
 
 fn table_build(a: args::TableBuildArgs) -> Result<()> {
@@ -826,9 +645,7 @@ pub fn merge_output(texts: &[(String, String)]) -> Result<Merged> {
             inputs,
             mesh_report,
             title: String::new(),
-            stages: [std::time::Duration::ZERO; 6],
-            backend_name: String::new(),
-            panels: 0,
+            timing: Default::default(),
         };
         Merged::Sweep(Box::new(out))
     } else {
@@ -879,7 +696,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
     if a.timing {
         let t_out = t0.elapsed();
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-        let [t_load, t_setup, up, sh, dis, rb] = out.stages;
+        let [t_load, t_setup, up, sh, dis, rb] = out.timing.stages;
         eprintln!(
             "timing [ms]: load {:.3}  setup {:.3}  upload {:.3}  shadow {:.3}  dispatch {:.3}  readback {:.3}  output {:.3}  total {:.3}  ({} attitudes × {} panels, backend {}, {} CPU threads)",
             ms(t_load),
@@ -891,59 +708,12 @@ fn sweep(a: SweepArgs) -> Result<()> {
             ms(t_out - t_sweep),
             ms(t_out),
             out.rows.len(),
-            out.panels,
-            out.backend_name,
+            out.timing.panels,
+            out.timing.backend,
             rayon::current_num_threads()
         );
     }
     Ok(())
-}
-
-/// What [`echo_inputs`] prints.
-pub(crate) struct Echo<'a> {
-    command: &'a str,
-    mesh: &'a std::path::Path,
-    loaded: &'a config::LoadedMesh,
-    flows: &'a [(f64, config::FlowSetup)],
-    environment: Option<&'a crate::environment::Environment>,
-    accommodation_note: Option<&'a str>,
-    choice: &'a crate::database::ReferenceChoice,
-    grid: &'a AngleGrid,
-    shadow: &'a str,
-}
-
-/// The inputs a database's JSON records (sweep, tpmc): mesh and load options, model, free stream,
-/// materials, reference, grid, shadow method, atmosphere, species weights, accommodation model
-/// and the case file; `extra` (an object) adds the command's own.
-pub(crate) fn inputs_json(
-    e: &Echo,
-    case_file: Option<&std::path::Path>,
-    extra: serde_json::Value,
-) -> serde_json::Value {
-    let flow = &e.flows[0].1;
-    let reference = e.choice.reference;
-    let mut v = serde_json::json!({
-        "mesh": e.mesh,
-        "load_options": e.loaded.options,
-        "model": flow.model,
-        "free_stream": flow.stream,
-        "speed_ratio_source": flow.speed_ratio_source,
-        "materials": flow.materials,
-        "reference": reference,
-        "reference_point_mesh_m": crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body)).to_array(),
-        "area_note": e.choice.area_note,
-        "length_note": e.choice.length_note,
-        "grid": e.grid,
-        "shadow": e.shadow,
-        "environment": e.environment,
-        "species_weights": e.flows.iter().map(|(w, f)| (f.stream.species.name(), *w, f.stream.speed_ratio)).collect::<Vec<_>>(),
-        "accommodation_model": e.accommodation_note,
-        "case": case::case_record(case_file),
-    });
-    if let (Some(m), serde_json::Value::Object(x)) = (v.as_object_mut(), extra) {
-        m.extend(x);
-    }
-    v
 }
 
 /// Echoes a run's inputs to stderr (unless `quiet`), and always its mesh warnings and a
@@ -1022,101 +792,19 @@ pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
     }
 }
 
-/// The shadow methods' device for `backend`: the GPU rasteriser for `map` and the GPU BVH for
-/// `raycast` when the backend is a GPU, the CPU paths otherwise.
-pub(crate) fn accel(backend: &Backend, kind: ShadowKind) -> Result<crate::shadow::Accel<'static>> {
-    #[cfg(feature = "gpu")]
-    if let Backend::Gpu(ctx) = backend {
-        return Ok(match kind {
-            ShadowKind::Map => crate::shadow::Accel {
-                raster: Some(Box::new(crate::gpu::ShadowMapGpu::new(ctx.clone())?)),
-                rays: None,
-            },
-            ShadowKind::Raycast => {
-                let ctx = ctx.clone();
-                let open = move |bvh: std::sync::Arc<crate::bvh::Bvh>| -> Result<Box<dyn crate::rays::RayDevice>> {
-                    Ok(Box::new(crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?))
-                };
-                crate::shadow::Accel {
-                    raster: None,
-                    rays: Some(Box::new(open)),
-                }
-            }
-            _ => Default::default(),
-        });
-    }
-    let _ = (backend, kind);
-    Ok(Default::default())
-}
+pub use crate::jobs::backend::{accel, Backend};
 
-/// The compute backend of a run.
-pub enum Backend {
-    /// The f64 reference path on the CPU.
-    Cpu,
-    /// The WGSL kernels on a wgpu device.
-    #[cfg(feature = "gpu")]
-    Gpu(std::sync::Arc<crate::gpu::GpuContext>),
-}
-
-/// Resolves `--backend`: `gpu` fails without a usable adapter, `auto` falls back to the CPU with
-/// a one-line notice when there is none or only a software one (lavapipe/llvmpipe, which shares
-/// the CPU cores and computes in f32). Either way the choice is said on stderr, unless `quiet`.
+/// Resolves `--backend` ([`crate::jobs::backend::choose`]), saying the choice on stderr unless
+/// `quiet`.
 pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
-    match name {
-        "cpu" => Ok(Backend::Cpu),
-        "gpu" | "auto" => {
-            #[cfg(feature = "gpu")]
-            {
-                match crate::gpu::GpuContext::new() {
-                    Ok(ctx)
-                        if name == "auto"
-                            && ctx.info.device_type == crate::gpu::wgpu::DeviceType::Cpu =>
-                    {
-                        if !quiet {
-                            eprintln!(
-                            "fmfray: only a software GPU adapter ({}) is available; using the CPU (f64 reference), which is faster and exact here (--backend gpu uses it anyway)",
-                            ctx.info.name
-                        );
-                        }
-                        Ok(Backend::Cpu)
-                    }
-                    Ok(ctx) => {
-                        if !quiet {
-                            eprintln!("fmfray: backend gpu: {}", ctx.describe());
-                        }
-                        Ok(Backend::Gpu(std::sync::Arc::new(ctx)))
-                    }
-                    Err(e)
-                        if name == "auto"
-                            && !matches!(&e, Error::Gpu(m) if m.contains("WGPU_ADAPTER_NAME")) =>
-                    {
-                        if !quiet {
-                            eprintln!("fmfray: no usable GPU ({e}); using the CPU (f64 reference)");
-                        }
-                        Ok(Backend::Cpu)
-                    }
-                    Err(e) => Err(Error::Gpu(
-                        format!("{e} (--backend {name}); use --backend cpu to run on the CPU")
-                            .replace("GPU: ", ""),
-                    )),
-                }
-            }
-            #[cfg(not(feature = "gpu"))]
-            {
-                if name == "gpu" {
-                    Err(Error::Gpu("this fmfray was built without the `gpu` feature; rebuild with default features or use --backend cpu".into()))
-                } else {
-                    if !quiet {
-                        eprintln!(
-                            "fmfray: built without the `gpu` feature; using the CPU (f64 reference)"
-                        );
-                    }
-                    Ok(Backend::Cpu)
-                }
-            }
+    let run = || -> Result<Backend> {
+        let chosen = crate::jobs::backend::choose(name.parse()?)?;
+        if let (false, Some(n)) = (quiet, &chosen.notice) {
+            eprintln!("fmfray: {}", flags::rename_text(n));
         }
-        other => Err(Error::parameter("--backend", other, "cpu, gpu or auto")),
-    }
+        Ok(chosen.backend)
+    };
+    run().map_err(flags::rename)
 }
 
 fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {

@@ -2,111 +2,16 @@
 //! and the side-by-side comparison with the panel method.
 
 use super::args::TpmcArgs;
-use super::{echo_inputs, emit, env, Echo, Progress};
-use crate::database::{AngleGrid, Row};
+use super::{echo_inputs, emit};
+use crate::database::AngleGrid;
 use crate::error::{Error, Result};
-use crate::output::{format_number, to_csv_with, write_atomic};
-use crate::shadow::ShadowKind;
-use crate::tpmc::job::{Engine, Job};
-use crate::tpmc::{to_array, Tpmc, TpmcOptions, TpmcRow};
+use crate::jobs::tpmc::{TpmcJob, TpmcSpec};
+use crate::output::{format_number, write_atomic};
+use crate::tpmc::TpmcOptions;
 use std::fmt::Write as _;
 use std::time::Instant;
 
-/// The error and count columns TPMC adds to the sweep's CSV.
-pub const TPMC_COLUMNS: [&str; 12] = [
-    "cd_err",
-    "cs_err",
-    "cl_err",
-    "cx_err",
-    "cy_err",
-    "cz_err",
-    "cmx_err",
-    "cmy_err",
-    "cmz_err",
-    "particles",
-    "rays",
-    "multi_hit_frac",
-];
-
-/// A finished TPMC run, before anything is written: what the command line prints and the
-/// Python package returns (the same code for both).
-pub struct TpmcOutput {
-    /// Rows, panel-method rows, totals, time, engine and per-panel fields.
-    pub result: crate::tpmc::job::JobResult,
-    /// Reference area \[m²\] and length \[m\] of the rows.
-    pub reference: crate::aero::Reference,
-    /// Dynamic pressure \[Pa\] with `--altitude-km` (the first altitude's with several).
-    pub q: Option<f64>,
-    /// The outer dimensions (hinge angles, several altitudes), as [`super::SweepOutput::blocks`].
-    pub blocks: Option<crate::output::Blocks>,
-    /// The options the particles ran with.
-    pub opts: TpmcOptions,
-    /// The JSON record of the inputs (`inputs` of `--format json`).
-    pub inputs: serde_json::Value,
-    /// The mesh report.
-    pub mesh_report: crate::mesh::MeshReport,
-    /// The plot title.
-    pub title: String,
-    /// The panel method's shadow method.
-    pub shadow: String,
-}
-
-impl TpmcOutput {
-    /// The database as `--format csv` writes it: the sweep's columns, then [`TPMC_COLUMNS`].
-    pub fn csv(&self) -> String {
-        let rows = &self.result.rows;
-        let plain: Vec<Row> = rows.iter().map(|r| r.row).collect();
-        let extra: Vec<Vec<f64>> = rows.iter().map(extra_columns).collect();
-        to_csv_with(
-            &plain,
-            self.reference.area,
-            self.reference.length,
-            self.q,
-            self.blocks.as_ref(),
-            &TPMC_COLUMNS,
-            &extra,
-        )
-    }
-
-    /// The database as `--format json` writes it.
-    pub fn json(&self) -> Result<String> {
-        let mut doc = serde_json::json!({
-            "fmfray_version": env!("CARGO_PKG_VERSION"),
-            "command": "tpmc",
-            "inputs": self.inputs,
-            "mesh": self.mesh_report,
-            "rows": self.result.rows,
-            "panel_method": self.result.panel_rows,
-            "seconds": self.result.seconds,
-        });
-        if let Some(b) = &self.blocks {
-            doc["blocks"] = b.record(self.result.rows.len());
-        }
-        Ok(serde_json::to_string_pretty(&doc).map_err(|e| Error::Output(e.to_string()))? + "\n")
-    }
-
-    /// The `--compare` table.
-    pub fn comparison(&self) -> String {
-        comparison(&self.result.rows, &self.result.panel_rows, &self.shadow)
-    }
-
-    /// The run's one-line summary (engine, ray casts per second, hits per particle).
-    pub fn summary(&self) -> String {
-        let (total, elapsed) = (self.result.total, self.result.seconds);
-        let threads = rayon::current_num_threads();
-        format!(
-            "tpmc ({}): {} attitudes × {} particles: {} ray casts in {elapsed:.2} s = {:.2} M casts/s ({:.2} M/s per CPU thread, {threads} threads); {:.3} hits per particle, {:.2} % of hitting molecules hit more than once",
-            self.result.engine,
-            self.result.rows.len(),
-            self.opts.particles,
-            total.rays,
-            total.rays as f64 / elapsed / 1e6,
-            total.rays as f64 / elapsed / 1e6 / threads as f64,
-            total.hits as f64 / total.particles as f64,
-            100.0 * total.multi_hit_particles as f64 / total.hit_particles.max(1) as f64,
-        )
-    }
-}
+pub use crate::jobs::tpmc::{comparison, TpmcOutput, TPMC_COLUMNS};
 
 /// The grid, and every output path and extension, checked before any work (the mesh is not
 /// loaded yet).
@@ -133,267 +38,90 @@ fn checked(a: &TpmcArgs) -> Result<AngleGrid> {
     Ok(grid)
 }
 
-/// Sets up and runs `tpmc` on `loaded` (checks, flows, reference, shadow method for the
-/// comparison, backend, particles) without writing anything. Output paths are checked up
-/// front; the input echo, the estimate and progress go to stderr unless `a.quiet`.
+/// The typed TPMC run these flags give (texts parsed; the job checks the rest).
+pub fn tpmc_spec(a: &TpmcArgs) -> Result<TpmcSpec> {
+    Ok(TpmcSpec {
+        mesh: a.mesh.input(),
+        flow: a.flow.inputs()?,
+        reference: a.reference.inputs()?,
+        atmosphere: a.env.atmosphere()?,
+        grid: AngleGrid::parse(&a.alpha, &a.beta)?,
+        hinges: super::config::hinge_inputs(&a.hinges.hinge, &a.hinges.hinge_angles)?,
+        options: TpmcOptions {
+            particles: a.particles,
+            seed: a.seed,
+            max_bounces: a.max_bounces,
+            batches: a.batches,
+            injection: a.injection.parse()?,
+            first_attitude: 0,
+        },
+        backend: a.backend.parse()?,
+        shadow: a.shadow.parse()?,
+        panel_loads: a.panel_out.is_some(),
+        shard: a.shard.as_deref().map(str::parse).transpose()?,
+        case_file: a.case_file.clone(),
+        batch_sums: a.batch_sums.clone(),
+    })
+}
+
+/// Sets up and runs `tpmc` on `loaded` ([`crate::jobs::tpmc::TpmcJob`]) without writing
+/// anything. Output paths are checked up front; the input echo, the estimate and progress go
+/// to stderr unless `a.quiet`. Errors in the command line's words.
 pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<TpmcOutput> {
-    let grid = checked(a)?;
-    let opts = options(a)?;
-    let shadow_kind: ShadowKind = a.shadow.parse()?;
-    // Outer dimensions, as the sweep's: hinge combinations (a geometry each), then altitudes.
-    let several = a.env.several_altitudes();
-    let hinges = super::config::parse_hinges(&a.hinges.hinge, &a.hinges.hinge_angles, loaded)?;
-    let outer = several.is_some() || !hinges.is_empty();
-    if outer {
-        for (flag, given) in [
-            ("--shard", a.shard.is_some()),
-            ("--panel-out", a.panel_out.is_some()),
-            ("particle batches", a.batch_sums.is_some()),
-        ] {
-            if given {
-                return Err(Error::parameter(
-                    flag,
-                    "given with hinge angles or several altitudes",
-                    "one geometry and altitude (run each hinge angle and altitude on its own)",
-                ));
+    let run = || -> Result<TpmcOutput> {
+        checked(a)?;
+        let spec = tpmc_spec(a)?;
+        if a.shard.is_some() {
+            for (flag, given) in [
+                ("--panel-out", a.panel_out.is_some()),
+                ("--plot", a.plot.is_some()),
+                ("--compare", a.compare),
+            ] {
+                if given {
+                    return Err(super::per_part(flag));
+                }
             }
         }
-    }
-    let heights = a.env.per_altitude();
-    let (flows, environment, accommodation_note) = gas(a, &heights[0], loaded)?;
-    let flow = &flows[0].1;
-    if a.batch_sums.is_some() {
-        cpu_sums_only(a)?;
-    }
-    let choice = a.reference.resolve(loaded)?;
-    let reference = choice.reference;
-    let combinations = hinges.combinations();
-    let geometry = |c: &[f64]| hinges.geometry(&loaded.panels, c);
-    let first_panels = geometry(&combinations[0]);
-    let shadow = shadow_kind.build(&first_panels, &Default::default(), Default::default())?;
-    let shadow_name = shadow.name().to_string();
-    let echo = Echo {
-        command: "tpmc",
-        mesh: &a.mesh.mesh,
-        loaded,
-        flows: &flows,
-        environment: environment.as_ref(),
-        accommodation_note: accommodation_note.as_deref(),
-        choice: &choice,
-        grid: &grid,
-        shadow: &shadow_name,
-    };
-    echo_inputs(&echo, a.quiet);
-    if !a.quiet && outer {
-        eprintln!(
-            "  tpmc: {} geometries × {} altitudes, each with the same random streams (attitude-keyed)",
-            combinations.len(),
-            heights.len()
-        );
-    }
-    // Every altitude's gas, the first already made.
-    let mut per_height = vec![(flows.clone(), environment.clone())];
-    for h in &heights[1..] {
-        let (f, e, _) = gas(a, h, loaded)?;
-        per_height.push((f, e));
-    }
-    // Checked on every build (a CPU-only build refuses --backend gpu); read by the GPU one.
-    #[cfg_attr(
-        not(feature = "gpu"),
-        expect(unused_variables, reason = "only the GPU backend reads it")
-    )]
-    let backend = super::choose_backend(&a.backend, a.quiet)?;
-    // The whole grid, or a part of it (`--shard`): pieces with their first attitude's index in
-    // the whole grid, which keys their random streams.
-    let (pieces, shard_record) = super::shard_pieces(
-        &grid,
-        a.shard.as_deref(),
-        &[
-            ("--panel-out", a.panel_out.is_some()),
-            ("--plot", a.plot.is_some()),
-            ("--compare", a.compare),
-        ],
-    )?;
-    let n_att: usize = pieces.iter().map(|p| p.1.attitudes().len()).sum();
-    let progress = Progress::new(
-        n_att * opts.batches * combinations.len() * heights.len(),
-        "batches",
-        a.quiet,
-    );
-    let mut parts: Vec<crate::tpmc::job::JobResult> = Vec::new();
-    let mut done = 0;
-    drop(first_panels);
-    let mut shadow = Some(shadow);
-    let mut runs = Vec::new();
-    for c in &combinations {
-        let panels = geometry(c);
-        let shadow = match shadow.take() {
-            Some(s) => s,
-            None => shadow_kind.build(&panels, &Default::default(), Default::default())?,
-        };
-        for (flows_h, env_h) in &per_height {
-            let laws = &flows_h[0].1.laws;
-            let engine = Tpmc::new(&panels, laws)?;
-            if !a.quiet && done == 0 {
-                let (lo, hi) = engine.control_box();
+        let job = TpmcJob::new(spec, Some(loaded))?;
+        echo_inputs(&job.echo(), a.quiet);
+        let (geometries, altitudes) = job.blocks();
+        if !a.quiet {
+            if geometries * altitudes > 1 {
                 eprintln!(
-                    "  tpmc: {} particles per attitude, seed {}, ≤ {} hits per molecule, {} batches; control box {:?} … {:?} m (body frame)",
-                    opts.particles, opts.seed, opts.max_bounces, opts.batches, lo.to_array(), hi.to_array()
+                    "  tpmc: {geometries} geometries × {altitudes} altitudes, each with the same random streams (attitude-keyed)",
                 );
             }
-            #[cfg(feature = "gpu")]
-            let device = match &backend {
-                super::Backend::Gpu(ctx) => {
-                    let bvh = engine.bvh()?;
-                    let dev = crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?;
-                    Some((bvh, dev))
-                }
-                super::Backend::Cpu => None,
-            };
-            for (first, piece) in &pieces {
-                let job = Job {
-                    panels: &panels,
-                    laws,
-                    reference,
-                    grid: piece,
-                    opts: TpmcOptions {
-                        first_attitude: *first,
-                        ..opts
-                    },
-                    shadow: shadow.as_ref(),
-                    panel_loads: a.panel_out.is_some(),
-                };
-                let base = done * opts.batches;
-                let tick = |d| progress.tick(base + d);
-                let mut which = Engine::Cpu;
-                #[cfg(feature = "gpu")]
-                if let Some((bvh, dev)) = &device {
-                    which = Engine::Device { bvh, device: dev };
-                }
-                if let Some(sums) = &a.batch_sums {
-                    which = Engine::Sums(sums);
-                }
-                // An estimate up front where the CPU engine flies the particles (its pilot is
-                // not run when nothing would print it), for the whole run.
-                if !a.quiet && done == 0 {
-                    if let Some((secs, pilot)) = job.estimate(&engine, &which)? {
-                        let runs = (combinations.len() * heights.len()) as f64;
-                        eprintln!(
-                            "  tpmc: about {} on {} CPU threads (estimated from a pilot of {pilot} particles)",
-                            super::duration(secs * runs),
-                            rayon::current_num_threads()
-                        );
-                    }
-                }
-                parts.push(job.run(&engine, which, &tick)?);
-                done += piece.attitudes().len();
+            for n in &job.setup().notices {
+                eprintln!("fmfray: {}", super::flags::rename_text(n));
             }
-            runs.push((c.clone(), env_h.clone()));
         }
-    }
-    let result = crate::tpmc::job::JobResult::join(parts);
-    drop(progress);
-    let blocks = crate::output::Blocks::of_runs(hinges.columns(), runs, several.is_some());
-    let mut extra = serde_json::json!({ "tpmc": opts, "backend": result.engine });
-    if let Some(s) = shard_record {
-        extra["shard"] = s;
-    }
-    if !hinges.is_empty() {
-        extra["hinges"] = hinges.record();
-    }
-    let inputs = super::inputs_json(&echo, a.case_file.as_deref(), extra);
-    Ok(TpmcOutput {
-        reference,
-        q: environment.as_ref().map(|e| e.dynamic_pressure),
-        blocks,
-        opts,
-        inputs,
-        mesh_report: loaded.report.clone(),
-        title: format!(
-            "{} — TPMC, {} kernel, ± 1σ",
-            a.mesh.label(),
-            flow.model.name()
-        ),
-        shadow: echo.shadow.to_string(),
-        result,
-    })
-}
-
-/// The run's particle options from the flags.
-fn options(a: &TpmcArgs) -> Result<TpmcOptions> {
-    Ok(TpmcOptions {
-        particles: a.particles,
-        seed: a.seed,
-        max_bounces: a.max_bounces,
-        batches: a.batches,
-        injection: a.injection.parse()?,
-        first_attitude: 0,
-    })
-}
-
-/// The one gas of a TPMC run (flows, environment, accommodation note).
-fn gas(
-    a: &TpmcArgs,
-    env: &super::args::EnvOpts,
-    loaded: &super::config::LoadedMesh,
-) -> Result<env::SweepFlows> {
-    let flows = env::flows(&a.flow, env, &loaded.mesh)?;
-    if flows.0.len() != 1 {
-        return Err(Error::parameter(
-            "--species",
-            &a.env.species,
-            "mean for tpmc (one gas per run)",
-        ));
-    }
-    Ok(flows)
-}
-
-/// Batch sums are the CPU engine's (the ray engine's streams differ): `--backend cpu`, and
-/// the whole grid at once.
-fn cpu_sums_only(a: &TpmcArgs) -> Result<()> {
-    if a.backend != "cpu" {
-        return Err(Error::parameter(
-            "--backend",
-            &a.backend,
-            "cpu when particles are split into batch ranges (the sums are the CPU engine's)",
-        ));
-    }
-    if a.shard.is_some() && a.batch_sums.is_some() {
-        return Err(Error::parameter(
-            "--shard",
-            a.shard.as_deref().unwrap_or_default(),
-            "no shard when joining batch sums (they are the whole grid's)",
-        ));
-    }
-    Ok(())
+        job.run(&super::CliProgress::new(a.quiet))
+    };
+    run().map_err(super::flags::rename)
 }
 
 /// Traces batches `batches` (of `--batches`) of every attitude of the run (or of its part
-/// `--shard K/N`) on the CPU engine, without the panel method or any output: one task of a run
-/// whose particles are spread over machines. Attitude-major, as [`Tpmc::trace_batches`];
-/// joined by [`tpmc_output`] with [`TpmcArgs::batch_sums`] into the rows of the whole run,
-/// bit for bit.
+/// `--shard K/N`) on the CPU engine ([`TpmcJob::trace_batches`]): one task of a run whose
+/// particles are spread over machines, joined by [`tpmc_output`] with
+/// [`TpmcArgs::batch_sums`] into the rows of the whole run, bit for bit.
 pub fn tpmc_batches(
     a: &TpmcArgs,
     loaded: &super::config::LoadedMesh,
     batches: std::ops::Range<usize>,
 ) -> Result<Vec<crate::tpmc::BatchSums>> {
-    let grid = checked(a)?;
-    cpu_sums_only(a)?;
-    let opts = options(a)?;
-    let (flows, _, _) = gas(a, &a.env, loaded)?;
-    let reference = a.reference.resolve(loaded)?.reference;
-    let engine = Tpmc::new(&loaded.panels, &flows[0].1.laws)?;
-    let (pieces, _) = super::shard_pieces(&grid, a.shard.as_deref(), &[])?;
-    let mut out = Vec::new();
-    for (first, piece) in &pieces {
-        let o = TpmcOptions {
-            first_attitude: *first,
-            ..opts
-        };
-        out.extend(engine.trace_batches(piece, &reference, &o, batches.clone(), &|_| {})?);
-    }
-    Ok(out)
+    let run = || -> Result<Vec<crate::tpmc::BatchSums>> {
+        checked(a)?;
+        let spec = tpmc_spec(a)?;
+        if spec.backend != crate::jobs::backend::BackendChoice::Cpu {
+            return Err(Error::parameter(
+                "--backend",
+                &a.backend,
+                "cpu when particles are split into batch ranges (the sums are the CPU engine's)",
+            ));
+        }
+        TpmcJob::new(spec, Some(loaded))?.trace_batches(batches)
+    };
+    run().map_err(super::flags::rename)
 }
 
 pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
@@ -438,48 +166,6 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         eprintln!("tpmc: total {:.2} s", t0.elapsed().as_secs_f64());
     }
     Ok(())
-}
-
-fn extra_columns(r: &TpmcRow) -> Vec<f64> {
-    let mut v = to_array(&r.error).to_vec();
-    v.push(r.stats.particles as f64);
-    v.push(r.stats.rays as f64);
-    v.push(r.stats.multi_hit_particles as f64 / r.stats.hit_particles.max(1) as f64);
-    v
-}
-
-/// The side-by-side table: panel method and TPMC ± 1σ for C_D, C_L, C_S, C_m, C_n, with the
-/// difference in units of σ.
-pub fn comparison(tpmc: &[TpmcRow], panel: &[Row], shadow: &str) -> String {
-    let mut s = format!(
-        "Panel method (shadow {shadow}) vs TPMC (± 1σ); Δ/σ = (TPMC − panel)/σ\n\n\
-         | α [deg] | β [deg] | C_D panel | C_D TPMC | Δ/σ | C_L panel | C_L TPMC | Δ/σ | C_S panel | C_S TPMC | Δ/σ | C_m panel | C_m TPMC | Δ/σ | C_n panel | C_n TPMC | Δ/σ | multi-hit |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
-    );
-    for (t, p) in tpmc.iter().zip(panel) {
-        let (tc, te, pc) = (&t.row.coefficients, &t.error, &p.coefficients);
-        let _ = write!(s, "| {} | {} ", p.alpha_deg, p.beta_deg);
-        for (pv, tv, e) in [
-            (pc.cd, tc.cd, te.cd),
-            (pc.cl, tc.cl, te.cl),
-            (pc.cs, tc.cs, te.cs),
-            (pc.cmy, tc.cmy, te.cmy),
-            (pc.cmz, tc.cmz, te.cmz),
-        ] {
-            let z = if e > 0.0 {
-                format!("{:+.1}", (tv - pv) / e)
-            } else {
-                "–".into()
-            };
-            let _ = write!(s, "| {pv:.5} | {tv:.5} ± {e:.5} | {z} ");
-        }
-        let _ = writeln!(
-            s,
-            "| {:.2} % |",
-            100.0 * t.stats.multi_hit_particles as f64 / t.stats.hit_particles.max(1) as f64
-        );
-    }
-    s
 }
 
 /// Writes TPMC's per-panel fields and hits: `.csv` (panel, material, area, force per area,

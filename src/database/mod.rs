@@ -77,20 +77,43 @@ pub struct AngleGrid {
 }
 
 impl AngleGrid {
-    /// The grid of `--alpha` and `--beta` texts (`start:end:step` or `a,b,c`, degrees).
+    /// The grid of `alpha` and `beta` texts (`start:end:step` or `a,b,c`, degrees).
     pub fn parse(alpha: &str, beta: &str) -> Result<Self> {
+        Self::new(parse_angles("alpha", alpha)?, parse_angles("beta", beta)?)
+    }
+
+    /// The grid of these angles \[deg\], checked ([`AngleGrid::check`]).
+    pub fn new(alpha_deg: Vec<f64>, beta_deg: Vec<f64>) -> Result<Self> {
         let grid = Self {
-            alpha_deg: parse_angles("--alpha", alpha)?,
-            beta_deg: parse_angles("--beta", beta)?,
+            alpha_deg,
+            beta_deg,
         };
-        let n = grid.alpha_deg.len() as u64 * grid.beta_deg.len() as u64;
+        grid.check()?;
+        Ok(grid)
+    }
+
+    /// Each angle list non-empty, finite and within ±180°, and at most [`MAX_ATTITUDES`]
+    /// attitudes in all.
+    pub fn check(&self) -> Result<()> {
+        for (name, list) in [("alpha", &self.alpha_deg), ("beta", &self.beta_deg)] {
+            if list.is_empty() {
+                return Err(Error::parameter(name, "(none)", "at least one angle"));
+            }
+            if let Some(v) = list.iter().find(|v| !v.is_finite()) {
+                return Err(Error::parameter(name, v, "finite numbers"));
+            }
+            if let Some(v) = list.iter().find(|v| v.abs() > 180.0) {
+                return Err(Error::parameter(name, v, "angles within ±180°"));
+            }
+        }
+        let n = self.alpha_deg.len() as u64 * self.beta_deg.len() as u64;
         if n > MAX_ATTITUDES {
             return Err(Error::parameter(
-                "--alpha × --beta",
+                "alpha × beta",
                 format!(
                     "{} × {} = {n} attitudes",
-                    grid.alpha_deg.len(),
-                    grid.beta_deg.len()
+                    self.alpha_deg.len(),
+                    self.beta_deg.len()
                 ),
                 &format!(
                     "at most {MAX_ATTITUDES} attitudes per run (about {} MB of rows); use a coarser step, or split the grid over runs",
@@ -98,7 +121,7 @@ impl AngleGrid {
                 ),
             ));
         }
-        Ok(grid)
+        Ok(())
     }
 
     /// Every `(α, β)` pair \[deg\], β-major.
@@ -120,7 +143,7 @@ impl AngleGrid {
         );
         if !(1 <= k && k <= n && n <= total) {
             return Err(Error::parameter(
-                "--shard",
+                "shard",
                 format!("{k}/{n}"),
                 &format!("K/N with 1 ≤ K ≤ N ≤ {total} (the grid's attitudes)"),
             ));
@@ -194,8 +217,8 @@ pub fn check_finite(rows: &[Row]) -> Result<()> {
         if let Some((name, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
             return Err(Error::Input(format!(
                 "no finite result: {name} = {v} at α = {}°, β = {}°. The inputs combine into \
-                 overflow: check --aref / --lref (not far below the body's size), --scale, and \
-                 the flow (--speed-ratio, --t-wall, --t-inf); nothing was written",
+                 overflow: check `aref` / `lref` (not far below the body's size), `scale`, and \
+                 the flow (`speed_ratio`, `t_wall`, `t_inf`); nothing was written",
                 r.alpha_deg, r.beta_deg
             )));
         }
@@ -298,7 +321,7 @@ pub fn default_reference(
     let total: f64 = panels.panels.iter().map(|p| p.area).sum();
     let (area, area_note) = match area {
         Some(a) => (
-            Reference::check_area("--aref", a)?,
+            Reference::check_area("aref", a)?,
             "given (--aref)".to_string(),
         ),
         None => {
@@ -323,7 +346,7 @@ pub fn default_reference(
     let (lo, hi) = mesh.bounding_box();
     let (length, length_note) = match length {
         Some(l) => (
-            Reference::check_length("--lref", l)?,
+            Reference::check_length("lref", l)?,
             "given (--lref)".to_string(),
         ),
         None => {
@@ -342,7 +365,7 @@ pub fn default_reference(
     let p = point_mesh.unwrap_or(DVec3::ZERO);
     if !p.is_finite() {
         return Err(Error::parameter(
-            "--ref-point",
+            "ref_point",
             format!("{p}"),
             "finite coordinates x,y,z in metres",
         ));

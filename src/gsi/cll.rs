@@ -44,7 +44,7 @@ pub fn fit_parameters(species: Species, alpha_n: f64) -> Result<[f64; 4]> {
         ]),
         Species::Ar => {
             return Err(Error::parameter(
-                "--gas",
+                "gas",
                 "Ar",
                 "the CLL fit of Walker, Mehta & Koller (2014) has no parameters for Ar; \
                  use O, N2, O2, N, He or H, or another model",

@@ -108,7 +108,7 @@ impl FromStr for GsiModel {
             .find(|m| m.name() == s)
             .ok_or_else(|| {
                 Error::parameter(
-                    "--model",
+                    "model",
                     s,
                     "one of newton, maxwell, schaaf-chambre, storch, sentman, cook, dria, cll, schamberg",
                 )
@@ -150,10 +150,10 @@ impl FreeStream {
         temperature: f64,
         species: Species,
     ) -> Result<Self> {
-        check_positive("--velocity", velocity, "a relative speed > 0 m/s")?;
-        check_positive("--molar-mass", molar_mass, "a molar mass > 0 g/mol")?;
-        check_positive("--t-inf", temperature, "a free-stream temperature > 0 K")?;
-        check_range("--molar-mass", molar_mass, 1.0, 1000.0)?;
+        check_positive("velocity", velocity, "a relative speed > 0 m/s")?;
+        check_positive("molar_mass", molar_mass, "a molar mass > 0 g/mol")?;
+        check_positive("t_inf", temperature, "a free-stream temperature > 0 K")?;
+        check_range("molar_mass", molar_mass, 1.0, 1000.0)?;
         let r = R_UNIVERSAL / (molar_mass * 1e-3);
         let fs = Self {
             speed_ratio: velocity / (2.0 * r * temperature).sqrt(),
@@ -161,10 +161,10 @@ impl FreeStream {
             species,
             molar_mass,
         };
-        // The speed ratio is derived here: name the options the user gave, not --speed-ratio.
+        // The speed ratio is derived here: name the inputs the user gave, not the speed ratio.
         fs.validate().map_err(|e| match e {
-            Error::Parameter { name, expected, .. } if name == "--speed-ratio" => Error::parameter(
-                "--velocity/--molar-mass/--t-inf",
+            Error::Parameter { name, expected, .. } if name == "speed_ratio" => Error::parameter(
+                "velocity/molar_mass/t_inf",
                 format!(
                     "{}/{}/{}, giving s = {:e}",
                     crate::error::short(velocity),
@@ -183,28 +183,24 @@ impl FreeStream {
     /// free-molecular drag problem; Newton is the limit above) and `1 K ≤ T∞ ≤ 1e5 K`
     /// (NRLMSISE-00's thermosphere stays within 100–3000 K).
     fn validate(&self) -> Result<()> {
-        check_positive("--speed-ratio", self.speed_ratio, "a speed ratio > 0")?;
+        check_positive("speed_ratio", self.speed_ratio, "a speed ratio > 0")?;
         if self.speed_ratio > 1e4 {
             return Err(Error::parameter(
-                "--speed-ratio",
+                "speed_ratio",
                 self.speed_ratio,
-                "a speed ratio ≤ 1e4 (use --model newton for the hyperthermal limit)",
+                "a speed ratio ≤ 1e4 (use `model` newton for the hyperthermal limit)",
             ));
         }
         if self.speed_ratio < 1e-2 {
             return Err(Error::parameter(
-                "--speed-ratio",
+                "speed_ratio",
                 self.speed_ratio,
                 "a speed ratio ≥ 0.01 (the coefficients grow as 1/s: near a gas at rest they \
-                 say nothing; with --velocity, check its units, m/s)",
+                 say nothing; with `velocity`, check its units, m/s)",
             ));
         }
-        check_positive(
-            "--t-inf",
-            self.temperature,
-            "a free-stream temperature > 0 K",
-        )?;
-        check_range("--t-inf", self.temperature, 1.0, 1e5)
+        check_positive("t_inf", self.temperature, "a free-stream temperature > 0 K")?;
+        check_range("t_inf", self.temperature, 1.0, 1e5)
     }
 }
 
@@ -248,35 +244,31 @@ impl Default for SurfaceParams {
 impl SurfaceParams {
     /// Checks every range, naming the option at fault.
     pub fn validate(&self) -> Result<()> {
-        check_positive(
-            "--t-wall",
-            self.wall_temperature,
-            "a wall temperature > 0 K",
-        )?;
+        check_positive("t_wall", self.wall_temperature, "a wall temperature > 0 K")?;
         if self.wall_temperature > 1e4 {
             return Err(Error::parameter(
-                "--t-wall",
+                "t_wall",
                 self.wall_temperature,
                 "a wall temperature ≤ 1e4 K (no spacecraft surface survives more)",
             ));
         }
-        check_range("--accommodation", self.accommodation, 0.0, 1.0)?;
-        check_range("--sigma-n", self.sigma_n, 0.0, 2.0)?;
-        check_range("--sigma-t", self.sigma_t, 0.0, 2.0)?;
-        check_range("--alpha-n", self.alpha_n, 0.0, 1.0)?;
-        check_range("--nu", self.nu, 0.0, 1e4)?;
+        check_range("accommodation", self.accommodation, 0.0, 1.0)?;
+        check_range("sigma_n", self.sigma_n, 0.0, 2.0)?;
+        check_range("sigma_t", self.sigma_t, 0.0, 2.0)?;
+        check_range("alpha_n", self.alpha_n, 0.0, 1.0)?;
+        check_range("nu", self.nu, 0.0, 1e4)?;
         if !(self.phi0.is_finite()
             && (0.0..=std::f64::consts::FRAC_PI_2 + 1e-12).contains(&self.phi0))
         {
             return Err(Error::parameter(
-                "--phi0",
+                "phi0",
                 self.phi0.to_degrees(),
                 "a beam half-width in [0, 90] degrees",
             ));
         }
         if self.alpha_n <= 0.0 {
             return Err(Error::parameter(
-                "--alpha-n",
+                "alpha_n",
                 self.alpha_n,
                 "a value in (0, 1]",
             ));
@@ -330,10 +322,10 @@ impl PanelLaw {
         stream.validate()?;
         if model == GsiModel::Dria && params.tr_convention != TrConvention::Koppenwallner {
             return Err(Error::parameter(
-                "--tr-convention",
+                "tr_convention",
                 params.tr_convention.name(),
-                "koppenwallner for --model dria (DRIA is defined with it); \
-                 use --model sentman --tr-convention moe for Moe's T_r",
+                "koppenwallner for `model` dria (DRIA is defined with it); \
+                 use `model` sentman `tr_convention` moe for Moe's T_r",
             ));
         }
         let s = stream.speed_ratio;
@@ -370,7 +362,7 @@ impl PanelLaw {
             if !(cp.is_finite() && ct.is_finite()) {
                 return Err(Error::Input(format!(
                     "the {} law gives c_p = {cp}, c_τ = {ct} at incidence γ = {gamma} for s = {:e}, \
-                     T_w/T∞ = {:e}: these inputs (--speed-ratio or --velocity, --t-wall, --t-inf, \
+                     T_w/T∞ = {:e}: these inputs (`speed_ratio` or `velocity`, `t_wall`, `t_inf`, \
                      accommodation) are beyond what it can evaluate",
                     self.model.name(),
                     self.s,

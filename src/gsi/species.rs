@@ -61,13 +61,7 @@ impl FromStr for Species {
             "He" => Species::He,
             "H" => Species::H,
             "Ar" => Species::Ar,
-            _ => {
-                return Err(Error::parameter(
-                    "--gas",
-                    s,
-                    "one of O, N2, O2, N, He, H, Ar",
-                ))
-            }
+            _ => return Err(Error::parameter("gas", s, "one of O, N2, O2, N, He, H, Ar")),
         })
     }
 }

@@ -257,7 +257,7 @@ fn out_of_range_flows_and_non_finite_laws_are_refused() {
     let e = PanelLaw::new(GsiModel::Sentman, &hot, &fs)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("--t-wall") && e.contains("1e4"), "{e}");
+    assert!(e.contains("invalid t_wall") && e.contains("1e4"), "{e}");
     for model in GsiModel::ALL {
         let mut law = PanelLaw::new(model, &SurfaceParams::default(), &fs).unwrap();
         assert!(law.check_finite().is_ok(), "{model:?}");
@@ -269,7 +269,7 @@ fn out_of_range_flows_and_non_finite_laws_are_refused() {
             };
             let e = e.to_string();
             assert!(
-                e.contains("beyond what it can evaluate") && e.contains("--t-wall"),
+                e.contains("beyond what it can evaluate") && e.contains("`t_wall`"),
                 "{model:?}: {e}"
             );
         }
@@ -362,11 +362,14 @@ fn schamberg_limits() {
         let e = PanelLaw::new(GsiModel::Schamberg, &p, &fs8)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("--nu") || e.contains("--phi0"), "{e}");
+        assert!(
+            e.contains("invalid nu ") || e.contains("invalid phi0 "),
+            "{e}"
+        );
     }
     // No WGSL form: the GPU path refuses it with the way out.
     let e = crate::layout::GpuMaterial::from_law(&sch(1.0, 0.0, 0.0, &fs8))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("cpu for --model schamberg"), "{e}");
+    assert!(e.contains("cpu for `model` schamberg"), "{e}");
 }

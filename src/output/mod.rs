@@ -486,10 +486,11 @@ fn writable(o: &str, p: &Path) -> Result<()> {
 }
 
 /// Refuses, before any work: an output whose folder is missing or not writable, two outputs of
-/// one command on the same file, and a database `--out` whose extension (`.csv`, `.json`) says
-/// another format than `--format`: the format is always `--format`'s,
-/// and a file named for the other one would be read wrongly by the next tool. `outputs` are
-/// (option, path) pairs; `format` is `--format`'s value for a database command.
+/// one command on the same file, and a database file whose extension (`.csv`, `.json`) says
+/// another format than `format`: the format is always `format`'s, and a file named for the
+/// other one would be read wrongly by the next tool. `outputs` are (name, path) pairs, named
+/// as the caller's user knows them; with `format` (a database command's), the first is the
+/// database file.
 pub fn check_outputs(outputs: &[(&str, Option<&Path>)], format: Option<&str>) -> Result<()> {
     let given: Vec<(&str, &Path)> = outputs
         .iter()
@@ -511,7 +512,7 @@ pub fn check_outputs(outputs: &[(&str, Option<&Path>)], format: Option<&str>) ->
     for &(o, p) in &given {
         writable(o, p)?;
     }
-    if let (Some(fmt), Some(&(_, out))) = (format, given.iter().find(|(o, _)| *o == "--out")) {
+    if let (Some(fmt), Some(&(o, Some(out)))) = (format, outputs.first()) {
         let ext = out
             .extension()
             .and_then(|e| e.to_str())
@@ -519,7 +520,7 @@ pub fn check_outputs(outputs: &[(&str, Option<&Path>)], format: Option<&str>) ->
         if let Some(ext @ ("csv" | "json")) = ext.as_deref() {
             if ext != fmt {
                 return Err(Error::Output(format!(
-                    "--out {} names a .{ext} file but --format is {fmt}: pass --format {ext}, or name the file .{fmt}",
+                    "{o} {} names a .{ext} file but `format` is {fmt}: pass `format` {ext}, or name the file .{fmt}",
                     out.display()
                 )));
             }
@@ -543,5 +544,18 @@ pub fn format_short(x: f64) -> String {
         format!("{x:.decimals$}")
     } else {
         format!("{x:.3e}")
+    }
+}
+
+/// A duration for people: `0.42 s`, `12 s`, `3.5 min`, `2.1 h`.
+pub fn duration(secs: f64) -> String {
+    if secs < 10.0 {
+        format!("{secs:.2} s")
+    } else if secs < 120.0 {
+        format!("{secs:.0} s")
+    } else if secs < 7200.0 {
+        format!("{:.1} min", secs / 60.0)
+    } else {
+        format!("{:.1} h", secs / 3600.0)
     }
 }

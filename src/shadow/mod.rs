@@ -230,6 +230,19 @@ impl ShadowMethod for Stacked {
     }
 }
 
+impl ShadowKind {
+    /// Its name, as the built method reports it ([`ShadowMethod::name`]) and records name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadowKind::None => "none",
+            ShadowKind::Panel => "panel",
+            ShadowKind::PanelStrict => "panel-strict",
+            ShadowKind::Raycast => "raycast",
+            ShadowKind::Map => "map",
+        }
+    }
+}
+
 impl FromStr for ShadowKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
@@ -240,7 +253,7 @@ impl FromStr for ShadowKind {
             "raycast" => Ok(ShadowKind::Raycast),
             "map" => Ok(ShadowKind::Map),
             _ => Err(Error::parameter(
-                "--shadow",
+                "shadow",
                 s,
                 "none, panel, panel-strict, raycast or map",
             )),

@@ -1,0 +1,214 @@
+//! The one table from the library's field names (`t_inf`, `ref_point`) to the command line's
+//! flags (`--t-inf`, `--ref-point`), and the rename of a library error into the command line's
+//! words: a parameter's name, and every field written in backticks in a message (`` `backend` ``
+//! → `--backend`).
+
+use crate::error::Error;
+
+/// `(job field, flag)`: every field a job's error can name. A field not listed keeps its name.
+pub const FLAGS: &[(&str, &str)] = &[
+    ("accommodation", "--accommodation"),
+    ("accommodation_model", "--accommodation-model"),
+    ("activity", "--activity"),
+    ("alpha", "--alpha"),
+    ("alpha_n", "--alpha-n"),
+    ("altitude_km", "--altitude-km"),
+    ("ap", "--ap"),
+    ("apogee_km", "--apogee-km"),
+    ("aref", "--aref"),
+    ("arg_latitude", "--arg-latitude"),
+    ("array", "--array"),
+    ("array_angle", "--array-angle"),
+    ("array_range", "--array-range"),
+    ("array_rate", "--array-rate"),
+    ("backend", "--backend"),
+    ("beta", "--beta"),
+    ("ceiling_km", "--ceiling-km"),
+    ("cost", "--cost"),
+    ("date", "--date"),
+    ("diffuse", "--diffuse"),
+    ("distance_au", "--distance-au"),
+    ("drop_degenerate", "--drop-degenerate"),
+    ("drop_duplicates", "--drop-duplicates"),
+    ("effort_weight", "--effort-weight"),
+    ("f107", "--f107"),
+    ("f107a", "--f107a"),
+    ("flip_normals", "--flip-normals"),
+    ("format", "--format"),
+    ("gas", "--gas"),
+    ("hinge_angles", "--hinge-angles"),
+    ("hinges", "--hinge"),
+    ("inclination", "--inclination"),
+    ("inertia", "--inertia"),
+    ("injection", "--injection"),
+    ("ks", "--ks"),
+    ("lat", "--lat"),
+    ("lenient", "--lenient"),
+    ("level", "--level"),
+    ("lon", "--lon"),
+    ("lref", "--lref"),
+    ("map_res", "--map-res"),
+    ("materials", "--material"),
+    ("max_bounces", "--max-bounces"),
+    ("model", "--model"),
+    ("molar_mass", "--molar-mass"),
+    ("night", "--night"),
+    ("nu", "--nu"),
+    ("out", "--out"),
+    ("panel_fields", "--panel-out"),
+    ("panel_loads", "--panel-out"),
+    ("particles", "--particles"),
+    ("perigee_km", "--perigee-km"),
+    ("phi0", "--phi0"),
+    ("positions", "--positions"),
+    ("pyramid_deg", "--pyramid-deg"),
+    ("rate_max", "--rate-max"),
+    ("ref_point", "--ref-point"),
+    ("samples", "--samples"),
+    ("scale", "--scale"),
+    ("shadow", "--shadow"),
+    ("shadow_samples", "--shadow-samples"),
+    ("shard", "--shard"),
+    ("sigma_n", "--sigma-n"),
+    ("sigma_t", "--sigma-t"),
+    ("solar_flux", "--solar-flux"),
+    ("species", "--species"),
+    ("specular", "--specular"),
+    ("speed_ratio", "--speed-ratio"),
+    ("sun_alpha", "--sun-alpha"),
+    ("sun_beta", "--sun-beta"),
+    ("surface_mass", "--surface-mass"),
+    ("t_inf", "--t-inf"),
+    ("t_wall", "--t-wall"),
+    ("tr_convention", "--tr-convention"),
+    ("velocity", "--velocity"),
+    ("view", "--view"),
+    ("wheel_h0", "--wheel-h0"),
+    ("wheel_momentum", "--wheel-momentum"),
+    ("wheel_torque", "--wheel-torque"),
+    ("x", "--x"),
+];
+
+/// The flag of a job field, if it has one.
+pub fn flag(field: &str) -> Option<&'static str> {
+    FLAGS.iter().find(|(f, _)| *f == field).map(|(_, g)| *g)
+}
+
+/// A parameter's name in the command line's words: the leading word of each part (parts are
+/// separated by `/`, `×` or `+`) becomes its flag when it is a field, so `alpha × beta` reads
+/// `--alpha × --beta`, `species/accommodation_model` reads `--species/--accommodation-model`
+/// and `array free` reads `--array free`; the rest of a part (`t_wall (material array)`, a
+/// hinge's name after `hinge_angles`) is kept as it is.
+fn rename_name(name: &str) -> String {
+    let mut out = String::with_capacity(name.len() + 8);
+    let mut part_start = true;
+    let mut chars = name.char_indices().peekable();
+    while let Some((i, c)) = chars.next() {
+        if part_start && (c.is_ascii_alphanumeric() || c == '_') {
+            let end = name[i..]
+                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .map_or(name.len(), |k| i + k);
+            let word = &name[i..end];
+            out.push_str(flag(word).unwrap_or(word));
+            while chars.peek().is_some_and(|(j, _)| *j < end) {
+                chars.next();
+            }
+            part_start = false;
+            continue;
+        }
+        if matches!(c, '/' | '×' | '+') {
+            part_start = true;
+        } else if !c.is_whitespace() {
+            part_start = false;
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// A message in the command line's words: each `` `field` `` with a flag becomes that flag.
+pub fn rename_text(text: &str) -> String {
+    if !text.contains('`') {
+        return text.to_string();
+    }
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(open) = rest.find('`') {
+        out.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        match after.find('`') {
+            Some(close) if flag(&after[..close]).is_some() => {
+                out.push_str(flag(&after[..close]).unwrap_or_default());
+                rest = &after[close + 1..];
+            }
+            _ => {
+                out.push('`');
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A library error in the command line's words.
+pub fn rename(e: Error) -> Error {
+    match e {
+        Error::Parameter {
+            name,
+            value,
+            expected,
+        } => Error::Parameter {
+            name: rename_name(&name),
+            value,
+            expected: rename_text(&expected),
+        },
+        Error::Gpu(m) => Error::Gpu(rename_text(&m)),
+        Error::Input(m) => Error::Input(rename_text(&m)),
+        Error::Output(m) => Error::Output(rename_text(&m)),
+        Error::Mesh { path, message } => Error::Mesh {
+            path,
+            message: rename_text(&message),
+        },
+        e => e,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_become_flags() {
+        assert_eq!(rename_name("t_inf"), "--t-inf");
+        assert_eq!(
+            rename_name("kind"),
+            "kind",
+            "a field without a flag keeps its name"
+        );
+        assert_eq!(rename_name("alpha × beta"), "--alpha × --beta");
+        assert_eq!(
+            rename_name("species/accommodation_model"),
+            "--species/--accommodation-model"
+        );
+        assert_eq!(rename_name("--alpha"), "--alpha", "already a flag");
+        assert_eq!(
+            rename_name("accommodation (material alpha)"),
+            "--accommodation (material alpha)"
+        );
+        assert_eq!(
+            rename_text("`altitude_km` as well; built without the `gpu` feature; `x"),
+            "--altitude-km as well; built without the `gpu` feature; `x"
+        );
+        let e = rename(Error::parameter("ref_point", "NaN", "finite; see `aref`"));
+        assert_eq!(
+            e.to_string(),
+            "invalid --ref-point = NaN: finite; see --aref"
+        );
+        // Every flag is a flag, and no field is listed twice.
+        for (i, (f, g)) in FLAGS.iter().enumerate() {
+            assert!(g.starts_with("--") && !f.starts_with('-'), "{f} {g}");
+            assert!(FLAGS[i + 1..].iter().all(|(h, _)| h != f), "{f} twice");
+        }
+    }
+}

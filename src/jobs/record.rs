@@ -1,0 +1,87 @@
+//! The inputs record every database output carries (`inputs` of `--format json`): enough to
+//! rerun the job and to know where each number came from.
+
+use super::setup::{FlowSetup, LoadedMesh};
+use crate::database::{AngleGrid, ReferenceChoice};
+use crate::environment::Environment;
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// What a database job resolved from its inputs: what the record holds and the CLI echoes.
+pub struct Echo<'a> {
+    /// The command (`sweep`, `tpmc`).
+    pub command: &'a str,
+    /// The mesh file as given.
+    pub mesh: &'a Path,
+    /// The loaded mesh.
+    pub loaded: &'a LoadedMesh,
+    /// The weighted flows (one, or one per species).
+    pub flows: &'a [(f64, FlowSetup)],
+    /// The atmosphere at the first altitude, when there is one.
+    pub environment: Option<&'a Environment>,
+    /// How the accommodation model set `α_E`.
+    pub accommodation_note: Option<&'a str>,
+    /// The reference quantities and where they came from.
+    pub choice: &'a ReferenceChoice,
+    /// The α/β grid \[deg\].
+    pub grid: &'a AngleGrid,
+    /// The shadow method's name.
+    pub shadow: &'a str,
+}
+
+/// Reads and parses a case file (TOML); syntax errors name the line and column.
+pub fn read_case(path: &Path) -> Result<toml::Table> {
+    let text = crate::input::read_text(path, "case file (TOML)", 16 << 20)?;
+    text.parse::<toml::Table>().map_err(|e| {
+        Error::Output(format!(
+            "case file {}: malformed TOML: {}",
+            path.display(),
+            crate::input::short_lines(&e.to_string(), 160)
+        ))
+    })
+}
+
+/// The record of a case for JSON outputs: its path and contents.
+pub fn case_record(path: Option<&Path>) -> serde_json::Value {
+    match path {
+        None => serde_json::Value::Null,
+        Some(p) => serde_json::json!({
+            "file": p,
+            "contents": read_case(p).ok().map(toml::Value::Table),
+        }),
+    }
+}
+
+/// The inputs a database's JSON records (sweep, tpmc): mesh and load options, model, free stream,
+/// materials, reference, grid, shadow method, atmosphere, species weights, accommodation model
+/// and the case file; `extra` (an object) adds the command's own.
+pub fn inputs_json(
+    e: &Echo,
+    case_file: Option<&Path>,
+    extra: serde_json::Value,
+) -> serde_json::Value {
+    let flow = &e.flows[0].1;
+    let reference = e.choice.reference;
+    let mut v = serde_json::json!({
+        "mesh": e.mesh,
+        "load_options": e.loaded.options,
+        "model": flow.model,
+        "free_stream": flow.stream,
+        "speed_ratio_source": flow.speed_ratio_source,
+        "materials": flow.materials,
+        "reference": reference,
+        "reference_point_mesh_m": crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body)).to_array(),
+        "area_note": e.choice.area_note,
+        "length_note": e.choice.length_note,
+        "grid": e.grid,
+        "shadow": e.shadow,
+        "environment": e.environment,
+        "species_weights": e.flows.iter().map(|(w, f)| (f.stream.species.name(), *w, f.stream.speed_ratio)).collect::<Vec<_>>(),
+        "accommodation_model": e.accommodation_note,
+        "case": case_record(case_file),
+    });
+    if let (Some(m), serde_json::Value::Object(x)) = (v.as_object_mut(), extra) {
+        m.extend(x);
+    }
+    v
+}
