@@ -80,7 +80,7 @@ impl Bvh {
             return Err(Error::parameter(
                 "mesh",
                 format!("{n} triangles"),
-                "fewer than 2³⁰ triangles for the GPU BVH; use --backend cpu",
+                "fewer than 2³⁰ triangles for the GPU BVH; use `backend` cpu",
             ));
         }
         let (lo, hi) = panels.bounds();

@@ -62,7 +62,7 @@ fn scale_converts_to_metres() {
             ..Default::default()
         }
     )
-    .contains("--scale"));
+    .contains("invalid scale"));
 }
 
 #[test]
@@ -139,7 +139,7 @@ fn inward_cube_suggests_flip_normals() {
     let p = write(&d, "inward.obj", &format!("{CUBE_V}{flipped}"));
     let e = err(&p, LoadOptions::default());
     assert!(
-        e.contains("inward") && e.contains("--flip-normals") && e.contains("line 9"),
+        e.contains("inward") && e.contains("`flip_normals`") && e.contains("line 9"),
         "{e}"
     );
     let (_, r) = load(
@@ -161,7 +161,7 @@ fn degenerate_triangle_is_an_error_or_dropped() {
     assert!(
         e.contains("degenerate")
             && e.contains("triangle 12 (line 21)")
-            && e.contains("--drop-degenerate"),
+            && e.contains("`drop_degenerate`"),
         "{e}"
     );
     let (m, r) = load(
@@ -186,7 +186,7 @@ fn inconsistent_winding_names_both_triangles() {
     assert!(
         e.contains("inconsistent winding")
             && e.contains("triangle 2 (line 11)")
-            && e.contains("--lenient"),
+            && e.contains("`lenient`"),
         "{e}"
     );
     let (_, r) = load(

@@ -302,7 +302,7 @@ fn duplicated_faces_are_reported_and_dropped_on_request() {
     );
     let w = r.warnings.join("\n");
     assert!(
-        w.contains("12 duplicated face(s)") && w.contains("--drop-duplicates"),
+        w.contains("12 duplicated face(s)") && w.contains("`drop_duplicates`"),
         "{w}"
     );
     let first_face_line = cube.lines().position(|l| l.starts_with("f ")).unwrap() + 1;

@@ -81,7 +81,7 @@ fn two_outputs_on_one_file_and_mismatched_extensions_are_refused() {
     assert!(e.to_string().contains("--out and --plot both name"), "{e}");
     let json = d.path().join("db.json");
     let e = check_outputs(&[("--out", Some(&json))], Some("csv")).unwrap_err();
-    assert!(e.to_string().contains("pass --format json"), "{e}");
+    assert!(e.to_string().contains("pass `format` json"), "{e}");
     check_outputs(
         &[("--out", Some(&json)), ("--plot", Some(&x))],
         Some("json"),

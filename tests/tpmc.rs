@@ -666,7 +666,7 @@ fn bad_inputs_are_refused() {
     let panels = m.panels();
     let newton = law(GsiModel::Newton, 8.0, |_| {});
     let e = Tpmc::new(&panels, &[newton]).err().unwrap().to_string();
-    assert!(e.contains("--model") && e.contains("maxwell"), "{e}");
+    assert!(e.contains("invalid model") && e.contains("maxwell"), "{e}");
     let t = Tpmc::new(&panels, &[maxwell(8.0, 0.3, 1.0)]).unwrap();
     let grid = AngleGrid {
         alpha_deg: vec![0.0],
@@ -681,7 +681,7 @@ fn bad_inputs_are_refused() {
         .err()
         .unwrap()
         .to_string();
-    assert!(e.contains("--particles"), "{e}");
+    assert!(e.contains("invalid particles"), "{e}");
 }
 
 /// The batch-means σ of the default injection (tight boxes, stratified entry) is honest: over

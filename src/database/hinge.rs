@@ -37,19 +37,19 @@ impl Hinges {
                 || matches!(h.name.as_str(), "alpha" | "beta" | "altitude")
             {
                 return Err(Error::parameter(
-                    "--hinge",
+                    "hinges",
                     &h.name,
                     "a name of letters, digits and _ other than alpha, beta and altitude (the column is NAME_deg)",
                 ));
             }
             if hinges[..k].iter().any(|o| o.name == h.name) {
-                return Err(Error::parameter("--hinge", &h.name, "each hinge once"));
+                return Err(Error::parameter("hinges", &h.name, "each hinge once"));
             }
             if h.angles_deg.is_empty() {
                 return Err(Error::parameter(
-                    "--hinge-angles",
+                    "hinge_angles",
                     format!("(none for {})", h.name),
-                    &format!("--hinge-angles {}=LIST|RANGE", h.name),
+                    &format!("`hinge_angles` {}=LIST|RANGE", h.name),
                 ));
             }
             if let Some(a) = h
@@ -58,7 +58,7 @@ impl Hinges {
                 .find(|a| !(a.is_finite() && a.abs() <= 180.0))
             {
                 return Err(Error::parameter(
-                    "--hinge-angles",
+                    "hinge_angles",
                     format!("{}={a}", h.name),
                     "angles within ±180°",
                 ));
@@ -66,7 +66,7 @@ impl Hinges {
             for &p in &h.drive.panels {
                 if let Some(o) = owner.insert(p, k) {
                     return Err(Error::parameter(
-                        "--hinge",
+                        "hinges",
                         &h.name,
                         &format!(
                             "panels no other hinge moves (panel {p} is also {}'s)",
@@ -79,7 +79,7 @@ impl Hinges {
         let set = Self(hinges);
         if set.count() > MAX_GEOMETRIES {
             return Err(Error::parameter(
-                "--hinge-angles",
+                "hinge_angles",
                 set.count(),
                 &format!("at most {MAX_GEOMETRIES} combinations of hinge angles"),
             ));

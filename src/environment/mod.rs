@@ -127,7 +127,7 @@ impl Environment {
 pub fn parse_date(s: &str) -> Result<(i64, u32, u32, u32, u32, f64)> {
     let bad = || {
         Error::parameter(
-            "--date",
+            "date",
             s,
             "an ISO 8601 UTC date, YYYY-MM-DD or YYYY-MM-DDTHH:MM:SS[Z]",
         )
@@ -178,18 +178,18 @@ pub fn parse_date(s: &str) -> Result<(i64, u32, u32, u32, u32, f64)> {
 pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
     let h = inputs.altitude_km;
     if !(h.is_finite() && (80.0..=1000.0).contains(&h)) {
-        return Err(Error::parameter("--altitude-km", h, "an altitude from 80 to 1000 km (NRLMSISE-00 with real solar drivers; free-molecular flow starts near 150 km)"));
+        return Err(Error::parameter("altitude_km", h, "an altitude from 80 to 1000 km (NRLMSISE-00 with real solar drivers; free-molecular flow starts near 150 km)"));
     }
     if !(-90.0..=90.0).contains(&inputs.latitude_deg) {
         return Err(Error::parameter(
-            "--lat",
+            "lat",
             inputs.latitude_deg,
             "a latitude in [−90, 90] degrees",
         ));
     }
     if !inputs.longitude_deg.is_finite() {
         return Err(Error::parameter(
-            "--lon",
+            "lon",
             inputs.longitude_deg,
             "a finite longitude in degrees east",
         ));
@@ -197,13 +197,13 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
     let given = [inputs.f107, inputs.f107a, inputs.ap];
     let n_given = given.iter().filter(|v| v.is_some()).count();
     if n_given != 0 && n_given != 3 {
-        return Err(Error::parameter("--f107/--f107a/--ap", format!("{given:?}"), "all three solar indices together, or none (then the embedded record for --date is used)"));
+        return Err(Error::parameter("f107/f107a/ap", format!("{given:?}"), "all three solar indices together, or none (then the embedded record for `date` is used)"));
     }
     // Ap is 0 on the quietest days (ECSS's low activity); a flux of 0 is no Sun.
     for (name, v, zero_ok, hi) in [
-        ("--f107", inputs.f107, false, 500.0),
-        ("--f107a", inputs.f107a, false, 500.0),
-        ("--ap", inputs.ap, true, 400.0),
+        ("f107", inputs.f107, false, 500.0),
+        ("f107a", inputs.f107a, false, 500.0),
+        ("ap", inputs.ap, true, 400.0),
     ] {
         if let Some(v) = v {
             let lo_ok = if zero_ok { v >= 0.0 } else { v > 0.0 };
@@ -240,7 +240,7 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
         (_, _, _, Some(mjd)) => {
             let rec = nrlmsise00::drivers::Drivers::embedded();
             let set = rec.at(mjd).map_err(|e| {
-                Error::parameter("--date", inputs.date.clone().unwrap_or_default(), &format!("a date inside the embedded F10.7/Ap record ({e}); or give --f107, --f107a and --ap"))
+                Error::parameter("date", inputs.date.clone().unwrap_or_default(), &format!("a date inside the embedded F10.7/Ap record ({e}); or give `f107`, `f107a` and `ap`"))
             })?;
             let ap = match set.magnetic {
                 MagneticActivity::Daily { ap } => ap,
@@ -294,7 +294,7 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
         Some(i) => {
             if !(0.0..=180.0).contains(&i) {
                 return Err(Error::parameter(
-                    "--inclination",
+                    "inclination",
                     i,
                     "an inclination in [0, 180] degrees",
                 ));

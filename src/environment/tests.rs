@@ -498,7 +498,7 @@ fn bad_inputs_are_errors() {
     })
     .unwrap_err()
     .to_string()
-    .contains("--altitude-km"));
+    .contains("altitude_km"));
     assert!(compute(&EnvInputs {
         altitude_km: 5000.0,
         ..base.clone()
@@ -510,14 +510,14 @@ fn bad_inputs_are_errors() {
     })
     .unwrap_err()
     .to_string()
-    .contains("--date"));
+    .contains("date"));
     let e = compute(&EnvInputs {
         date: Some("1900-01-01".into()),
         ..base.clone()
     })
     .unwrap_err()
     .to_string();
-    assert!(e.contains("record") && e.contains("--f107"), "{e}");
+    assert!(e.contains("record") && e.contains("f107"), "{e}");
     assert!(compute(&EnvInputs {
         date: Some("1900-01-01".into()),
         f107: Some(100.0),

@@ -174,7 +174,7 @@ impl GpuContext {
         let o = pollster::block_on(oom.pop());
         if let Some(e) = o {
             return Err(Error::Gpu(format!(
-                "out of GPU memory while {what} ({e}); use --backend cpu or a smaller mesh"
+                "out of GPU memory while {what} ({e}); use `backend` cpu or a smaller mesh"
             )));
         }
         if let Some(e) = v {
@@ -710,7 +710,7 @@ impl crate::shadow::shadow_map::Rasteriser for ShadowMapGpu {
         let tri_bytes = size_of_val(tris) as u64;
         if pixels > ctx.max_binding() || tri_bytes > ctx.max_binding() {
             return Err(Error::Gpu(format!(
-                "shadow map of {}×{} pixels and {} triangles exceeds the GPU's {} MB storage binding; lower --map-res or use --backend cpu",
+                "shadow map of {}×{} pixels and {} triangles exceeds the GPU's {} MB storage binding; lower `map_res` or use `backend` cpu",
                 res[0],
                 res[1],
                 tris.len(),

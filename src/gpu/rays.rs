@@ -41,7 +41,7 @@ impl RaysGpu {
         let bytes = bvh.bytes();
         if bytes.iter().any(|&b| b > 2 * limit) {
             return Err(Error::Gpu(format!(
-                "the BVH of {} triangles needs {:.0} MB in two storage bindings but {} allows {} MB each; use --backend cpu",
+                "the BVH of {} triangles needs {:.0} MB in two storage bindings but {} allows {} MB each; use `backend` cpu",
                 bvh.tris.len(),
                 bytes.iter().copied().max().unwrap_or(0) as f64 / 1e6,
                 ctx.info.name,
@@ -285,7 +285,7 @@ impl RayDevice for RaysGpu {
         let per_att = (n * size_of::<RayShadowOut>()) as u64;
         if per_att > self.ctx.max_binding() {
             return Err(Error::Gpu(format!(
-                "ray-cast shadows of {n} panels need {} MB per attitude, more than one storage binding of {}; use --backend cpu",
+                "ray-cast shadows of {n} panels need {} MB per attitude, more than one storage binding of {}; use `backend` cpu",
                 per_att >> 20,
                 self.ctx.info.name
             )));
@@ -354,7 +354,7 @@ impl RayDevice for RaysGpu {
         let gx = (per_att as u32).div_ceil(RAY_WORKGROUP);
         if gx > MAX_GROUPS {
             return Err(Error::parameter(
-                "--particles",
+                "particles",
                 p.n_particles,
                 &format!(
                     "at most {} per attitude on the GPU",
@@ -367,7 +367,7 @@ impl RayDevice for RaysGpu {
         let load_bytes = (n_panels * LOAD_WORDS * 4) as u64;
         if want_loads && load_bytes > self.ctx.max_binding() {
             return Err(Error::Gpu(format!(
-                "per-panel TPMC loads of {n_panels} panels need {} MB in one storage binding; use --backend cpu for --panel-out",
+                "per-panel TPMC loads of {n_panels} panels need {} MB in one storage binding; use `backend` cpu for `panel_loads`",
                 load_bytes >> 20
             )));
         }

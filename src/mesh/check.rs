@@ -332,7 +332,7 @@ fn report(
             "inconsistent winding: {} edge(s) are traversed in the same direction by neighbouring \
              triangles; first: edge {lo}–{hi} ({f}× one way, {b}× the other), {which}. \
              Their normals disagree, so one side faces inward. Re-orient the faces in your \
-             modeller (e.g. Blender: Recalculate Outside), or pass --lenient to go on anyway",
+             modeller (e.g. Blender: Recalculate Outside), or pass `lenient` to go on anyway",
             scan.conflicts
         );
         if lenient {
@@ -406,7 +406,7 @@ fn report(
                 path,
                 format!(
                     "the closed surface starting at {} ({count} triangles) encloses a negative \
-                     volume ({v:.6e} m³): its normals point inward. Pass --flip-normals to reverse \
+                     volume ({v:.6e} m³): its normals point inward. Pass `flip_normals` to reverse \
                      the winding of every triangle",
                     describe(first as usize, lines)
                 ),

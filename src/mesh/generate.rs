@@ -177,7 +177,7 @@ pub fn cuboid(
 pub fn icosphere(level: u32, radius: f64) -> Result<(Mesh, MeshReport)> {
     if level > 9 {
         return Err(Error::parameter(
-            "--level",
+            "level",
             level,
             "an icosphere level in 0..=9",
         ));

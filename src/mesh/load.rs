@@ -65,7 +65,7 @@ pub fn load_timed(path: &Path, opts: &LoadOptions) -> Result<(Mesh, MeshReport, 
     let t0 = Instant::now();
     if !(opts.scale.is_finite() && opts.scale > 0.0) {
         return Err(Error::parameter(
-            "--scale",
+            "scale",
             opts.scale,
             "a factor > 0 from file units to metres",
         ));
@@ -170,8 +170,8 @@ pub fn finish(
         return Err(Error::mesh(
             path,
             format!(
-                "the mesh spans {extent:e} m (after --scale {:e}): outside 1e-9 … 1e9 m, where \
-                 its areas and volumes stay exact; check the file's units and --scale",
+                "the mesh spans {extent:e} m (after `scale` {:e}): outside 1e-9 … 1e9 m, where \
+                 its areas and volumes stay exact; check the file's units and `scale`",
                 opts.scale
             ),
         ));
@@ -190,7 +190,7 @@ pub fn finish(
                 path,
                 format!(
                     "{} degenerate (zero-area) triangle(s), first: {first}; they have no normal. \
-                     Pass --drop-degenerate to drop them, or fix the mesh",
+                     Pass `drop_degenerate` to drop them, or fix the mesh",
                     bad.len()
                 ),
             ));
@@ -224,7 +224,7 @@ pub fn finish(
         } else {
             let hint = format!(
                 "{n} duplicated face(s): the same vertices and winding as an earlier face (first: {f}, a copy of {g}); \
-                 each copy adds its area, forces and volume again. Pass --drop-duplicates to drop them"
+                 each copy adds its area, forces and volume again. Pass `drop_duplicates` to drop them"
             );
             analysis.report = analysis.report.map_err(|e| match e {
                 Error::Mesh { path, message } => Error::Mesh {

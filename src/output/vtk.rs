@@ -34,7 +34,7 @@ impl VtkFormat {
             Some("vtu") => Ok(VtkFormat::Xml),
             Some("vtk") => Ok(VtkFormat::Legacy),
             _ => Err(Error::parameter(
-                "--out",
+                "out",
                 path.display(),
                 "a file ending in .vtu (XML, ParaView) or .vtk (legacy)",
             )),

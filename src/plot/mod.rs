@@ -273,7 +273,7 @@ pub fn parse_database(text: &str, source: &str, x: &str) -> Result<PlotData> {
         .collect();
     let ix = db.find(x).filter(|_| is_dimension(x)).ok_or_else(|| {
         Error::parameter(
-            "--x",
+            "x",
             x,
             &format!("a dimension column of {source}: {}", dims.join(", ")),
         )

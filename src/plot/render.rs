@@ -58,7 +58,7 @@ impl Camera {
                     .filter(|v: &Vec<f64>| v.len() == 2 && v.iter().all(|x| x.is_finite()))
                     .ok_or_else(|| {
                         Error::parameter(
-                            "--view",
+                            "view",
                             t,
                             "flow, +x, -x, +y, -y, +z, -z, or AZ,EL in degrees (mesh frame)",
                         )

@@ -35,7 +35,7 @@ fn sample_side(samples: usize) -> Result<usize> {
     let m = (samples as f64).sqrt().round() as usize;
     if m == 0 || m * m != samples || m > 64 {
         return Err(Error::parameter(
-            "--shadow-samples",
+            "shadow_samples",
             samples,
             "a perfect square from 1 to 4096 (1, 4, 9, 16, 25, …)",
         ));

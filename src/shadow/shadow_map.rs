@@ -79,7 +79,7 @@ impl ShadowMap {
         if let Some(r) = res {
             if !(16..=MAX_RES).contains(&r) {
                 return Err(Error::parameter(
-                    "--map-res",
+                    "map_res",
                     r,
                     &format!("a resolution from 16 to {MAX_RES} pixels per side"),
                 ));

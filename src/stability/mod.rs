@@ -115,7 +115,7 @@ impl Inertia {
             || iz + ix < iy
         {
             return Err(Error::parameter(
-                "--inertia",
+                "inertia",
                 format!("{ix},{iy},{iz}"),
                 "positive principal moments Ix,Iy,Iz [kg·m²] obeying the triangle inequalities",
             ));

@@ -190,7 +190,7 @@ impl std::str::FromStr for Night {
             "track" => Ok(Self::Track),
             "feather" => Ok(Self::Feather),
             "hold" => Ok(Self::Hold),
-            _ => Err(Error::parameter("--night", s, "track, feather or hold")),
+            _ => Err(Error::parameter("night", s, "track, feather or hold")),
         }
     }
 }
@@ -322,7 +322,7 @@ pub fn fly(
     let o = &setup.orbit;
     if !(2..=100_000).contains(&setup.positions) {
         return Err(Error::parameter(
-            "--positions",
+            "positions",
             setup.positions,
             "2 to 100000 positions around the orbit",
         ));

@@ -43,14 +43,14 @@ impl EllipticOrbit {
             && apogee_m >= perigee_m)
         {
             return Err(Error::parameter(
-                "--perigee-km/--apogee-km",
+                "perigee_km/apogee_km",
                 format!("{}/{}", perigee_m / 1e3, apogee_m / 1e3),
                 "a perigee of at least 80 km and an apogee at or above it",
             ));
         }
         if !(inclination.is_finite() && (0.0..=std::f64::consts::PI).contains(&inclination)) {
             return Err(Error::parameter(
-                "--inclination",
+                "inclination",
                 inclination.to_degrees(),
                 "0 to 180 degrees",
             ));
@@ -136,7 +136,7 @@ impl EllipticOrbit {
     pub fn arc_exit(&self, ceiling_m: f64) -> Result<f64> {
         self.time_at_radius(R_EARTH + ceiling_m).ok_or_else(|| {
             Error::parameter(
-                "--ceiling-km",
+                "ceiling_km",
                 ceiling_m / 1e3,
                 &format!(
                     "an altitude above the perigee ({:.1} km) and below the apogee ({:.1} km)",
@@ -186,7 +186,7 @@ pub fn perigee_arc(
     epoch_gmst: f64,
 ) -> Result<Vec<PassPoint>> {
     if samples < 2 {
-        return Err(Error::parameter("--samples", samples, "at least 2"));
+        return Err(Error::parameter("samples", samples, "at least 2"));
     }
     let t_exit = orbit.arc_exit(ceiling_m)?;
     Ok((0..samples)

@@ -56,7 +56,7 @@ impl Wheels {
     pub fn pyramid(elevation: f64, h_max: f64, tau_max: f64) -> Result<Self> {
         if !(elevation.is_finite() && elevation > 0.0 && elevation < std::f64::consts::FRAC_PI_2) {
             return Err(Error::parameter(
-                "--pyramid-deg",
+                "pyramid_deg",
                 elevation.to_degrees(),
                 "an elevation between 0 and 90 degrees (exclusive)",
             ));
@@ -75,7 +75,7 @@ impl Wheels {
     }
 
     fn checked(axes: Vec<DVec3>, h_max: f64, tau_max: f64) -> Result<Self> {
-        for (flag, v) in [("--wheel-momentum", h_max), ("--wheel-torque", tau_max)] {
+        for (flag, v) in [("wheel_momentum", h_max), ("wheel_torque", tau_max)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::parameter(flag, v, "a positive limit per wheel"));
             }
@@ -308,7 +308,7 @@ impl std::str::FromStr for Cost {
             "peak" => Ok(Self::Peak),
             "effort" => Ok(Self::Effort),
             _ => Err(Error::parameter(
-                "--cost",
+                "cost",
                 s,
                 "final (momentum left at exit), integral, peak or effort",
             )),
@@ -474,7 +474,7 @@ impl<'a> Manoeuvre<'a> {
         let w = &self.craft.wheels;
         if self.h0.len() != w.n() {
             return Err(Error::parameter(
-                "--wheel-h0",
+                "wheel_h0",
                 format!("{:?}", self.h0),
                 &format!("{} values, one per wheel [N·m·s]", w.n()),
             ));
@@ -485,21 +485,21 @@ impl<'a> Manoeuvre<'a> {
             .find(|h| !(h.is_finite() && h.abs() <= w.h_max))
         {
             return Err(Error::parameter(
-                "--wheel-h0",
+                "wheel_h0",
                 h,
                 &format!("momenta within the wheels' limit ±{} N·m·s", w.h_max),
             ));
         }
         if !(self.rate_max.is_finite() && self.rate_max > 0.0) {
             return Err(Error::parameter(
-                "--rate-max",
+                "rate_max",
                 self.rate_max.to_degrees(),
                 "a positive body-rate limit [deg/s]",
             ));
         }
         if !(self.effort_weight.is_finite() && self.effort_weight >= 0.0) {
             return Err(Error::parameter(
-                "--effort-weight",
+                "effort_weight",
                 self.effort_weight,
                 "a weight ≥ 0",
             ));
@@ -521,7 +521,7 @@ impl<'a> Manoeuvre<'a> {
             || ev[0] + ev[1] < ev[2] * (1.0 - 1e-12)
         {
             return Err(Error::parameter(
-                "--inertia",
+                "inertia",
                 format!("{:?}", j.to_cols_array()),
                 "a symmetric positive-definite inertia satisfying the triangle inequality [kg·m²]",
             ));
@@ -529,7 +529,7 @@ impl<'a> Manoeuvre<'a> {
         if let (Some(a), ArrayAngle::Free { array, start }) = (self.craft.aero, self.array) {
             if a.table.axes.len() != 3 {
                 return Err(Error::parameter(
-                    "--array free",
+                    "array free",
                     "a table without a hinge axis",
                     "a table over α, β and the array's hinge angle",
                 ));
@@ -542,7 +542,7 @@ impl<'a> Manoeuvre<'a> {
                 && (array.range.0..=array.range.1).contains(&start);
             if !inside {
                 return Err(Error::parameter(
-                    "--array-range",
+                    "array_range",
                     format!(
                         "{}:{} (start {})",
                         array.range.0.to_degrees(),
@@ -559,7 +559,7 @@ impl<'a> Manoeuvre<'a> {
             }
             if !(array.rate_max.is_finite() && array.rate_max > 0.0) {
                 return Err(Error::parameter(
-                    "--array-rate",
+                    "array_rate",
                     array.rate_max.to_degrees(),
                     "a positive rate [deg/s]",
                 ));
@@ -568,15 +568,15 @@ impl<'a> Manoeuvre<'a> {
         if let (Some(a), ArrayAngle::Fixed(d)) = (self.craft.aero, self.array) {
             if a.table.axes.len() == 2 && d != 0.0 {
                 return Err(Error::parameter(
-                    "--array-angle",
+                    "array_angle",
                     d.to_degrees(),
-                    "0: the table has no hinge axis to turn the arrays on (sweep with --hinge)",
+                    "0: the table has no hinge axis to turn the arrays on (sweep with `hinges`)",
                 ));
             }
             if a.table.axes.len() == 3 {
-                a.table.axes[2].weights(d).map_err(|e| {
-                    Error::parameter("--array-angle", d.to_degrees(), &e.to_string())
-                })?;
+                a.table.axes[2]
+                    .weights(d)
+                    .map_err(|e| Error::parameter("array_angle", d.to_degrees(), &e.to_string()))?;
             }
         }
         Ok(())

@@ -97,7 +97,7 @@ impl JobResult {
         let mut w = Vec::new();
         if self.total.truncated > 0 {
             w.push(format!(
-                "{} molecules reached --max-bounces {} and were dropped (their later momentum is missing); raise --max-bounces",
+                "{} molecules reached `max_bounces` {} and were dropped (their later momentum is missing); raise `max_bounces`",
                 self.total.truncated, opts.max_bounces
             ));
         }
@@ -122,9 +122,9 @@ impl Job<'_> {
         let n_att = self.grid.attitudes().len();
         if self.panel_loads && n_att != 1 {
             return Err(Error::parameter(
-                "--panel-out",
+                "panel_loads",
                 format!("{n_att} attitudes"),
-                "a single attitude (one --alpha and one --beta value)",
+                "a single attitude (one `alpha` and one `beta` value)",
             ));
         }
         let (grid, r, o) = (self.grid, &self.reference, &self.opts);
@@ -142,7 +142,7 @@ impl Job<'_> {
             Engine::Sums(sums) => {
                 if self.panel_loads {
                     return Err(Error::parameter(
-                        "--panel-out",
+                        "panel_loads",
                         "given with batch sums traced elsewhere",
                         "a run that traces its particles (per-panel loads are not in the sums)",
                     ));

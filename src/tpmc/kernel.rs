@@ -78,10 +78,10 @@ impl Kernel {
             },
             m => {
                 return Err(Error::parameter(
-                    "--model",
+                    "model",
                     m.name(),
                     "a model with a scattering kernel for tpmc: maxwell (specular/diffuse mix; \
-                     --accommodation 0 is specular), sentman or dria (diffuse at T_r), cll",
+                     `accommodation` 0 is specular), sentman or dria (diffuse at T_r), cll",
                 ))
             }
         })

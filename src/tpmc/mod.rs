@@ -80,7 +80,7 @@ impl std::str::FromStr for Injection {
         match s {
             "box" => Ok(Injection::Box),
             "tight" => Ok(Injection::Tight),
-            _ => Err(Error::parameter("--injection", s, "box or tight")),
+            _ => Err(Error::parameter("injection", s, "box or tight")),
         }
     }
 }
@@ -557,7 +557,7 @@ impl<'a> Tpmc<'a> {
         }
         if opts.particles < 10 * opts.batches {
             return Err(Error::parameter(
-                "--particles",
+                "particles",
                 opts.particles,
                 &format!(
                     "at least {} (10 per batch, {} batches)",
@@ -567,11 +567,11 @@ impl<'a> Tpmc<'a> {
             ));
         }
         if opts.max_bounces == 0 {
-            return Err(Error::parameter("--max-bounces", 0, "at least 1"));
+            return Err(Error::parameter("max_bounces", 0, "at least 1"));
         }
         if opts.particles > MAX_PARTICLES {
             return Err(Error::parameter(
-                "--particles",
+                "particles",
                 opts.particles,
                 &format!(
                     "at most {MAX_PARTICLES:e} per attitude (hours per attitude on a CPU; the error falls only as 1/√N — split the run over seeds instead)"
@@ -982,7 +982,7 @@ impl<'a> Tpmc<'a> {
         Self::check(opts)?;
         if opts.particles > u32::MAX as usize / 2 {
             return Err(Error::parameter(
-                "--particles",
+                "particles",
                 opts.particles,
                 "at most 2147483647 per attitude on the ray engine",
             ));
