@@ -11,6 +11,8 @@
 //! This is the extension module `fmfray._fmfray`; `python/pkg/fmfray/` is the Python package
 //! around it (`fmfray.distributed` for Dask clusters).
 
+mod kw;
+
 use clap::Parser;
 use engine::cli::args::{Cli, Command};
 use engine::cli::config::LoadedMesh;
@@ -640,7 +642,7 @@ fn result_of(csv: String, json: String, inputs: &serde_json::Value) -> PyResult<
 }
 
 /// A TPMC result with the panel method's columns beside it.
-fn tpmc_result(out: &engine::cli::tpmc::TpmcOutput) -> PyResult<PyResult_> {
+fn tpmc_result(out: &engine::jobs::tpmc::TpmcOutput) -> PyResult<PyResult_> {
     let mut r = result_of(out.csv(), out.json().map_err(err)?, &out.inputs)?;
     let panel = engine::output::to_csv(
         &out.result.panel_rows,
@@ -652,11 +654,64 @@ fn tpmc_result(out: &engine::cli::tpmc::TpmcOutput) -> PyResult<PyResult_> {
     Ok(r)
 }
 
+/// The typed sweep of a call ([`kw`]): `mesh` (a `Mesh` or a path), `alpha` × `beta` \[deg\]
+/// and the keywords; the `Mesh`'s data when one was given.
+fn sweep_spec(
+    mesh: &Bound<'_, PyAny>,
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(engine::jobs::sweep::SweepSpec, Option<Arc<LoadedMesh>>)> {
+    let mut kw = kw::Kw::new("sweep", kwargs)?;
+    refuse_outputs(&mut kw)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut kw)?;
+    let default_alpha = engine::database::parse_angles("alpha", "-30:30:5").map_err(err)?;
+    let grid = kw::grid(alpha, beta, ("alpha", "beta"), default_alpha)?;
+    let spec = engine::jobs::sweep::SweepSpec {
+        mesh,
+        flow: kw::flow_inputs(&mut kw)?,
+        reference: kw::reference_inputs(&mut kw)?,
+        atmosphere: kw::atmosphere(&mut kw)?,
+        grid,
+        hinges: kw::hinges(&mut kw)?,
+        shadow: kw.parsed("shadow", engine::shadow::ShadowKind::None)?,
+        shadow_options: engine::shadow::ShadowOptions {
+            samples: kw.usize("shadow_samples")?,
+            map_res: kw
+                .usize("map_res")?
+                .map(|r| r.min(u32::MAX as usize) as u32),
+        },
+        backend: kw.parsed("backend", engine::jobs::backend::BackendChoice::Auto)?,
+        shard: kw::shard(&mut kw)?,
+        case_file: None,
+    };
+    kw.finish()?;
+    Ok((spec, loaded))
+}
+
+/// Options of the command line that a call does not take: its result holds the database.
+fn refuse_outputs(kw: &mut kw::Kw<'_>) -> PyResult<()> {
+    kw.refuse(
+        &["out", "plot", "format", "panel_out", "compare"],
+        "the result holds the database (to_csv(), to_json(), to_pandas(), panel_method)",
+    )
+}
+
+/// A job's progress for Python: the command line's bar on stderr with `progress=True`, else
+/// nothing.
+fn progress_of(progress: bool) -> engine::cli::CliProgress {
+    engine::cli::CliProgress::new(!progress)
+}
+
 /// `fmfray sweep`: the attitude database of `mesh` (a `Mesh` or a path) over `alpha` × `beta`
-/// \[deg\] (numbers, sequences/arrays, or `"start:end:step"`), with every option of the command
-/// line as a keyword (`model="cll"`, `alpha_n=0.5`, `shadow="raycast"`, `altitude_km=300`, …;
-/// the same names with `_` for `-`, the same defaults and checks). `progress=True` draws the
-/// command line's progress bar on stderr. The GIL is released while it runs.
+/// \[deg\] (numbers, sequences/arrays, or `"start:end:step"`; default α −30:30:5, β 0) with
+/// typed keywords: the flow (`model="cll"`, `alpha_n=0.5`, `speed_ratio=7.5`, `t_inf` \[K\],
+/// `t_wall` \[K\], `materials={"array": {"accommodation": 0.9}}`, …), the reference (`aref`
+/// \[m²\], `lref` \[m\], `ref_point=(x, y, z)` \[m, mesh frame\]), the atmosphere
+/// (`altitude_km=300` or an array, `date`, `activity`, …), `hinges=[fmfray.Hinge(…)]`,
+/// `shadow="raycast"`, `backend="cpu"`, `shard=(k, n)`. `progress=True` draws the command
+/// line's progress bar on stderr. The GIL is released while it runs; the numbers are the
+/// command line's, bit for bit.
 #[pyfunction]
 #[pyo3(signature = (mesh, alpha = None, beta = None, progress = false, **kwargs))]
 fn sweep(
@@ -667,21 +722,52 @@ fn sweep(
     progress: bool,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyResult_> {
-    let (argv, loaded) = command_line("sweep", mesh, alpha, beta, kwargs)?;
-    let Command::Sweep(mut a) = parse(&argv)? else {
-        unreachable!("parsed as sweep")
-    };
-    a.quiet = !progress;
-    let out = run_job(py, move || engine::cli::sweep_output(&a, loaded.as_deref()))?;
+    let (spec, loaded) = sweep_spec(mesh, alpha, beta, kwargs)?;
+    let out = run_job(py, move || {
+        engine::jobs::sweep::SweepJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
+    })?;
     result_of(out.csv(), out.json().map_err(err)?, &out.inputs)
 }
 
-/// `fmfray tpmc`: test-particle Monte Carlo (multiple reflections) with the same inputs as
-/// `sweep` plus `particles`, `seed`, `max_bounces`, `batches`, `injection`, `backend`; columns are
-/// the sweep's plus `cd_err` … `cmz_err` (1σ), `particles`, `rays`, `multi_hit_frac`, the CSV the
-/// command line writes; `.panel_method` holds the panel method's rows at the same attitudes.
-/// The random streams are keyed by (seed, attitude, particle): the same inputs give the same
-/// numbers as the command line, bit for bit. The GIL is released while it runs.
+/// The typed TPMC run of a call: the sweep's keywords (default α 0, shadow raycast) and
+/// `particles`, `seed`, `max_bounces`, `batches`, `injection`.
+fn tpmc_spec(
+    mesh: &Bound<'_, PyAny>,
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(engine::jobs::tpmc::TpmcSpec, Option<Arc<LoadedMesh>>)> {
+    let mut kw = kw::Kw::new("tpmc", kwargs)?;
+    refuse_outputs(&mut kw)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut kw)?;
+    let grid = kw::grid(alpha, beta, ("alpha", "beta"), vec![0.0])?;
+    let mut spec = engine::jobs::tpmc::TpmcSpec::new(mesh, grid);
+    spec.flow = kw::flow_inputs(&mut kw)?;
+    spec.reference = kw::reference_inputs(&mut kw)?;
+    spec.atmosphere = kw::atmosphere(&mut kw)?;
+    spec.hinges = kw::hinges(&mut kw)?;
+    let o = &mut spec.options;
+    o.particles = kw.usize("particles")?.unwrap_or(o.particles);
+    o.seed = kw.typed_u64("seed")?.unwrap_or(o.seed);
+    o.max_bounces = kw
+        .usize("max_bounces")?
+        .map_or(o.max_bounces, |b| b.min(u32::MAX as usize) as u32);
+    o.batches = kw.usize("batches")?.unwrap_or(o.batches);
+    o.injection = kw.parsed("injection", o.injection)?;
+    spec.backend = kw.parsed("backend", spec.backend)?;
+    spec.shadow = kw.parsed("shadow", spec.shadow)?;
+    spec.shard = kw::shard(&mut kw)?;
+    kw.finish()?;
+    Ok((spec, loaded))
+}
+
+/// `fmfray tpmc`: test-particle Monte Carlo (multiple reflections) with the same keywords as
+/// `sweep` plus `particles`, `seed`, `max_bounces`, `batches`, `injection`; `shadow` (default
+/// raycast) is the panel method's beside it. Columns are the sweep's plus `cd_err` … `cmz_err`
+/// (1σ), `particles`, `rays`, `multi_hit_frac`, the CSV the command line writes;
+/// `.panel_method` holds the panel method's rows at the same attitudes. The random streams are
+/// keyed by (seed, attitude, particle): the same inputs give the same numbers as the command
+/// line, bit for bit. The GIL is released while it runs.
 #[pyfunction]
 #[pyo3(signature = (mesh, alpha = None, beta = None, progress = false, **kwargs))]
 fn tpmc(
@@ -692,46 +778,17 @@ fn tpmc(
     progress: bool,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyResult_> {
-    let (a, loaded) = tpmc_args(mesh, alpha, beta, !progress, kwargs)?;
+    let (spec, loaded) = tpmc_spec(mesh, alpha, beta, kwargs)?;
     let out = run_job(py, move || {
-        let l = loaded_or_load(loaded, &a.mesh)?;
-        engine::cli::tpmc::tpmc_output(&a, &l)
+        engine::jobs::tpmc::TpmcJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
     })?;
     tpmc_result(&out)
-}
-
-/// The `Mesh` given, or the mesh file of the command line loaded.
-fn loaded_or_load(
-    loaded: Option<Arc<LoadedMesh>>,
-    mesh: &engine::cli::args::MeshOpts,
-) -> engine::error::Result<Arc<LoadedMesh>> {
-    match loaded {
-        Some(l) => Ok(l),
-        None => Ok(Arc::new(mesh.load()?)),
-    }
-}
-
-/// The parsed `tpmc` command line on `mesh` with the keyword options (for `tpmc` and its batch
-/// tasks), and the `Mesh`'s data when one was given.
-fn tpmc_args(
-    mesh: &Bound<'_, PyAny>,
-    alpha: Option<&Bound<'_, PyAny>>,
-    beta: Option<&Bound<'_, PyAny>>,
-    quiet: bool,
-    kwargs: Option<&Bound<'_, PyDict>>,
-) -> PyResult<(Box<engine::cli::args::TpmcArgs>, Option<Arc<LoadedMesh>>)> {
-    let (argv, loaded) = command_line("tpmc", mesh, alpha, beta, kwargs)?;
-    let Command::Tpmc(mut a) = parse(&argv)? else {
-        unreachable!("parsed as tpmc")
-    };
-    a.quiet = quiet;
-    Ok((a, loaded))
 }
 
 /// One task of a TPMC run whose particles are spread over workers (`fmfray.distributed`):
 /// traces batches `first..end` (of `batches`) of every attitude (of part `shard` when given)
 /// on the CPU engine and returns their raw sums as JSON (exact: shortest round-trip numbers).
-/// The same inputs as `tpmc`; `backend="cpu"` is required.
+/// The same keywords as `tpmc`; `backend="cpu"` is required.
 #[pyfunction]
 #[pyo3(signature = (mesh, first, end, alpha = None, beta = None, **kwargs))]
 fn _tpmc_batches(
@@ -743,10 +800,9 @@ fn _tpmc_batches(
     beta: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<String> {
-    let (a, loaded) = tpmc_args(mesh, alpha, beta, true, kwargs)?;
+    let (spec, loaded) = tpmc_spec(mesh, alpha, beta, kwargs)?;
     let sums = run_job(py, move || {
-        let l = loaded_or_load(loaded, &a.mesh)?;
-        engine::cli::tpmc::tpmc_batches(&a, &l, first..end)
+        engine::jobs::tpmc::TpmcJob::new(spec, loaded.as_deref())?.trace_batches(first..end)
     })?;
     serde_json::to_string(&sums).map_err(err)
 }
@@ -765,11 +821,8 @@ fn _tpmc_join(
     beta: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyResult_> {
-    let (mut a, loaded) = tpmc_args(mesh, alpha, beta, true, kwargs)?;
-    let attitudes = engine::database::AngleGrid::parse(&a.alpha, &a.beta)
-        .map_err(err)?
-        .attitudes()
-        .len();
+    let (mut spec, loaded) = tpmc_spec(mesh, alpha, beta, kwargs)?;
+    let attitudes = spec.grid.attitudes().len();
     let mut ranges = Vec::with_capacity(parts.len());
     for (first, end, jsons) in parts {
         let mut sums: Vec<engine::tpmc::BatchSums> = Vec::new();
@@ -780,11 +833,12 @@ fn _tpmc_join(
         }
         ranges.push((first..end, sums));
     }
-    a.batch_sums =
-        Some(engine::tpmc::BatchSums::interleave(ranges, attitudes, a.batches).map_err(err)?);
+    spec.batch_sums = Some(
+        engine::tpmc::BatchSums::interleave(ranges, attitudes, spec.options.batches)
+            .map_err(err)?,
+    );
     let out = run_job(py, move || {
-        let l = loaded_or_load(loaded, &a.mesh)?;
-        engine::cli::tpmc::tpmc_output(&a, &l)
+        engine::jobs::tpmc::TpmcJob::new(spec, loaded.as_deref())?.run(&engine::jobs::Quiet)
     })?;
     tpmc_result(&out)
 }
@@ -834,6 +888,7 @@ fn panels<'py>(
     a.at.quiet = !progress;
     let r = run_job(py, move || {
         engine::cli::visual::attitude_fields(&a.at, "panels", loaded)
+            .map_err(engine::cli::flags::rename)
     })?;
     let d = PyDict::new(py);
     let scalars = |f: &dyn Fn(&engine::aero::PanelField) -> f64| -> Vec<f64> {
@@ -897,10 +952,11 @@ fn panels<'py>(
 }
 
 /// `fmfray srp`: solar radiation pressure coefficients over the sunlight's direction of travel
-/// `sun_alpha` × `sun_beta` \[deg\] (as the sweep's flow angles), with `specular`, `diffuse`
-/// and `material=["NAME:specular=…,diffuse=…", …]`, `shadow`, `solar_flux` \[W/m²\],
-/// `distance_au`; the sweep's columns (`cd` along the light) and the forces \[N\] and moments
-/// \[N·m\] at `P = Φ/c`. The GIL is released while it runs.
+/// `sun_alpha` × `sun_beta` \[deg\] (as the sweep's flow angles; default 0, 0), with
+/// `specular`, `diffuse` (every material) and `materials={"NAME": {"specular": …, "diffuse":
+/// …}}`, `shadow`, `shadow_samples`, `map_res`, `solar_flux` \[W/m²\], `distance_au`, `aref`,
+/// `lref`, `ref_point`; the sweep's columns (`cd` along the light) and the forces \[N\] and
+/// moments \[N·m\] at `P = Φ/c`. The GIL is released while it runs.
 #[pyfunction]
 #[pyo3(signature = (mesh, sun_alpha = None, sun_beta = None, progress = false, **kwargs))]
 fn srp(
@@ -911,19 +967,25 @@ fn srp(
     progress: bool,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyResult_> {
-    let (mut argv, loaded) = command_line("srp", mesh, None, None, kwargs)?;
-    if let Some(a) = sun_alpha {
-        argv.push(format!("--sun-alpha={}", angles(a)?));
-    }
-    if let Some(b) = sun_beta {
-        argv.push(format!("--sun-beta={}", angles(b)?));
-    }
-    let Command::Srp(mut a) = parse(&argv)? else {
-        unreachable!("parsed as srp")
-    };
-    a.quiet = !progress;
+    let mut kw = kw::Kw::new("srp", kwargs)?;
+    refuse_outputs(&mut kw)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut kw)?;
+    let grid = kw::grid(sun_alpha, sun_beta, ("sun_alpha", "sun_beta"), vec![0.0])?;
+    let mut spec = engine::jobs::srp::SrpSpec::new(mesh, grid);
+    spec.reference = kw::reference_inputs(&mut kw)?;
+    spec.specular = kw.f64_or("specular", 0.0)?;
+    spec.diffuse = kw.f64_or("diffuse", 0.0)?;
+    spec.materials = kw::optical_edits(&mut kw)?;
+    spec.shadow = kw.parsed("shadow", spec.shadow)?;
+    spec.shadow_options.samples = kw.usize("shadow_samples")?;
+    spec.shadow_options.map_res = kw
+        .usize("map_res")?
+        .map(|r| r.min(u32::MAX as usize) as u32);
+    spec.solar_flux = kw.f64_or("solar_flux", spec.solar_flux)?;
+    spec.distance_au = kw.f64_or("distance_au", spec.distance_au)?;
+    kw.finish()?;
     let out = run_job(py, move || {
-        engine::cli::srp::srp_output(&a, loaded.as_deref())
+        engine::jobs::srp::SrpJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
     })?;
     result_of(out.csv(), out.json().map_err(err)?, &out.inputs)
 }
@@ -946,7 +1008,9 @@ fn env(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PyResult_
     let Command::Env(a) = parse(&argv)? else {
         unreachable!("parsed as env")
     };
-    let out = run_job(py, move || engine::cli::env::env_output(&a))?;
+    let out = run_job(py, move || {
+        engine::cli::env::env_output(&a).map_err(engine::cli::flags::rename)
+    })?;
     let json = out.json().map_err(err)?;
     let list: serde_json::Value = serde_json::from_str(&json).map_err(err)?;
     result_of(out.csv(), json, &list)
@@ -968,7 +1032,7 @@ fn stability<'py>(
         unreachable!("parsed as stability")
     };
     let out = run_job(py, move || {
-        engine::cli::attitude::stability_output(&a, loaded)
+        engine::cli::attitude::stability_output(&a, loaded).map_err(engine::cli::flags::rename)
     })?;
     py.import("json")?
         .call_method1("loads", (out.doc.to_string(),))
@@ -992,14 +1056,16 @@ fn orbit<'py>(
         unreachable!("parsed as orbit")
     };
     a.quiet = !progress;
-    let out = run_job(py, move || engine::cli::attitude::orbit_output(&a, loaded))?;
+    let out = run_job(py, move || {
+        engine::cli::attitude::orbit_output(&a, loaded).map_err(engine::cli::flags::rename)
+    })?;
     py.import("json")?
         .call_method1("loads", (out.doc().to_string(),))
 }
 
 /// The size of a run, for splitting it into tasks (`fmfray.distributed`): the number of
-/// attitudes of `command` (`sweep` or `tpmc`) over `alpha` × `beta` with the keyword options,
-/// and its TPMC batches (the `batches` option or its default). Nothing is loaded or run.
+/// attitudes of `command` (`sweep` or `tpmc`) over `alpha` × `beta` with the keywords, and its
+/// TPMC batches (the `batches` keyword or its default). Nothing is loaded or run.
 #[pyfunction]
 #[pyo3(signature = (command, alpha = None, beta = None, **kwargs))]
 fn _plan(
@@ -1010,18 +1076,20 @@ fn _plan(
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(usize, usize)> {
     let placeholder = pyo3::types::PyString::new(py, "mesh");
-    let (argv, _) = command_line(command, placeholder.as_any(), alpha, beta, kwargs)?;
-    let (a, b, batches) = match parse(&argv)? {
-        Command::Sweep(a) => (a.alpha, a.beta, 1),
-        Command::Tpmc(a) => (a.alpha, a.beta, a.batches),
-        _ => {
-            return Err(Error::new_err(format!(
-                "no plan for {command}: sweep or tpmc"
-            )))
+    let mesh = placeholder.as_any();
+    match command {
+        "sweep" => {
+            let (s, _) = sweep_spec(mesh, alpha, beta, kwargs)?;
+            Ok((s.grid.attitudes().len(), 1))
         }
-    };
-    let grid = engine::database::AngleGrid::parse(&a, &b).map_err(err)?;
-    Ok((grid.attitudes().len(), batches))
+        "tpmc" => {
+            let (s, _) = tpmc_spec(mesh, alpha, beta, kwargs)?;
+            Ok((s.grid.attitudes().len(), s.options.batches))
+        }
+        _ => Err(Error::new_err(format!(
+            "no plan for {command}: sweep or tpmc"
+        ))),
+    }
 }
 
 /// A smooth aerodynamic table (`fmfray table`): the coefficients over α, β (and one hinge) as
@@ -1144,6 +1212,7 @@ fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMesh>()?;
     m.add_class::<PyResult_>()?;
     m.add_class::<PyTable>()?;
+    m.add_class::<kw::PyHinge>()?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(tpmc, m)?)?;
     m.add_function(wrap_pyfunction!(panels, m)?)?;

@@ -38,7 +38,7 @@ def test_distributed_sweep_equals_the_local_one_bit_for_bit(client):
     # Both workers loaded the file once each and kept it.
     loaded = client.run(lambda: len(fd._MESHES))
     assert sorted(loaded.values()) == [1, 1], loaded
-    with pytest.raises(fmfray.Error, match="--model"):
+    with pytest.raises(fmfray.Error, match="invalid model = nope"):
         fd.sweep(client, path, alpha=0, model="nope")
 
 

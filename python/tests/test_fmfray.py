@@ -2,6 +2,7 @@
 
 import os
 import pathlib
+import re
 import subprocess
 import threading
 import time
@@ -30,7 +31,7 @@ def cli(*args):
     "mesh,opts,cli_opts",
     [
         ("cube.obj", {}, []),
-        ("cubesat_3u_panels.obj", {"ref_point": "-0.05,0,0", "material": ["panel:accommodation=0.8"]},
+        ("cubesat_3u_panels.obj", {"ref_point": (-0.05, 0, 0), "materials": {"panel": {"accommodation": 0.8}}},
          ["--ref-point=-0.05,0,0", "--material", "panel:accommodation=0.8"]),
         ("box_wing.obj", {"shadow": "panel", "model": "cll", "alpha_n": 0.5, "sigma_t": 0.8},
          ["--shadow", "panel", "--model", "cll", "--alpha-n", "0.5", "--sigma-t", "0.8"]),
@@ -83,11 +84,22 @@ def test_bad_inputs_raise_fmfray_error():
     cube = str(MESHES / "cube.obj")
     m = fmfray.Mesh.load(cube)
     cases = [
-        (lambda: fmfray.sweep(cube, alpha=0, speed_ratio=-1), "--speed-ratio"),
-        (lambda: fmfray.sweep(cube, alpha=0, no_such_option=1), "no-such-option"),
+        (lambda: fmfray.sweep(cube, alpha=0, speed_ratio=-1), "invalid speed_ratio = -1"),
+        (lambda: fmfray.sweep(cube, alpha=0, no_such_option=1), "sweep takes no keyword 'no_such_option'"),
         (lambda: fmfray.sweep(m, alpha=0, scale=2.0), "load option"),
         (lambda: fmfray.sweep(cube, alpha=[]), "angles"),
-        (lambda: fmfray.sweep(cube, alpha=0, out="x.csv"), "--out"),
+        (lambda: fmfray.sweep(cube, alpha=0, out="x.csv"), "out is not taken here"),
+        # Typed values, each error naming its keyword and what it takes.
+        (lambda: fmfray.sweep(cube, alpha=0, ref_point=(0.1, 0)), "invalid ref_point = (0.1, 0): three finite"),
+        (lambda: fmfray.sweep(cube, alpha=0, t_inf="hot"), "invalid t_inf = 'hot': a number"),
+        (lambda: fmfray.sweep(cube, alpha=0, t_wall=-5), "invalid t_wall = -5: a wall temperature > 0 K"),
+        (lambda: fmfray.sweep(cube, alpha=0, materials={"solar": {"accommodation": 0.9}}),
+         "invalid materials = solar: a material of the mesh: default"),
+        (lambda: fmfray.sweep(cube, alpha=0, altitude_km=[]), "invalid altitude_km"),
+        (lambda: fmfray.sweep(cube, alpha=0, date="2024-01-01"), "invalid date = 2024-01-01: `altitude_km` as well"),
+        (lambda: fmfray.sweep(cube, alpha=0, shadow="rays"), "invalid shadow = rays"),
+        (lambda: fmfray.sweep(cube, alpha=0, material=["default:accommodation=0.5"]), "materials="),
+        (lambda: fmfray.sweep(cube, alpha=200), "invalid alpha = 200: angles within ±180°"),
         (lambda: fmfray.sweep(str(MESHES / "missing.obj"), alpha=0), "missing.obj"),
         (lambda: fmfray.Mesh.from_arrays(np.array([[0.0, 0, 0], [1, 0, 0], [np.nan, 1, 0]]), [[0, 1, 2]]),
          "non-finite"),
@@ -96,7 +108,7 @@ def test_bad_inputs_raise_fmfray_error():
         (lambda: fmfray.Mesh.from_arrays(np.eye(3), [[0, 1, 2]], ["a", "b"]), "materials"),
     ]
     for call, needle in cases:
-        with pytest.raises(fmfray.Error, match=needle.replace("(", r"\(")):
+        with pytest.raises(fmfray.Error, match=re.escape(needle)):
             call()
     assert issubclass(fmfray.Error, ValueError)
 
@@ -268,7 +280,7 @@ def test_ctrl_c_stops_a_long_call_between_attitudes():
 def test_srp_equals_the_command_line_bit_for_bit():
     path = str(MESHES / "box_wing.obj")
     r = fmfray.srp(path, sun_alpha=[-60, 0, 45], sun_beta=[0, 30], diffuse=0.2, shadow="raycast",
-                   material=["array:specular=0.05,diffuse=0.15"])
+                   materials={"array": {"specular": 0.05, "diffuse": 0.15}})
     text = cli("srp", path, "--sun-alpha=-60,0,45", "--sun-beta", "0,30", "--diffuse", "0.2",
                "--shadow", "raycast", "--material", "array:specular=0.05,diffuse=0.15", "-q")
     assert r.to_csv() == text
@@ -276,6 +288,8 @@ def test_srp_equals_the_command_line_bit_for_bit():
     assert np.all(r["cd"] > 0) and r.inputs["pressure_pa"] == pytest.approx(1361 / 299792458, rel=1e-15)
     with pytest.raises(fmfray.Error, match="at most 1"):
         fmfray.srp(path, specular=0.8, diffuse=0.5)
+    with pytest.raises(fmfray.Error, match="invalid sun_alpha = 200"):
+        fmfray.srp(path, sun_alpha=200)
 
 
 def test_a_sweep_over_altitude_equals_the_command_line():
@@ -292,11 +306,18 @@ def test_a_sweep_over_altitude_equals_the_command_line():
 def test_hinge_angles_and_orbit_equal_the_command_line():
     path = str(MESHES / "box_wing.obj")
     wing = "w=array@y>0:axis=0,1,0:point=0,0,0"
-    r = fmfray.sweep(path, alpha=[0, 10], hinge=[wing], hinge_angles=["w=0,30"], backend="cpu")
+    hinge = fmfray.Hinge("w", material="array", side="y>0", axis=(0, 1, 0), point=np.zeros(3),
+                         angles=[0, 30])
+    r = fmfray.sweep(path, alpha=[0, 10], hinges=[hinge], backend="cpu")
     text = cli("sweep", path, "--alpha", "0,10", "--hinge", wing, "--hinge-angles", "w=0,30",
                "--backend", "cpu", "-q")
     assert r.to_csv() == text
     assert r.columns[0] == "w_deg" and np.array_equal(r["w_deg"], [0.0, 0.0, 30.0, 30.0])
+    with pytest.raises(fmfray.Error, match="no material 'solar' in the mesh"):
+        fmfray.sweep(path, hinges=[fmfray.Hinge("w", material="solar", axis=(0, 1, 0), point=(0, 0, 0),
+                                                angles=[0])])
+    with pytest.raises(fmfray.Error, match="invalid side"):
+        fmfray.Hinge("w", material="array", side="y>1", axis=(0, 1, 0), point=(0, 0, 0), angles=[0])
     opts = dict(cog="0.1,0,0", altitude_km=300, inclination=51.6, date="2024-06-21T12:00:00Z",
                 ltan=10.5, track=["array@y>0:axis=0,1,0:point=0,0,0",
                                   "array@y<0:axis=0,1,0:point=0,0,0:sense=-1"],

@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 class Error(ValueError):
-    """An input fmfray refuses; the message is the command line's."""
+    """An input fmfray refuses: the message names the keyword and what it takes."""
 
 class Mesh:
     """A checked triangle mesh: vertices [m] in the mesh frame, CCW triangles, materials."""
@@ -63,19 +63,58 @@ class Result:
     def panel_method(self) -> dict[str, npt.NDArray[np.float64]] | None:
         """TPMC: the panel method's columns at the same attitudes; None for a sweep."""
 
-def sweep(mesh: Mesh | str | PathLike[str], alpha: float | str | npt.ArrayLike | None = None,
-          beta: float | str | npt.ArrayLike | None = None, progress: bool = False,
-          **options: Any) -> Result:
-    """`fmfray sweep`: every option of the command line as a keyword (`_` for `-`), the same
-    defaults and checks; angles [deg] as numbers, sequences/arrays or 'start:end:step'. The GIL
-    is released while it runs."""
+Angles = float | str | npt.ArrayLike
+"""Degrees: a number, a sequence or array of numbers, or a 'start:end:step' string."""
+Vec3 = tuple[float, float, float] | Sequence[float] | npt.ArrayLike
+"""Three numbers (x, y, z)."""
 
-def tpmc(mesh: Mesh | str | PathLike[str], alpha: float | str | npt.ArrayLike | None = None,
-         beta: float | str | npt.ArrayLike | None = None, progress: bool = False,
-         **options: Any) -> Result:
-    """`fmfray tpmc`: the sweep's columns plus 1σ errors, particles, rays, multi_hit_frac; the
-    same numbers as the command line for the same inputs (streams keyed by seed, attitude,
-    particle). The GIL is released while it runs."""
+class Hinge:
+    """A hinged part as a database dimension: the panels of `material` (those whose centroid is
+    on `side` of the origin, e.g. "y>0", when given) turned by `sense`·θ about `axis` through
+    `point` (mesh frame, m) for each θ of `angles` [deg]; the database gains `NAME_deg`."""
+
+    def __init__(self, name: str, *, material: str, axis: Vec3, point: Vec3, angles: Angles,
+                 side: str | None = None, sense: float = 1.0) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def angles(self) -> list[float]: ...
+
+def sweep(mesh: Mesh | str | PathLike[str], alpha: Angles | None = None,
+          beta: Angles | None = None, progress: bool = False, *,
+          model: str = "sentman", gas: str = "O", speed_ratio: float | None = None,
+          velocity: float | None = None, molar_mass: float | None = None, t_inf: float = 1000.0,
+          t_wall: float = 300.0, accommodation: float = 1.0, sigma_n: float = 1.0,
+          sigma_t: float = 1.0, alpha_n: float = 1.0, nu: float = 1.0, phi0: float = 0.0,
+          tr_convention: str = "koppenwallner",
+          materials: dict[str, dict[str, float]] | None = None,
+          aref: float | None = None, lref: float | None = None, ref_point: Vec3 | None = None,
+          altitude_km: float | npt.ArrayLike | None = None, activity: str | None = None,
+          date: str | None = None, lat: float = 0.0, lon: float = 0.0, f107: float | None = None,
+          f107a: float | None = None, ap: float | None = None, inclination: float | None = None,
+          arg_latitude: float = 0.0, species: str = "mean", accommodation_model: str = "constant",
+          surface_mass: float = 65.0, ks: float = 2.4, hinges: Sequence[Hinge] | None = None,
+          shadow: str = "none", shadow_samples: int | None = None, map_res: int | None = None,
+          backend: str = "auto", shard: str | tuple[int, int] | None = None,
+          scale: float = 1.0, flip_normals: bool = False, drop_degenerate: bool = False,
+          drop_duplicates: bool = False, lenient: bool = False) -> Result:
+    """`fmfray sweep` on the library's typed job: α × β [deg] (default −30:30:5 × 0); the flow
+    (`model`, `speed_ratio` or `velocity` [m/s] with `molar_mass` [g/mol], `t_inf`, `t_wall` [K],
+    accommodations, Schamberg's `nu` and `phi0` [deg], per-material
+    `materials={"array": {"accommodation": 0.9}}`), the reference (`aref` [m²], `lref` [m],
+    `ref_point` [m, mesh frame]), the atmosphere (`altitude_km` [km], a number or an array: a
+    database dimension), `hinges`, `shadow`, `backend`, `shard=(k, n)`; load options only with
+    a path. Errors name the keyword. The numbers are the command line's, bit for bit; the GIL is
+    released while it runs."""
+
+def tpmc(mesh: Mesh | str | PathLike[str], alpha: Angles | None = None,
+         beta: Angles | None = None, progress: bool = False, *, particles: int = ...,
+         seed: int = 1, max_bounces: int = 100, batches: int = 64, injection: str = "tight",
+         shadow: str = "raycast", **sweep_keywords: Any) -> Result:
+    """`fmfray tpmc` on the library's typed job: the sweep's keywords (α default 0) plus the
+    particles; the sweep's columns plus 1σ errors, particles, rays, multi_hit_frac, and
+    `.panel_method` beside them. The same numbers as the command line for the same inputs
+    (streams keyed by seed, attitude, particle). The GIL is released while it runs."""
 
 def panels(mesh: Mesh | str | PathLike[str], alpha: float | None = None, beta: float | None = None,
            progress: bool = False, **options: Any) -> dict[str, npt.NDArray[Any]]:
@@ -90,13 +129,19 @@ def env(**options: Any) -> Result:
     command line's options; columns as --format csv (rho_kg_m3 [kg/m³], t_k [K], s, q_pa [Pa],
     kn, n_<species>_m3 [1/m³], s_<species>); `.inputs` is --format json's list."""
 
-def srp(mesh: Mesh | str | PathLike[str], sun_alpha: float | str | npt.ArrayLike | None = None,
-        sun_beta: float | str | npt.ArrayLike | None = None, progress: bool = False,
-        **options: Any) -> Result:
-    """`fmfray srp`: solar radiation pressure over the sunlight's direction of travel [deg] (the
-    sweep's flow angles); `specular`, `diffuse`, `material=["NAME:specular=…,diffuse=…"]`,
-    `shadow`, `solar_flux` [W/m²], `distance_au`; the sweep's columns (cd along the light) and
-    fd_n … mz_nm [N, N·m] at P = Φ/c."""
+def srp(mesh: Mesh | str | PathLike[str], sun_alpha: Angles | None = None,
+        sun_beta: Angles | None = None, progress: bool = False, *, specular: float = 0.0,
+        diffuse: float = 0.0, materials: dict[str, dict[str, float]] | None = None,
+        shadow: str = "none", shadow_samples: int | None = None, map_res: int | None = None,
+        solar_flux: float = 1361.0, distance_au: float = 1.0, aref: float | None = None,
+        lref: float | None = None, ref_point: Vec3 | None = None, scale: float = 1.0,
+        flip_normals: bool = False, drop_degenerate: bool = False,
+        drop_duplicates: bool = False, lenient: bool = False) -> Result:
+    """`fmfray srp` on the library's typed job: solar radiation pressure over the sunlight's
+    direction of travel [deg] (the sweep's flow angles); reflectivities `specular`, `diffuse`
+    and `materials={"array": {"specular": 0.05, "diffuse": 0.15}}`, `solar_flux` [W/m²],
+    `distance_au` [AU]; the sweep's columns (cd along the light) and fd_n … mz_nm [N, N·m] at
+    P = Φ/c."""
 
 def stability(mesh: Mesh | str | PathLike[str], **options: Any) -> dict[str, Any]:
     """`fmfray stability`: --format json's document (trim [deg], derivatives [1/rad], stiffness,

@@ -1,0 +1,564 @@
+//! Python keyword arguments → the library's typed jobs (`engine::jobs`): numbers, sequences and
+//! NumPy arrays, dicts, [`PyHinge`] objects and enum names as strings; no command line, no
+//! parser of flags. Each keyword is taken once; one that no job field takes is an error that
+//! lists the keywords there are. Errors are `fmfray.Error` naming the keyword.
+
+use crate::{err, Error, PyMesh};
+use engine::database::AngleGrid;
+use engine::gsi::SurfaceParams;
+use engine::jobs::atmosphere::Atmosphere;
+use engine::jobs::setup::{
+    DriveInput, FlowInputs, HingeInput, LoadedMesh, MaterialEdit, MeshInput, ReferenceInputs, Side,
+    StreamInput,
+};
+use engine::mesh::LoadOptions;
+use glam::DVec3;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// A hinged part as a database dimension: `Hinge("wing", material="array", axis=(0, 1, 0),
+/// point=(0, 0, 0), angles=[0, 30, 60], side="y>0", sense=1)` — the panels of `material` (only
+/// those whose centroid is on `side` of the origin, when given) turned by `sense · θ` about
+/// `axis` through `point` (mesh frame, metres) for each `θ` of `angles` \[deg\]. The database
+/// gains the column `NAME_deg`.
+#[pyclass(name = "Hinge", module = "fmfray", frozen)]
+#[derive(Clone)]
+pub struct PyHinge {
+    pub(crate) input: HingeInput,
+}
+
+#[pymethods]
+impl PyHinge {
+    #[new]
+    #[pyo3(signature = (name, *, material, axis, point, angles, side = None, sense = 1.0))]
+    fn new(
+        name: String,
+        material: String,
+        axis: &Bound<'_, PyAny>,
+        point: &Bound<'_, PyAny>,
+        angles: &Bound<'_, PyAny>,
+        side: Option<String>,
+        sense: f64,
+    ) -> PyResult<Self> {
+        let side = match side.as_deref() {
+            None => None,
+            Some(s) => {
+                let b = s.as_bytes();
+                if b.len() != 3 || !b"xyz".contains(&b[0]) || !b"<>".contains(&b[1]) || b[2] != b'0'
+                {
+                    return Err(Error::new_err(format!(
+                        "invalid side = {s:?}: one of x>0, x<0, y>0, y<0, z>0, z<0"
+                    )));
+                }
+                Some(Side {
+                    axis: (b[0] - b'x') as usize,
+                    positive: b[1] == b'>',
+                })
+            }
+        };
+        if sense != 1.0 && sense != -1.0 {
+            return Err(Error::new_err(format!("invalid sense = {sense}: 1 or -1")));
+        }
+        Ok(Self {
+            input: HingeInput {
+                name,
+                drive: DriveInput {
+                    material,
+                    side,
+                    axis: vec3("axis", axis)?,
+                    point: vec3("point", point)?,
+                    sense,
+                },
+                angles_deg: angle_list("angles", angles)?,
+            },
+        })
+    }
+
+    /// The hinge's name (its column is `NAME_deg`).
+    #[getter]
+    fn name(&self) -> String {
+        self.input.name.clone()
+    }
+
+    /// The angles \[deg\].
+    #[getter]
+    fn angles(&self) -> Vec<f64> {
+        self.input.angles_deg.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Hinge({:?}, {}, angles={:?})",
+            self.input.name, self.input.drive, self.input.angles_deg
+        )
+    }
+}
+
+/// Three finite numbers from a sequence or array.
+pub fn vec3(name: &str, v: &Bound<'_, PyAny>) -> PyResult<DVec3> {
+    let xs: Vec<f64> = if v.is_instance_of::<PyString>() {
+        Vec::new()
+    } else {
+        v.try_iter()
+            .and_then(|it| it.map(|x| x?.extract::<f64>()).collect())
+            .unwrap_or_default()
+    };
+    match xs.as_slice() {
+        [x, y, z] if xs.iter().all(|x| x.is_finite()) => Ok(DVec3::new(*x, *y, *z)),
+        _ => Err(Error::new_err(format!(
+            "invalid {name} = {}: three finite numbers (x, y, z), a tuple or an array",
+            v.repr()?
+        ))),
+    }
+}
+
+/// Angles \[deg\]: a number, a sequence or array of numbers, or a `"start:end:step"` range.
+pub fn angle_list(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(s) = v.extract::<String>() {
+        return engine::database::parse_angles(name, &s).map_err(err);
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(vec![x]);
+    }
+    let list = v.try_iter().and_then(|it| {
+        it.map(|x| x?.extract::<f64>())
+            .collect::<PyResult<Vec<f64>>>()
+    });
+    match list {
+        Ok(xs) if !xs.is_empty() => Ok(xs),
+        _ => Err(Error::new_err(format!(
+            "invalid {name} = {}: angles in degrees, a number, a non-empty sequence or array of numbers, or a 'start:end:step' string",
+            v.repr()?
+        ))),
+    }
+}
+
+/// The keyword arguments of one call, taken one by one.
+pub struct Kw<'py> {
+    dict: Option<Bound<'py, PyDict>>,
+    taken: Vec<&'static str>,
+    command: &'static str,
+}
+
+impl<'py> Kw<'py> {
+    /// The keywords of `command`'s call.
+    pub fn new(command: &'static str, kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Self> {
+        Ok(Self {
+            dict: kwargs.map(|d| d.copy()).transpose()?,
+            taken: Vec::new(),
+            command,
+        })
+    }
+
+    /// Takes `name` (`None` also when given as `None`).
+    pub fn take(&mut self, name: &'static str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.taken.push(name);
+        let Some(d) = &self.dict else {
+            return Ok(None);
+        };
+        let v = d.get_item(name)?;
+        if v.is_some() {
+            d.del_item(name)?;
+        }
+        Ok(v.filter(|v| !v.is_none()))
+    }
+
+    fn typed<T: for<'a> FromPyObject<'a, 'py>>(
+        &mut self,
+        name: &'static str,
+        what: &str,
+    ) -> PyResult<Option<T>> {
+        match self.take(name)? {
+            None => Ok(None),
+            Some(v) => v.extract::<T>().map(Some).map_err(|_| {
+                Error::new_err(format!(
+                    "invalid {name} = {}: {what}",
+                    v.repr().map(|r| r.to_string()).unwrap_or_default()
+                ))
+            }),
+        }
+    }
+
+    /// A number.
+    pub fn f64(&mut self, name: &'static str) -> PyResult<Option<f64>> {
+        self.typed(name, "a number")
+    }
+
+    /// A number, or `default`.
+    pub fn f64_or(&mut self, name: &'static str, default: f64) -> PyResult<f64> {
+        Ok(self.f64(name)?.unwrap_or(default))
+    }
+
+    /// A whole number ≥ 0 (a seed).
+    pub fn typed_u64(&mut self, name: &'static str) -> PyResult<Option<u64>> {
+        self.typed(name, "a whole number ≥ 0")
+    }
+
+    /// A whole number ≥ 0.
+    pub fn usize(&mut self, name: &'static str) -> PyResult<Option<usize>> {
+        self.typed(name, "a whole number ≥ 0")
+    }
+
+    /// A string.
+    pub fn string(&mut self, name: &'static str) -> PyResult<Option<String>> {
+        self.typed(name, "a string")
+    }
+
+    /// `True` or `False`.
+    pub fn flag(&mut self, name: &'static str) -> PyResult<bool> {
+        Ok(self.typed::<bool>(name, "True or False")?.unwrap_or(false))
+    }
+
+    /// A parsed enum name (`"cll"`, `"raycast"`), or `default`.
+    pub fn parsed<T: std::str::FromStr<Err = engine::error::Error>>(
+        &mut self,
+        name: &'static str,
+        default: T,
+    ) -> PyResult<T> {
+        match self.string(name)? {
+            None => Ok(default),
+            Some(s) => s.parse().map_err(err),
+        }
+    }
+
+    /// Three numbers.
+    pub fn vec3(&mut self, name: &'static str) -> PyResult<Option<DVec3>> {
+        self.take(name)?.map(|v| vec3(name, &v)).transpose()
+    }
+
+    /// Refuses `names` with `why` (options of the command line that a call does not take).
+    pub fn refuse(&mut self, names: &[&'static str], why: &str) -> PyResult<()> {
+        for n in names {
+            if self.take(n)?.is_some() {
+                return Err(Error::new_err(format!("{n} is not taken here: {why}")));
+            }
+        }
+        self.taken.retain(|t| !names.contains(t));
+        Ok(())
+    }
+
+    /// Every keyword taken: one left is not a keyword of this call.
+    pub fn finish(self) -> PyResult<()> {
+        let Some(d) = self.dict else {
+            return Ok(());
+        };
+        if let Some((k, _)) = d.iter().next() {
+            let mut names = self.taken.clone();
+            names.sort_unstable();
+            names.dedup();
+            return Err(Error::new_err(format!(
+                "{} takes no keyword {}: it takes {}",
+                self.command,
+                k.repr()?,
+                names.join(", ")
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The mesh of a call: a `Mesh` (its load options were given to `Mesh.load`), or a path with
+/// the load keywords `scale`, `flip_normals`, `drop_degenerate`, `drop_duplicates`, `lenient`.
+pub fn mesh_input(
+    mesh: &Bound<'_, PyAny>,
+    kw: &mut Kw<'_>,
+) -> PyResult<(MeshInput, Option<Arc<LoadedMesh>>)> {
+    const LOAD: [&str; 5] = [
+        "scale",
+        "flip_normals",
+        "drop_degenerate",
+        "drop_duplicates",
+        "lenient",
+    ];
+    if let Ok(m) = mesh.cast::<PyMesh>() {
+        let m = m.get();
+        kw.refuse(
+            &LOAD,
+            "it is a load option: give it to Mesh.load or Mesh.from_arrays, or pass a path",
+        )?;
+        return Ok((
+            MeshInput {
+                path: m.path.clone(),
+                options: m.loaded.options,
+            },
+            Some(m.loaded.clone()),
+        ));
+    }
+    let path: PathBuf = mesh.extract().map_err(|_| {
+        Error::new_err(format!(
+            "invalid mesh = {}: a fmfray.Mesh or a path to a mesh file",
+            mesh.repr().map(|r| r.to_string()).unwrap_or_default()
+        ))
+    })?;
+    let options = LoadOptions {
+        scale: kw.f64_or("scale", 1.0)?,
+        flip_normals: kw.flag("flip_normals")?,
+        drop_degenerate: kw.flag("drop_degenerate")?,
+        drop_duplicates: kw.flag("drop_duplicates")?,
+        lenient: kw.flag("lenient")?,
+    };
+    Ok((MeshInput { path, options }, None))
+}
+
+/// The gas and surfaces: `model`, `gas`, `speed_ratio` or `velocity` (with `molar_mass`),
+/// `t_inf` \[K\], `t_wall` \[K\], `accommodation`, `sigma_n`, `sigma_t`, `alpha_n`, `nu`,
+/// `phi0` \[deg\], `tr_convention`, and `materials={"NAME": {"accommodation": 0.9, …}}`.
+pub fn flow_inputs(kw: &mut Kw<'_>) -> PyResult<FlowInputs> {
+    let d = FlowInputs::default();
+    let model = kw.parsed("model", d.model)?;
+    let gas = kw.parsed("gas", d.gas)?;
+    let speed_ratio = kw.f64("speed_ratio")?;
+    let velocity = kw.f64("velocity")?;
+    let molar_mass = kw.f64("molar_mass")?;
+    let stream =
+        match (speed_ratio, velocity) {
+            (Some(_), Some(_)) => return Err(Error::new_err(
+                "speed_ratio and velocity: give one (the speed ratio, or the speed with its gas)",
+            )),
+            (Some(s), None) => StreamInput::SpeedRatio(s),
+            (None, Some(v)) => StreamInput::Velocity {
+                speed: v,
+                molar_mass,
+            },
+            (None, None) if molar_mass.is_some() => return Err(Error::new_err(
+                "molar_mass is taken with velocity (a speed ratio already holds the gas's mass)",
+            )),
+            (None, None) => StreamInput::Default,
+        };
+    let base = SurfaceParams::default();
+    let tr_convention = match kw.string("tr_convention")?.as_deref() {
+        None | Some("koppenwallner") => engine::gsi::TrConvention::Koppenwallner,
+        Some("moe") => engine::gsi::TrConvention::Moe,
+        Some(other) => {
+            return Err(Error::new_err(format!(
+                "invalid tr_convention = {other:?}: koppenwallner or moe"
+            )))
+        }
+    };
+    let surface = SurfaceParams {
+        wall_temperature: kw.f64_or("t_wall", base.wall_temperature)?,
+        accommodation: kw.f64_or("accommodation", base.accommodation)?,
+        sigma_n: kw.f64_or("sigma_n", base.sigma_n)?,
+        sigma_t: kw.f64_or("sigma_t", base.sigma_t)?,
+        alpha_n: kw.f64_or("alpha_n", base.alpha_n)?,
+        tr_convention,
+        nu: kw.f64_or("nu", base.nu)?,
+        phi0: kw.f64_or("phi0", 0.0)?.to_radians(),
+    };
+    let materials = match kw.take("materials")? {
+        None => Vec::new(),
+        Some(v) => material_edits(&v)?,
+    };
+    kw.refuse(
+        &["material"],
+        "give materials={\"NAME\": {\"accommodation\": 0.9, …}} (a dict per material)",
+    )?;
+    Ok(FlowInputs {
+        model,
+        gas,
+        stream,
+        t_inf: kw.f64_or("t_inf", d.t_inf)?,
+        surface,
+        materials,
+    })
+}
+
+/// `{"NAME": {"key": number, …}, …}` as `(name, [(key, value)])` in the dict's order;
+/// `example` shows the form in errors.
+fn per_material(
+    v: &Bound<'_, PyAny>,
+    example: &str,
+) -> PyResult<Vec<(String, Vec<(String, f64)>)>> {
+    let d = v
+        .cast::<PyDict>()
+        .map_err(|_| Error::new_err(format!("invalid materials: a dict {example}")))?;
+    let mut out = Vec::new();
+    for (name, props) in d.iter() {
+        let material: String = name.extract()?;
+        let props = props.cast::<PyDict>().map_err(|_| {
+            Error::new_err(format!("invalid materials[{material:?}]: a dict {example}"))
+        })?;
+        let mut values = Vec::new();
+        for (k, x) in props.iter() {
+            let key: String = k.extract()?;
+            let x: f64 = x.extract().map_err(|_| {
+                Error::new_err(format!(
+                    "invalid materials[{material:?}][{key:?}]: a number"
+                ))
+            })?;
+            values.push((key, x));
+        }
+        out.push((material, values));
+    }
+    Ok(out)
+}
+
+/// `{"NAME": {"accommodation": 0.9, "t_wall": 350, "phi0": 5 (deg), …}}`.
+fn material_edits(v: &Bound<'_, PyAny>) -> PyResult<Vec<MaterialEdit>> {
+    let mut out = Vec::new();
+    for (material, values) in per_material(v, "{\"NAME\": {\"accommodation\": 0.9, …}}")? {
+        let mut e = MaterialEdit {
+            material: material.clone(),
+            ..Default::default()
+        };
+        for (key, x) in values {
+            let slot = match key.as_str() {
+                "accommodation" => &mut e.accommodation,
+                "sigma_n" => &mut e.sigma_n,
+                "sigma_t" => &mut e.sigma_t,
+                "alpha_n" => &mut e.alpha_n,
+                "t_wall" => &mut e.t_wall,
+                "nu" => &mut e.nu,
+                "phi0" => {
+                    e.phi0 = Some(x.to_radians());
+                    continue;
+                }
+                other => {
+                    return Err(Error::new_err(format!(
+                        "invalid materials[{material:?}]: keys accommodation, sigma_n, sigma_t, alpha_n, t_wall, nu, phi0 (not {other:?})"
+                    )))
+                }
+            };
+            *slot = Some(x);
+        }
+        out.push(e);
+    }
+    Ok(out)
+}
+
+/// `aref` \[m²\], `lref` \[m\], `ref_point` (x, y, z) \[m\], mesh frame.
+pub fn reference_inputs(kw: &mut Kw<'_>) -> PyResult<ReferenceInputs> {
+    Ok(ReferenceInputs {
+        area: kw.f64("aref")?,
+        length: kw.f64("lref")?,
+        point: kw.vec3("ref_point")?,
+    })
+}
+
+/// The atmosphere: `altitude_km` (a number, or a sequence/array: a database dimension),
+/// `activity`, `date`, `lat`, `lon` \[deg\], `f107`, `f107a`, `ap`, `inclination`,
+/// `arg_latitude` \[deg\], `species`, `accommodation_model`, `surface_mass` \[g/mol\], `ks`.
+pub fn atmosphere(kw: &mut Kw<'_>) -> PyResult<Atmosphere> {
+    let d = Atmosphere::default();
+    let altitudes_km = match kw.take("altitude_km")? {
+        None => Vec::new(),
+        Some(v) => match v.extract::<f64>() {
+            Ok(h) => vec![h],
+            Err(_) => v
+                .try_iter()
+                .and_then(|it| it.map(|x| x?.extract::<f64>()).collect::<PyResult<Vec<f64>>>())
+                .ok()
+                .filter(|hs| !hs.is_empty())
+                .ok_or_else(|| {
+                    Error::new_err(format!(
+                        "invalid altitude_km = {}: a number, or a non-empty sequence or array of numbers [km]",
+                        v.repr().map(|r| r.to_string()).unwrap_or_default()
+                    ))
+                })?,
+        },
+    };
+    Ok(Atmosphere {
+        altitudes_km,
+        date: kw.string("date")?,
+        lat: kw.f64_or("lat", d.lat)?,
+        lon: kw.f64_or("lon", d.lon)?,
+        activity: kw
+            .string("activity")?
+            .map(|s| s.parse())
+            .transpose()
+            .map_err(err)?,
+        f107: kw.f64("f107")?,
+        f107a: kw.f64("f107a")?,
+        ap: kw.f64("ap")?,
+        inclination: kw.f64("inclination")?,
+        arg_latitude: kw.f64_or("arg_latitude", d.arg_latitude)?,
+        species: kw.parsed("species", d.species)?,
+        accommodation_model: kw.parsed("accommodation_model", d.accommodation_model)?,
+        surface_mass: kw.f64_or("surface_mass", d.surface_mass)?,
+        ks: kw.f64_or("ks", d.ks)?,
+    })
+}
+
+/// `hinges=[Hinge(…), …]`.
+pub fn hinges(kw: &mut Kw<'_>) -> PyResult<Vec<HingeInput>> {
+    kw.refuse(
+        &["hinge", "hinge_angles"],
+        "give hinges=[fmfray.Hinge(\"wing\", material=…, axis=…, point=…, angles=…)]",
+    )?;
+    let Some(v) = kw.take("hinges")? else {
+        return Ok(Vec::new());
+    };
+    let items: Vec<Bound<'_, PyAny>> = v
+        .try_iter()
+        .and_then(|it| it.collect::<PyResult<Vec<_>>>())
+        .map_err(|_| Error::new_err("invalid hinges: a list of fmfray.Hinge"))?;
+    items
+        .iter()
+        .map(|h| {
+            h.cast::<PyHinge>()
+                .map(|h| h.get().input.clone())
+                .map_err(|_| Error::new_err("invalid hinges: a list of fmfray.Hinge"))
+        })
+        .collect()
+}
+
+/// `shard`: `"K/N"` or `(K, N)`.
+pub fn shard(kw: &mut Kw<'_>) -> PyResult<Option<engine::jobs::grid::Shard>> {
+    let Some(v) = kw.take("shard")? else {
+        return Ok(None);
+    };
+    if let Ok(s) = v.extract::<String>() {
+        return s.parse().map(Some).map_err(err);
+    }
+    let (k, n): (usize, usize) = v
+        .extract()
+        .map_err(|_| Error::new_err("invalid shard: \"K/N\" or (K, N), 1 ≤ K ≤ N"))?;
+    Ok(Some(engine::jobs::grid::Shard { k, n }))
+}
+
+/// The α/β grid of a call \[deg\] (`names` for its errors; defaults: α `default_alpha`, β 0).
+pub fn grid(
+    alpha: Option<&Bound<'_, PyAny>>,
+    beta: Option<&Bound<'_, PyAny>>,
+    names: (&str, &str),
+    default_alpha: Vec<f64>,
+) -> PyResult<AngleGrid> {
+    let a = alpha.map(|a| angle_list(names.0, a)).transpose()?;
+    let b = beta.map(|b| angle_list(names.1, b)).transpose()?;
+    AngleGrid::new(a.unwrap_or(default_alpha), b.unwrap_or(vec![0.0]))
+        .map_err(|e| err(e.renamed(|name| name.replace("alpha", names.0).replace("beta", names.1))))
+}
+
+/// `materials={"NAME": {"specular": 0.05, "diffuse": 0.15}}` of `srp`.
+pub fn optical_edits(kw: &mut Kw<'_>) -> PyResult<Vec<engine::jobs::srp::OpticalEdit>> {
+    kw.refuse(
+        &["material"],
+        "give materials={\"NAME\": {\"specular\": …, \"diffuse\": …}} (a dict per material)",
+    )?;
+    let Some(v) = kw.take("materials")? else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for (material, values) in per_material(&v, "{\"NAME\": {\"specular\": …, \"diffuse\": …}}")?
+    {
+        let mut e = engine::jobs::srp::OpticalEdit {
+            material: material.clone(),
+            ..Default::default()
+        };
+        for (key, x) in values {
+            match key.as_str() {
+                "specular" => e.specular = Some(x),
+                "diffuse" => e.diffuse = Some(x),
+                other => {
+                    return Err(Error::new_err(format!(
+                        "invalid materials[{material:?}]: keys specular and diffuse (not {other:?})"
+                    )))
+                }
+            }
+        }
+        out.push(e);
+    }
+    Ok(out)
+}
