@@ -48,9 +48,13 @@ fn mask_times(v: &mut serde_json::Value) {
 /// its times masked (the document re-printed the way fmfray prints it).
 fn comparable(path: &Path, out: &Path) -> Vec<u8> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The checkout as given and as resolved (the JSON variant names its mesh by the resolved
+    // path): a clone reached through a link masks the same.
+    let real_root = root.canonicalize().unwrap();
     let text = std::fs::read_to_string(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .replace(&out.display().to_string(), "$OUT")
+        .replace(&real_root.display().to_string(), "$ROOT")
         .replace(&root.display().to_string(), "$ROOT");
     if path.extension().is_some_and(|e| e == "json") {
         let mut v: serde_json::Value = serde_json::from_str(&text)
