@@ -365,12 +365,12 @@ pub fn flow_inputs(kw: &mut Kw<'_>) -> PyResult<FlowInputs> {
     })
 }
 
+/// One material's keyed numbers, in the dict's order.
+type Keyed = (String, Vec<(String, f64)>);
+
 /// `{"NAME": {"key": number, …}, …}` as `(name, [(key, value)])` in the dict's order;
 /// `example` shows the form in errors.
-fn per_material(
-    v: &Bound<'_, PyAny>,
-    example: &str,
-) -> PyResult<Vec<(String, Vec<(String, f64)>)>> {
+fn per_material(v: &Bound<'_, PyAny>, example: &str) -> PyResult<Vec<Keyed>> {
     let d = v
         .cast::<PyDict>()
         .map_err(|_| Error::new_err(format!("invalid materials: a dict {example}")))?;
@@ -437,29 +437,37 @@ pub fn reference_inputs(kw: &mut Kw<'_>) -> PyResult<ReferenceInputs> {
     })
 }
 
-/// The atmosphere: `altitude_km` (a number, or a sequence/array: a database dimension),
-/// `activity`, `date`, `lat`, `lon` \[deg\], `f107`, `f107a`, `ap`, `inclination`,
-/// `arg_latitude` \[deg\], `species`, `accommodation_model`, `surface_mass` \[g/mol\], `ks`.
-pub fn atmosphere(kw: &mut Kw<'_>) -> PyResult<Atmosphere> {
+/// Altitudes \[km\]: a number, a non-empty sequence or array of numbers, or `"start:end:step"`.
+pub fn altitudes(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(s) = v.extract::<String>() {
+        return engine::database::parse_range(name, &s).map_err(err);
+    }
+    if let Ok(h) = v.extract::<f64>() {
+        return Ok(vec![h]);
+    }
+    v.try_iter()
+        .and_then(|it| it.map(|x| x?.extract::<f64>()).collect::<PyResult<Vec<f64>>>())
+        .ok()
+        .filter(|hs| !hs.is_empty())
+        .ok_or_else(|| {
+            Error::new_err(format!(
+                "invalid {name} = {}: a number, a non-empty sequence or array of numbers, or 'start:end:step' [km]",
+                v.repr().map(|r| r.to_string()).unwrap_or_default()
+            ))
+        })
+}
+
+/// The atmosphere: `altitude_km` (a number, a sequence/array or `"start:end:step"`: several
+/// are a database dimension), `activity`, `date`, `lat`, `lon` \[deg\], `f107`, `f107a`, `ap`,
+/// `inclination`, `arg_latitude` \[deg\]; with `gas`: `species`, `accommodation_model`,
+/// `surface_mass` \[g/mol\], `ks` (how a database takes the gas and its accommodation).
+pub fn atmosphere(kw: &mut Kw<'_>, gas: bool) -> PyResult<Atmosphere> {
     let d = Atmosphere::default();
     let altitudes_km = match kw.take("altitude_km")? {
         None => Vec::new(),
-        Some(v) => match v.extract::<f64>() {
-            Ok(h) => vec![h],
-            Err(_) => v
-                .try_iter()
-                .and_then(|it| it.map(|x| x?.extract::<f64>()).collect::<PyResult<Vec<f64>>>())
-                .ok()
-                .filter(|hs| !hs.is_empty())
-                .ok_or_else(|| {
-                    Error::new_err(format!(
-                        "invalid altitude_km = {}: a number, or a non-empty sequence or array of numbers [km]",
-                        v.repr().map(|r| r.to_string()).unwrap_or_default()
-                    ))
-                })?,
-        },
+        Some(v) => altitudes("altitude_km", &v)?,
     };
-    Ok(Atmosphere {
+    let mut a = Atmosphere {
         altitudes_km,
         date: kw.string("date")?,
         lat: kw.f64_or("lat", d.lat)?,
@@ -474,11 +482,15 @@ pub fn atmosphere(kw: &mut Kw<'_>) -> PyResult<Atmosphere> {
         ap: kw.f64("ap")?,
         inclination: kw.f64("inclination")?,
         arg_latitude: kw.f64_or("arg_latitude", d.arg_latitude)?,
-        species: kw.parsed("species", d.species)?,
-        accommodation_model: kw.parsed("accommodation_model", d.accommodation_model)?,
-        surface_mass: kw.f64_or("surface_mass", d.surface_mass)?,
-        ks: kw.f64_or("ks", d.ks)?,
-    })
+        ..d
+    };
+    if gas {
+        a.species = kw.parsed("species", a.species)?;
+        a.accommodation_model = kw.parsed("accommodation_model", a.accommodation_model)?;
+        a.surface_mass = kw.f64_or("surface_mass", a.surface_mass)?;
+        a.ks = kw.f64_or("ks", a.ks)?;
+    }
+    Ok(a)
 }
 
 /// `hinges=[Hinge(…), …]`.

@@ -671,7 +671,7 @@ fn sweep_spec(
         mesh,
         flow: kw::flow_inputs(&mut kw)?,
         reference: kw::reference_inputs(&mut kw)?,
-        atmosphere: kw::atmosphere(&mut kw)?,
+        atmosphere: kw::atmosphere(&mut kw, true)?,
         grid,
         hinges: kw::hinges(&mut kw)?,
         shadow: kw.parsed("shadow", engine::shadow::ShadowKind::None)?,
@@ -744,7 +744,7 @@ fn tpmc_spec(
     let mut spec = engine::jobs::tpmc::TpmcSpec::new(mesh, grid);
     spec.flow = kw::flow_inputs(&mut kw)?;
     spec.reference = kw::reference_inputs(&mut kw)?;
-    spec.atmosphere = kw::atmosphere(&mut kw)?;
+    spec.atmosphere = kw::atmosphere(&mut kw, true)?;
     spec.hinges = kw::hinges(&mut kw)?;
     let o = &mut spec.options;
     o.particles = kw.usize("particles")?.unwrap_or(o.particles);
@@ -854,11 +854,13 @@ fn merge(py: Python<'_>, parts: Vec<String>) -> PyResult<PyResult_> {
         .map(|(i, t)| (format!("part {}", i + 1), t))
         .collect();
     let merged = py
-        .detach(move || engine::cli::merge_output(&texts))
+        .detach(move || engine::jobs::merge::merge_output(&texts))
         .map_err(err)?;
     match &merged {
-        engine::cli::Merged::Sweep(o) => result_of(o.csv(), o.json().map_err(err)?, &o.inputs),
-        engine::cli::Merged::Tpmc(o) => tpmc_result(o),
+        engine::jobs::merge::Merged::Sweep(o) => {
+            result_of(o.csv(), o.json().map_err(err)?, &o.inputs)
+        }
+        engine::jobs::merge::Merged::Tpmc(o) => tpmc_result(o),
     }
 }
 
@@ -990,27 +992,31 @@ fn srp(
     result_of(out.csv(), out.json().map_err(err)?, &out.inputs)
 }
 
-/// `fmfray env`: the atmosphere (NRLMSISE-00) and flow at `altitude_km` or over
-/// `profile="start:end:step"` \[km\], with the command line's options (`date`, `f107`, `ap`,
-/// `latitude_deg`, …). Columns as `--format csv` (`altitude_km`, `rho_kg_m3`, `t_k`, `s`,
-/// `q_pa`, `kn`, number densities \[1/m³\] and speed ratios per species); `.inputs` holds
-/// `--format json`'s list of environments.
+/// `fmfray env`: the atmosphere (NRLMSISE-00) and flow at `altitude_km` \[km\] (a number, a
+/// sequence or array, or `"start:end:step"`; `profile` is the same), with `date`, `lat`, `lon`
+/// \[deg\], `f107`, `f107a`, `ap` or `activity`, `inclination`, `arg_latitude` \[deg\] and
+/// `lref` \[m\] (the Knudsen number's length). Columns as `--format csv` (`altitude_km`,
+/// `rho_kg_m3`, `t_k`, `s`, `q_pa`, `kn`, number densities \[1/m³\] and speed ratios per
+/// species); `.inputs` holds `--format json`'s list of environments.
 #[pyfunction]
 #[pyo3(signature = (**kwargs))]
 fn env(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PyResult_> {
-    let mut argv = vec!["fmfray".to_string(), "env".into()];
-    options(kwargs, &mut argv)?;
-    if argv.iter().any(|x| x.starts_with("--format")) {
-        return Err(Error::new_err(
-            "--format is not taken here: the result holds the table (to_csv(), to_pandas(), inputs)",
-        ));
+    let mut kw = kw::Kw::new("env", kwargs)?;
+    kw.refuse(
+        &["format"],
+        "the result holds the table (to_csv(), to_pandas(), inputs)",
+    )?;
+    let profile = kw.take("profile")?;
+    let mut atmosphere = kw::atmosphere(&mut kw, false)?;
+    if let Some(p) = profile {
+        atmosphere.altitudes_km = kw::altitudes("profile", &p)?;
     }
-    let Command::Env(a) = parse(&argv)? else {
-        unreachable!("parsed as env")
+    let spec = engine::jobs::env::EnvSpec {
+        atmosphere,
+        lref: kw.f64_or("lref", 1.0)?,
     };
-    let out = run_job(py, move || {
-        engine::cli::env::env_output(&a).map_err(engine::cli::flags::rename)
-    })?;
+    kw.finish()?;
+    let out = run_job(py, move || engine::jobs::env::EnvJob::new(spec)?.run())?;
     let json = out.json().map_err(err)?;
     let list: serde_json::Value = serde_json::from_str(&json).map_err(err)?;
     result_of(out.csv(), json, &list)

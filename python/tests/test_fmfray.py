@@ -225,8 +225,12 @@ def test_env_and_stability_equal_the_command_line():
     rho = e["rho_kg_m3"]
     assert rho.dtype == np.float64 and np.all(np.diff(rho) < 0), rho
     assert [x["inputs"]["altitude_km"] for x in e.inputs] == [200.0, 300.0, 400.0]
-    with pytest.raises(fmfray.Error, match="--altitude-km"):
+    assert fmfray.env(altitude_km=np.array([200.0, 300.0, 400.0]), date="2014-06-01", f107=150,
+                      f107a=140, ap=15).to_csv() == text
+    with pytest.raises(fmfray.Error, match="invalid altitude_km = \\(none\\)"):
         fmfray.env()
+    with pytest.raises(fmfray.Error, match="invalid lref = -1"):
+        fmfray.env(altitude_km=300, lref=-1)
     path = str(MESHES / "cubesat_3u_panels.obj")
     opts = ["--cog=-0.05,0,0", "--inertia", "0.05,0.05,0.01", "--altitude-km", "300"]
     doc = fmfray.stability(path, cog="-0.05,0,0", inertia="0.05,0.05,0.01", altitude_km=300)

@@ -3,7 +3,7 @@
 use super::args::{EnvArgs, EnvOpts, FlowOpts};
 use super::flags::rename;
 use crate::database::parse_range;
-use crate::environment::{compute, EnvInputs, Environment};
+use crate::environment::{EnvInputs, Environment};
 use crate::error::{Error, Result};
 use crate::jobs::atmosphere::{AccommodationModel, Activity, Atmosphere, Flows, SpeciesMode};
 use crate::mesh::Mesh;
@@ -96,118 +96,12 @@ pub fn flows(flow: &FlowOpts, env_opts: &EnvOpts, mesh: &Mesh) -> Result<Flows> 
 /// Weighted flow setups, the environment they came from, and the accommodation model's note.
 pub type SweepFlows = Flows;
 
-/// The atmosphere at each altitude of `env`, before anything is printed: what the command line
-/// prints and the Python package returns (the same code for both).
-pub struct EnvOutput {
-    /// One environment per altitude, in the order given.
-    pub envs: Vec<Environment>,
-    /// The length \[m\] of the Knudsen numbers (`--lref`).
-    pub lref: f64,
-}
+pub use crate::jobs::env::EnvOutput;
 
-impl EnvOutput {
-    /// `--format json`.
-    pub fn json(&self) -> Result<String> {
-        Ok(
-            serde_json::to_string_pretty(&self.envs).map_err(|e| Error::Output(e.to_string()))?
-                + "\n",
-        )
-    }
-
-    /// `--format csv`: one row per altitude; number densities \[1/m³\] and speed ratios per
-    /// species.
-    pub fn csv(&self) -> String {
-        let names: Vec<&str> = self.envs[0].constituents.iter().map(|c| c.name).collect();
-        let mut s = "altitude_km,rho_kg_m3,t_k,t_exo_k,mbar_g_mol,v_orbit_m_s,v_rel_m_s,beta_apparent_deg,s,q_pa,kn".to_string();
-        for n in &names {
-            s += &format!(",n_{n}_m3");
-        }
-        for n in &names {
-            s += &format!(",s_{n}");
-        }
-        s += "\n";
-        for e in &self.envs {
-            s += &format!(
-                "{},{:e},{},{},{},{},{},{},{},{:e},{:e}",
-                e.inputs.altitude_km,
-                e.density,
-                e.temperature,
-                e.exospheric_temperature,
-                e.mean_molar_mass,
-                e.orbit_speed,
-                e.relative_speed,
-                e.apparent_sideslip_deg,
-                e.speed_ratio,
-                e.dynamic_pressure,
-                e.knudsen(self.lref)
-            );
-            for c in &e.constituents {
-                s += &format!(",{:e}", c.number_density);
-            }
-            for c in &e.constituents {
-                s += &format!(",{}", c.speed_ratio);
-            }
-            s += "\n";
-        }
-        s
-    }
-
-    /// `--format text`.
-    pub fn text(&self) -> String {
-        let mut s = String::new();
-        for e in &self.envs {
-            s += &format!(
-                "altitude {} km, day {} at {} s UT, lat {}°, lon {}°\n",
-                e.inputs.altitude_km,
-                e.day_of_year,
-                e.seconds_of_day,
-                e.inputs.latitude_deg,
-                e.inputs.longitude_deg
-            );
-            s += &format!(
-                "  F10.7 = {}, F10.7A = {}, Ap = {} ({})\n",
-                e.f107, e.f107a, e.ap, e.indices_source
-            );
-            s += &format!(
-                "  density ρ = {:.5e} kg/m³ (gtd7d, anomalous O included)\n",
-                e.density
-            );
-            s += &format!(
-                "  temperature T∞ = {:.2} K, exospheric {:.2} K\n",
-                e.temperature, e.exospheric_temperature
-            );
-            s += &format!("  mean molar mass M̄ = {:.4} g/mol\n", e.mean_molar_mass);
-            s += &format!("  circular speed V = {:.2} m/s; relative speed {:.2} m/s (along {:.2}, cross {:.2}; apparent sideslip {:.3}°)\n", e.orbit_speed, e.relative_speed, e.along_track_speed, e.cross_track_speed, e.apparent_sideslip_deg);
-            s += &format!(
-                "  speed ratio s = {:.4} (mean gas), dynamic pressure q = {:.4e} Pa\n",
-                e.speed_ratio, e.dynamic_pressure
-            );
-            s += &format!(
-                "  Knudsen number Kn = {:.3e} for L = {} m (hard-sphere λ = {:.3e} m){}\n",
-                e.knudsen(self.lref),
-                self.lref,
-                e.mean_free_path,
-                if e.knudsen(self.lref) < 10.0 {
-                    "  — not free-molecular (Kn < 10)"
-                } else {
-                    ""
-                }
-            );
-            s += "  species      n [1/m³]      mass fraction   s_j\n";
-            for c in &e.constituents {
-                s += &format!(
-                    "  {:<4} {:>16.5e} {:>14.5e} {:>9.4}\n",
-                    c.name, c.number_density, c.mass_fraction, c.speed_ratio
-                );
-            }
-        }
-        s
-    }
-}
-
-/// Checks `env`'s inputs and computes the atmosphere at every altitude (NRLMSISE-00).
+/// Checks `env`'s inputs and computes the atmosphere at every altitude
+/// ([`crate::jobs::env::EnvJob`], NRLMSISE-00): `--profile` or `--altitude-km`, in the command
+/// line's words.
 pub fn env_output(a: &EnvArgs) -> Result<EnvOutput> {
-    crate::aero::Reference::check_length("--lref", a.lref)?;
     let heights = match (&a.profile, a.env.altitude_km.as_ref().map(|h| h.0.clone())) {
         (Some(p), _) => parse_range("--profile", p).map_err(|_| {
             Error::parameter("--profile", p, "start:end:step in km, e.g. 150:600:10")
@@ -221,11 +115,15 @@ pub fn env_output(a: &EnvArgs) -> Result<EnvOutput> {
             ))
         }
     };
-    let envs: Vec<Environment> = heights
-        .iter()
-        .map(|&h| compute(&a.env.inputs(h)?))
-        .collect::<Result<_>>()?;
-    Ok(EnvOutput { envs, lref: a.lref })
+    let atmosphere = Atmosphere {
+        altitudes_km: heights,
+        ..a.env.atmosphere()?
+    };
+    let job = crate::jobs::env::EnvJob::new(crate::jobs::env::EnvSpec {
+        atmosphere,
+        lref: a.lref,
+    });
+    job.and_then(|j| j.run()).map_err(rename)
 }
 
 /// `fmfray env`: prints [`env_output`] as text, CSV or JSON.

@@ -33,7 +33,9 @@
 
 pub mod atmosphere;
 pub mod backend;
+pub mod env;
 pub mod grid;
+pub mod merge;
 pub mod record;
 pub mod setup;
 pub mod srp;

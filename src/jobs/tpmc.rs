@@ -3,7 +3,7 @@
 //! beside it (docs/physics.md §7).
 
 use super::atmosphere::{Atmosphere, SpeciesMode};
-use super::backend::{Backend, BackendChoice};
+use super::backend::BackendChoice;
 use super::grid::{for_each_block, DatabaseInputs, DatabaseSetup, Shard};
 use super::record::{inputs_json, Echo};
 use super::setup::{FlowInputs, HingeInput, LoadedMesh, MeshInput, ReferenceInputs};
@@ -244,12 +244,12 @@ impl<'m> TpmcJob<'m> {
                 }
                 #[cfg(feature = "gpu")]
                 let device = match &setup.backend {
-                    Backend::Gpu(ctx) => {
+                    super::backend::Backend::Gpu(ctx) => {
                         let bvh = engine.bvh()?;
                         let dev = crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?;
                         Some((bvh, dev))
                     }
-                    Backend::Cpu => None,
+                    super::backend::Backend::Cpu => None,
                 };
                 #[cfg(not(feature = "gpu"))]
                 let _ = &setup.backend;

@@ -1,7 +1,7 @@
 """fmfray: free-molecular-flow aerodynamics of satellites from Python.
 
 The functions are the command line's (`fmfray sweep|tpmc|panels|env|stability|orbit|srp|merge`), run by
-the same Rust code, with the same defaults, checks and numbers. `sweep`, `tpmc` and `srp` take typed
+the same Rust code, with the same defaults, checks and numbers. `sweep`, `tpmc`, `srp` and `env` take typed
 values (numbers, tuples, NumPy arrays, dicts, `Hinge`) and build the library's jobs directly; their
 errors name the keyword. The others still take the command line's option names (with `_` for `-`).
 Units are SI; angles are degrees at this interface; coefficients and forces are in the body

@@ -124,10 +124,15 @@ def panels(mesh: Mesh | str | PathLike[str], alpha: float | None = None, beta: f
     centroid_body_m [m], normal_body; with altitude_km also pressure_pa, shear_pa [Pa]. The
     numbers of the cells of `--out FILE.vtk`."""
 
-def env(**options: Any) -> Result:
-    """`fmfray env` (NRLMSISE-00): `altitude_km=` or `profile="start:end:step"` [km] with the
-    command line's options; columns as --format csv (rho_kg_m3 [kg/m³], t_k [K], s, q_pa [Pa],
-    kn, n_<species>_m3 [1/m³], s_<species>); `.inputs` is --format json's list."""
+def env(*, altitude_km: float | str | npt.ArrayLike | None = None, profile: str | None = None,
+        date: str | None = None, lat: float = 0.0, lon: float = 0.0, activity: str | None = None,
+        f107: float | None = None, f107a: float | None = None, ap: float | None = None,
+        inclination: float | None = None, arg_latitude: float = 0.0,
+        lref: float = 1.0) -> Result:
+    """`fmfray env` (NRLMSISE-00) on the library's typed job: the atmosphere at `altitude_km`
+    [km] (a number, an array, or 'start:end:step'; `profile` the same); columns as --format csv
+    (rho_kg_m3 [kg/m³], t_k [K], s, q_pa [Pa], kn for `lref` [m], n_<species>_m3 [1/m³],
+    s_<species>); `.inputs` is --format json's list."""
 
 def srp(mesh: Mesh | str | PathLike[str], sun_alpha: Angles | None = None,
         sun_beta: Angles | None = None, progress: bool = False, *, specular: float = 0.0,
