@@ -697,6 +697,14 @@ fn refuse_outputs(kw: &mut kw::Kw<'_>) -> PyResult<()> {
     )
 }
 
+/// A job's warnings on stderr, as the command line prints them (the mesh's; a Knudsen number
+/// below 10, where the panel method is not valid), whatever `progress` says.
+fn warn(echo: &engine::jobs::record::Echo<'_>) {
+    for w in echo.warnings() {
+        eprintln!("fmfray: warning: {w}");
+    }
+}
+
 /// A job's progress for Python: the command line's bar on stderr with `progress=True`, else
 /// nothing.
 fn progress_of(progress: bool) -> engine::cli::CliProgress {
@@ -724,7 +732,9 @@ fn sweep(
 ) -> PyResult<PyResult_> {
     let (spec, loaded) = sweep_spec(mesh, alpha, beta, kwargs)?;
     let out = run_job(py, move || {
-        engine::jobs::sweep::SweepJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
+        let job = engine::jobs::sweep::SweepJob::new(spec, loaded.as_deref())?;
+        warn(&job.echo());
+        job.run(&progress_of(progress))
     })?;
     result_of(out.csv(), out.json().map_err(err)?, &out.inputs)
 }
@@ -780,7 +790,9 @@ fn tpmc(
 ) -> PyResult<PyResult_> {
     let (spec, loaded) = tpmc_spec(mesh, alpha, beta, kwargs)?;
     let out = run_job(py, move || {
-        engine::jobs::tpmc::TpmcJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
+        let job = engine::jobs::tpmc::TpmcJob::new(spec, loaded.as_deref())?;
+        warn(&job.echo());
+        job.run(&progress_of(progress))
     })?;
     tpmc_result(&out)
 }

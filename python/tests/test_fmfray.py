@@ -296,6 +296,17 @@ def test_srp_equals_the_command_line_bit_for_bit():
         fmfray.srp(path, sun_alpha=200)
 
 
+def test_warnings_reach_stderr_as_at_the_command_line(capfd):
+    # 120 km with a 10 m reference length: Kn < 10, the panel method is not valid there; the
+    # command line warns even when quiet, and so does Python.
+    path = str(MESHES / "cube.obj")
+    fmfray.sweep(path, alpha=0, altitude_km=120, lref=10.0, backend="cpu")
+    err = capfd.readouterr().err
+    assert "warning: Kn = " in err and "not free-molecular" in err, err
+    fmfray.sweep(path, alpha=0, altitude_km=400, backend="cpu")
+    assert "warning" not in capfd.readouterr().err
+
+
 def test_a_sweep_over_altitude_equals_the_command_line():
     path = str(MESHES / "cube.obj")
     r = fmfray.sweep(path, alpha=[0, 10], altitude_km=np.array([200.0, 300.0]), activity="moderate",

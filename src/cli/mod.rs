@@ -538,13 +538,17 @@ fn sweep(a: SweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// Echoes a run's inputs to stderr (unless `quiet`), and always its mesh warnings and a
-/// warning when the Knudsen number says the flow is not free-molecular.
+/// Echoes a run's inputs to stderr (unless `quiet`), and always its warnings
+/// ([`Echo::warnings`]: the mesh's, and the Knudsen number's when the flow is not
+/// free-molecular).
 pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
     let reference = e.choice.reference;
     let flow = &e.flows[0].1;
-    for w in &e.loaded.report.warnings {
-        eprintln!("fmfray: warning: {}: {w}", e.mesh.display());
+    let warnings = e.warnings();
+    // The mesh's first, then the Knudsen number's after the echo (as it always printed).
+    let (mesh_warnings, flow_warnings) = warnings.split_at(e.loaded.report.warnings.len());
+    for w in mesh_warnings {
+        eprintln!("fmfray: warning: {w}");
     }
     if !quiet {
         let r = &e.loaded.report;
@@ -606,11 +610,8 @@ pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
             e.shadow
         );
     }
-    if let Some(env) = e.environment {
-        let kn = env.knudsen(reference.length);
-        if kn < 10.0 {
-            eprintln!("fmfray: warning: Kn = {kn:.3} < 10 at {} km for L_ref = {} m: the flow is not free-molecular, and panel-method results are not valid there", env.inputs.altitude_km, reference.length);
-        }
+    for w in flow_warnings {
+        eprintln!("fmfray: warning: {w}");
     }
 }
 

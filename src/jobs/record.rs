@@ -29,6 +29,32 @@ pub struct Echo<'a> {
     pub shadow: &'a str,
 }
 
+impl Echo<'_> {
+    /// What a user must hear of the inputs, one line each: the mesh's warnings (named by the
+    /// mesh file), then, with an atmosphere, a Knudsen number below 10 for `L_ref` (the flow is
+    /// not free-molecular, and the panel method is not valid there; docs/physics.md §8).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .loaded
+            .report
+            .warnings
+            .iter()
+            .map(|w| format!("{}: {w}", self.mesh.display()))
+            .collect();
+        if let Some(env) = self.environment {
+            let l = self.choice.reference.length;
+            let kn = env.knudsen(l);
+            if kn < 10.0 {
+                out.push(format!(
+                    "Kn = {kn:.3} < 10 at {} km for L_ref = {l} m: the flow is not free-molecular, and panel-method results are not valid there",
+                    env.inputs.altitude_km
+                ));
+            }
+        }
+        out
+    }
+}
+
 /// Reads and parses a case file (TOML); syntax errors name the line and column.
 pub fn read_case(path: &Path) -> Result<toml::Table> {
     let text = crate::input::read_text(path, "case file (TOML)", 16 << 20)?;
