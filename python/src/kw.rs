@@ -292,14 +292,20 @@ pub fn mesh_input(
             mesh.repr().map(|r| r.to_string()).unwrap_or_default()
         ))
     })?;
-    let options = LoadOptions {
+    let options = load_options(kw)?;
+    Ok((MeshInput { path, options }, None))
+}
+
+/// The load options: `scale` (file units to metres), `flip_normals`, `drop_degenerate`,
+/// `drop_duplicates`, `lenient` (the import checks of `fmfray::mesh::load`).
+pub fn load_options(kw: &mut Kw<'_>) -> PyResult<LoadOptions> {
+    Ok(LoadOptions {
         scale: kw.f64_or("scale", 1.0)?,
         flip_normals: kw.flag("flip_normals")?,
         drop_degenerate: kw.flag("drop_degenerate")?,
         drop_duplicates: kw.flag("drop_duplicates")?,
         lenient: kw.flag("lenient")?,
-    };
-    Ok((MeshInput { path, options }, None))
+    })
 }
 
 /// The gas and surfaces: `model`, `gas`, `speed_ratio` or `velocity` (with `molar_mass`),

@@ -235,16 +235,17 @@ fn mesh_from_state(state: &[u8]) -> PyResult<(LoadedMesh, PathBuf)> {
 impl PyMesh {
     /// Loads an OBJ or STL file with the command line's import checks (`scale` converts file
     /// units to metres; `flip_normals`, `lenient`, `drop_degenerate`, `drop_duplicates` as the
-    /// flags of the same names).
+    /// flags of the same names), typed: numbers and `True`/`False`.
     #[staticmethod]
     #[pyo3(signature = (path, **kwargs))]
     fn load(py: Python<'_>, path: PathBuf, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut argv = vec!["fmfray".into(), "info".into(), path.display().to_string()];
-        options(kwargs, &mut argv)?;
-        let Command::Info(a) = parse(&argv)? else {
-            unreachable!("parsed as info")
+        let mut kw = kw::Kw::new("Mesh.load", kwargs)?;
+        let input = engine::jobs::setup::MeshInput {
+            path: path.clone(),
+            options: kw::load_options(&mut kw)?,
         };
-        let loaded = Arc::new(py.detach(|| a.mesh.load()).map_err(err)?);
+        kw.finish()?;
+        let loaded = Arc::new(py.detach(|| input.load()).map_err(err)?);
         Ok(Self { loaded, path })
     }
 
@@ -331,12 +332,9 @@ impl PyMesh {
             material_names,
             source: PathBuf::from("<arrays>"),
         };
-        let mut argv = vec!["fmfray".into(), "info".into(), "<arrays>".into()];
-        options(kwargs, &mut argv)?;
-        let Command::Info(a) = parse(&argv)? else {
-            unreachable!("parsed as info")
-        };
-        let options = a.mesh.options();
+        let mut kw = kw::Kw::new("Mesh.from_arrays", kwargs)?;
+        let options = kw::load_options(&mut kw)?;
+        kw.finish()?;
         let loaded = py
             .detach(|| {
                 let (mesh, report) = engine::mesh::load::finish(mesh, None, &options)?;

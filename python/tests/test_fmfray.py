@@ -106,6 +106,9 @@ def test_bad_inputs_raise_fmfray_error():
         (lambda: fmfray.Mesh.from_arrays(np.eye(3), [[0, 1, 3]]), "refers to vertex 3"),
         (lambda: fmfray.Mesh.from_arrays(np.eye(3)[:, :2], [[0, 1, 2]]), "shape"),
         (lambda: fmfray.Mesh.from_arrays(np.eye(3), [[0, 1, 2]], ["a", "b"]), "materials"),
+        (lambda: fmfray.Mesh.load(cube, scale="mm"), "invalid scale = 'mm': a number"),
+        (lambda: fmfray.Mesh.load(cube, colour=1), "Mesh.load takes no keyword 'colour'"),
+        (lambda: fmfray.Mesh.load(cube, scale=0.0), "invalid scale = 0"),
     ]
     for call, needle in cases:
         with pytest.raises(fmfray.Error, match=re.escape(needle)):
