@@ -191,6 +191,11 @@ impl<'py> Kw<'py> {
         Ok(self.f64(name)?.unwrap_or(default))
     }
 
+    /// A whole number from 0 to 2³² − 1.
+    pub fn u32(&mut self, name: &'static str) -> PyResult<Option<u32>> {
+        self.typed(name, "a whole number from 0 to 4294967295")
+    }
+
     /// A whole number ≥ 0 (a seed).
     pub fn typed_u64(&mut self, name: &'static str) -> PyResult<Option<u64>> {
         self.typed(name, "a whole number ≥ 0")

@@ -663,7 +663,8 @@ fn sweep_spec(
     let mut kw = kw::Kw::new("sweep", kwargs)?;
     refuse_outputs(&mut kw)?;
     let (mesh, loaded) = kw::mesh_input(mesh, &mut kw)?;
-    let default_alpha = engine::database::parse_angles("alpha", "-30:30:5").map_err(err)?;
+    let default_alpha =
+        engine::database::parse_angles("alpha", engine::jobs::sweep::DEFAULT_ALPHA).map_err(err)?;
     let grid = kw::grid(alpha, beta, ("alpha", "beta"), default_alpha)?;
     let spec = engine::jobs::sweep::SweepSpec {
         mesh,
@@ -675,9 +676,7 @@ fn sweep_spec(
         shadow: kw.parsed("shadow", engine::shadow::ShadowKind::None)?,
         shadow_options: engine::shadow::ShadowOptions {
             samples: kw.usize("shadow_samples")?,
-            map_res: kw
-                .usize("map_res")?
-                .map(|r| r.min(u32::MAX as usize) as u32),
+            map_res: kw.u32("map_res")?,
         },
         backend: kw.parsed("backend", engine::jobs::backend::BackendChoice::Auto)?,
         shard: kw::shard(&mut kw)?,
@@ -757,9 +756,7 @@ fn tpmc_spec(
     let o = &mut spec.options;
     o.particles = kw.usize("particles")?.unwrap_or(o.particles);
     o.seed = kw.typed_u64("seed")?.unwrap_or(o.seed);
-    o.max_bounces = kw
-        .usize("max_bounces")?
-        .map_or(o.max_bounces, |b| b.min(u32::MAX as usize) as u32);
+    o.max_bounces = kw.u32("max_bounces")?.unwrap_or(o.max_bounces);
     o.batches = kw.usize("batches")?.unwrap_or(o.batches);
     o.injection = kw.parsed("injection", o.injection)?;
     spec.backend = kw.parsed("backend", spec.backend)?;
@@ -812,7 +809,7 @@ fn _tpmc_batches(
 ) -> PyResult<String> {
     let (spec, loaded) = tpmc_spec(mesh, alpha, beta, kwargs)?;
     let sums = run_job(py, move || {
-        engine::jobs::tpmc::TpmcJob::new(spec, loaded.as_deref())?.trace_batches(first..end)
+        engine::jobs::tpmc::TpmcJob::for_batches(spec, loaded.as_deref())?.trace_batches(first..end)
     })?;
     serde_json::to_string(&sums).map_err(err)
 }
@@ -990,9 +987,7 @@ fn srp(
     spec.materials = kw::optical_edits(&mut kw)?;
     spec.shadow = kw.parsed("shadow", spec.shadow)?;
     spec.shadow_options.samples = kw.usize("shadow_samples")?;
-    spec.shadow_options.map_res = kw
-        .usize("map_res")?
-        .map(|r| r.min(u32::MAX as usize) as u32);
+    spec.shadow_options.map_res = kw.u32("map_res")?;
     spec.solar_flux = kw.f64_or("solar_flux", spec.solar_flux)?;
     spec.distance_au = kw.f64_or("distance_au", spec.distance_au)?;
     kw.finish()?;

@@ -520,10 +520,6 @@ impl std::str::FromStr for Altitudes {
     }
 }
 
-/// Solar and geomagnetic activity levels (`--activity`): ECSS-E-ST-10-04C's low, moderate and
-/// high (long-term) levels, `(F10.7 = F10.7A [sfu], Ap)`.
-pub use crate::jobs::atmosphere::ACTIVITY_LEVELS;
-
 /// The atmosphere (NRLMSISE-00, in process) and orbit. Giving `--altitude-km` replaces
 /// `--speed-ratio`, `--velocity` and `--t-inf`.
 #[derive(Args, Debug, Clone)]
@@ -657,7 +653,7 @@ pub struct SweepArgs {
     #[command(flatten)]
     pub env: EnvOpts,
     /// Angles of attack [deg]: start:end:step or a,b,c.
-    #[arg(long, default_value = "-30:30:5", allow_hyphen_values = true)]
+    #[arg(long, default_value = crate::jobs::sweep::DEFAULT_ALPHA, allow_hyphen_values = true)]
     pub alpha: String,
     /// Sideslip angles [deg]: start:end:step or a,b,c.
     #[arg(long, default_value = "0", allow_hyphen_values = true)]

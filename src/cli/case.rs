@@ -36,7 +36,7 @@ fn case_error(path: &Path, what: impl std::fmt::Display) -> Error {
     Error::Output(format!("case file {}: {what}", path.display()))
 }
 
-pub use crate::jobs::record::{case_record, read_case};
+pub use crate::jobs::record::read_case;
 
 fn value_text(path: &Path, key: &str, v: &toml::Value) -> Result<String> {
     Ok(match v {

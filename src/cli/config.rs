@@ -310,13 +310,3 @@ pub fn hinge_inputs(hinges: &[String], angles: &[String]) -> Result<Vec<HingeInp
     }
     Ok(out)
 }
-
-/// [`hinge_inputs`] resolved on `loaded` (errors in the command line's words).
-pub fn parse_hinges(
-    hinges: &[String],
-    angles: &[String],
-    loaded: &LoadedMesh,
-) -> Result<crate::database::hinge::Hinges> {
-    crate::jobs::setup::resolve_hinges(&hinge_inputs(hinges, angles)?, loaded)
-        .map_err(super::flags::rename)
-}

@@ -3,7 +3,7 @@
 use super::args::{EnvArgs, EnvOpts, FlowOpts};
 use super::flags::rename;
 use crate::database::parse_range;
-use crate::environment::{EnvInputs, Environment};
+use crate::environment::EnvInputs;
 use crate::error::{Error, Result};
 use crate::jobs::atmosphere::{AccommodationModel, Activity, Atmosphere, Flows, SpeciesMode};
 use crate::mesh::Mesh;
@@ -37,64 +37,26 @@ impl EnvOpts {
         })
     }
 
-    /// The one altitude \[km\] of a command that takes one (`None` without `--altitude-km`).
+    /// The one altitude \[km\] of a command that takes one (`None` without `--altitude-km`):
+    /// [`Atmosphere::altitude`], in the command line's words.
     pub fn altitude(&self) -> Result<Option<f64>> {
-        match &self.altitude_km {
-            None => Ok(None),
-            Some(h) if h.0.len() == 1 => Ok(Some(h.0[0])),
-            Some(h) => Err(Error::parameter(
-                "--altitude-km",
-                format!("{} altitudes", h.0.len()),
-                "one altitude here (a list or range is a database dimension of sweep, and a profile of env)",
-            )),
-        }
-    }
-
-    /// The altitudes \[km\] of a list or range of two or more (a database dimension), else `None`.
-    pub fn several_altitudes(&self) -> Option<Vec<f64>> {
-        self.altitude_km
-            .as_ref()
-            .filter(|h| h.0.len() > 1)
-            .map(|h| h.0.clone())
-    }
-
-    /// These options at each altitude of a list (one element for a single altitude or none).
-    pub fn per_altitude(&self) -> Vec<Self> {
-        match self.several_altitudes() {
-            Some(hs) => hs
-                .iter()
-                .map(|&h| Self {
-                    altitude_km: Some(super::args::Altitudes(vec![h])),
-                    ..self.clone()
-                })
-                .collect(),
-            None => vec![self.clone()],
-        }
+        self.atmosphere().and_then(|a| a.altitude()).map_err(rename)
     }
 
     /// The inputs at altitude `h` \[km\].
     pub fn inputs(&self, h: f64) -> Result<EnvInputs> {
         Ok(self.atmosphere().map_err(rename)?.inputs(h))
     }
-
-    /// The environment, when `--altitude-km` is given (one altitude).
-    pub fn resolve(&self) -> Result<Option<Environment>> {
-        self.altitude()?;
-        self.atmosphere().and_then(|a| a.resolve()).map_err(rename)
-    }
 }
 
 /// The flow setups of a command at the one altitude of `env_opts` (or none):
 /// [`crate::jobs::atmosphere::flows`], in the command line's words.
 pub fn flows(flow: &FlowOpts, env_opts: &EnvOpts, mesh: &Mesh) -> Result<Flows> {
-    env_opts.altitude()?;
+    let atmosphere = env_opts.atmosphere().map_err(rename)?;
+    atmosphere.altitude().map_err(rename)?;
     let flow = flow.inputs()?;
-    let atmosphere = env_opts.atmosphere()?;
     crate::jobs::atmosphere::flows(&flow, &atmosphere, mesh).map_err(rename)
 }
-
-/// Weighted flow setups, the environment they came from, and the accommodation model's note.
-pub type SweepFlows = Flows;
 
 pub use crate::jobs::env::EnvOutput;
 

@@ -100,48 +100,45 @@ pub fn flag(field: &str) -> Option<&'static str> {
 /// and `array free` reads `--array free`; the rest of a part (`t_wall (material array)`, a
 /// hinge's name after `hinge_angles`) is kept as it is.
 fn rename_name(name: &str) -> String {
+    let word = |c: char| c.is_ascii_alphanumeric() || c == '_';
     let mut out = String::with_capacity(name.len() + 8);
-    let mut part_start = true;
-    let mut chars = name.char_indices().peekable();
-    while let Some((i, c)) = chars.next() {
-        if part_start && (c.is_ascii_alphanumeric() || c == '_') {
-            let end = name[i..]
-                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-                .map_or(name.len(), |k| i + k);
-            let word = &name[i..end];
-            out.push_str(flag(word).unwrap_or(word));
-            while chars.peek().is_some_and(|(j, _)| *j < end) {
-                chars.next();
+    let mut rest = name;
+    loop {
+        let part = rest.trim_start();
+        out.push_str(&rest[..rest.len() - part.len()]);
+        let end = part.find(|c: char| !word(c)).unwrap_or(part.len());
+        out.push_str(flag(&part[..end]).unwrap_or(&part[..end]));
+        let tail = &part[end..];
+        match tail.find(['/', '×', '+']) {
+            Some(k) => {
+                let sep = k + tail[k..].chars().next().map_or(1, char::len_utf8);
+                out.push_str(&tail[..sep]);
+                rest = &tail[sep..];
             }
-            part_start = false;
-            continue;
+            None => {
+                out.push_str(tail);
+                return out;
+            }
         }
-        if matches!(c, '/' | '×' | '+') {
-            part_start = true;
-        } else if !c.is_whitespace() {
-            part_start = false;
-        }
-        out.push(c);
     }
-    out
 }
 
 /// A message in the command line's words: each `` `field` `` with a flag becomes that flag.
 pub fn rename_text(text: &str) -> String {
-    if !text.contains('`') {
-        return text.to_string();
-    }
     let mut out = String::with_capacity(text.len());
     let mut rest = text;
     while let Some(open) = rest.find('`') {
         out.push_str(&rest[..open]);
         let after = &rest[open + 1..];
-        match after.find('`') {
-            Some(close) if flag(&after[..close]).is_some() => {
-                out.push_str(flag(&after[..close]).unwrap_or_default());
+        match after
+            .find('`')
+            .and_then(|close| Some((flag(&after[..close])?, close)))
+        {
+            Some((f, close)) => {
+                out.push_str(f);
                 rest = &after[close + 1..];
             }
-            _ => {
+            None => {
                 out.push('`');
                 rest = after;
             }

@@ -282,7 +282,7 @@ pub(crate) fn check_database_outputs(
     Ok(())
 }
 
-pub use crate::jobs::record::{inputs_json, Echo};
+pub use crate::jobs::record::Echo;
 pub use crate::jobs::sweep::SweepOutput;
 
 /// A [`crate::jobs::Progress`] for the command line: [`Progress`]'s bar (or one-line estimate)
@@ -359,11 +359,7 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
             return Err(per_part("--plot"));
         }
         let job = crate::jobs::sweep::SweepJob::new(spec, preloaded)?;
-        if !a.quiet {
-            for n in &job.setup().notices {
-                eprintln!("fmfray: {}", flags::rename_text(n));
-            }
-        }
+        print_notices(&job.setup().notices, a.quiet);
         echo_inputs(&job.echo(), a.quiet);
         if !a.quiet {
             if let Some(hs) = job.spec().atmosphere.several_altitudes() {
@@ -390,6 +386,16 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
         job.run(&CliProgress::new(a.quiet))
     };
     run().map_err(flags::rename)
+}
+
+/// A job's notices (the backend chosen and why) on stderr in the command line's words, unless
+/// `quiet`.
+pub(crate) fn print_notices(notices: &[String], quiet: bool) {
+    if !quiet {
+        for n in notices {
+            eprintln!("fmfray: {}", flags::rename_text(n));
+        }
+    }
 }
 
 /// An output that a part of a sharded run cannot have.
@@ -544,10 +550,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
 pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
     let reference = e.choice.reference;
     let flow = &e.flows[0].1;
-    let warnings = e.warnings();
-    // The mesh's first, then the Knudsen number's after the echo (as it always printed).
-    let (mesh_warnings, flow_warnings) = warnings.split_at(e.loaded.report.warnings.len());
-    for w in mesh_warnings {
+    for w in e.mesh_warnings() {
         eprintln!("fmfray: warning: {w}");
     }
     if !quiet {
@@ -610,7 +613,7 @@ pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
             e.shadow
         );
     }
-    for w in flow_warnings {
+    if let Some(w) = e.flow_warning() {
         eprintln!("fmfray: warning: {w}");
     }
 }
@@ -622,9 +625,7 @@ pub use crate::jobs::backend::{accel, Backend};
 pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
     let run = || -> Result<Backend> {
         let chosen = crate::jobs::backend::choose(name.parse()?)?;
-        if let (false, Some(n)) = (quiet, &chosen.notice) {
-            eprintln!("fmfray: {}", flags::rename_text(n));
-        }
+        print_notices(chosen.notice.as_slice(), quiet);
         Ok(chosen.backend)
     };
     run().map_err(flags::rename)

@@ -11,7 +11,7 @@ use crate::tpmc::TpmcOptions;
 use std::fmt::Write as _;
 use std::time::Instant;
 
-pub use crate::jobs::tpmc::{comparison, TpmcOutput, TPMC_COLUMNS};
+pub use crate::jobs::tpmc::TpmcOutput;
 
 /// The grid, and every output path and extension, checked before any work (the mesh is not
 /// loaded yet).
@@ -85,16 +85,12 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
         let job = TpmcJob::new(spec, Some(loaded))?;
         echo_inputs(&job.echo(), a.quiet);
         let (geometries, altitudes) = job.blocks();
-        if !a.quiet {
-            if geometries * altitudes > 1 {
-                eprintln!(
-                    "  tpmc: {geometries} geometries × {altitudes} altitudes, each with the same random streams (attitude-keyed)",
-                );
-            }
-            for n in &job.setup().notices {
-                eprintln!("fmfray: {}", super::flags::rename_text(n));
-            }
+        if !a.quiet && geometries * altitudes > 1 {
+            eprintln!(
+                "  tpmc: {geometries} geometries × {altitudes} altitudes, each with the same random streams (attitude-keyed)",
+            );
         }
+        super::print_notices(&job.setup().notices, a.quiet);
         job.run(&super::CliProgress::new(a.quiet))
     };
     run().map_err(super::flags::rename)
@@ -111,15 +107,7 @@ pub fn tpmc_batches(
 ) -> Result<Vec<crate::tpmc::BatchSums>> {
     let run = || -> Result<Vec<crate::tpmc::BatchSums>> {
         checked(a)?;
-        let spec = tpmc_spec(a)?;
-        if spec.backend != crate::jobs::backend::BackendChoice::Cpu {
-            return Err(Error::parameter(
-                "--backend",
-                &a.backend,
-                "cpu when particles are split into batch ranges (the sums are the CPU engine's)",
-            ));
-        }
-        TpmcJob::new(spec, Some(loaded))?.trace_batches(batches)
+        TpmcJob::for_batches(tpmc_spec(a)?, Some(loaded))?.trace_batches(batches)
     };
     run().map_err(super::flags::rename)
 }

@@ -24,7 +24,8 @@ pub enum Activity {
     High,
 }
 
-/// The levels by name, with their `(F10.7, Ap)`.
+/// The levels by name, with their `(F10.7 = F10.7A [sfu], Ap)`: ECSS-E-ST-10-04C's low,
+/// moderate and high (long-term) levels.
 pub const ACTIVITY_LEVELS: [(&str, f64, f64); 3] = [
     ("low", 65.0, 0.0),
     ("moderate", 140.0, 15.0),
@@ -69,6 +70,16 @@ pub enum SpeciesMode {
     Each,
 }
 
+impl SpeciesMode {
+    /// Its name: `mean`, `each`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SpeciesMode::Mean => "mean",
+            SpeciesMode::Each => "each",
+        }
+    }
+}
+
 impl std::str::FromStr for SpeciesMode {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
@@ -89,6 +100,17 @@ pub enum AccommodationModel {
     Goodman,
     /// SESAM: Goodman blended with atomic-oxygen adsorption (docs/physics.md §8.4).
     Sesam,
+}
+
+impl AccommodationModel {
+    /// Its name: `constant`, `goodman`, `sesam`.
+    pub fn name(self) -> &'static str {
+        match self {
+            AccommodationModel::Constant => "constant",
+            AccommodationModel::Goodman => "goodman",
+            AccommodationModel::Sesam => "sesam",
+        }
+    }
 }
 
 impl std::str::FromStr for AccommodationModel {
@@ -338,18 +360,13 @@ pub fn flows(flow: &FlowInputs, atmosphere: &Atmosphere, mesh: &Mesh) -> Result<
         if atmosphere.species != SpeciesMode::Mean
             || atmosphere.accommodation_model != AccommodationModel::Constant
         {
-            let name = |m: AccommodationModel| match m {
-                AccommodationModel::Constant => "constant",
-                AccommodationModel::Goodman => "goodman",
-                AccommodationModel::Sesam => "sesam",
-            };
-            let species = match atmosphere.species {
-                SpeciesMode::Mean => "mean",
-                SpeciesMode::Each => "each",
-            };
             return Err(Error::parameter(
                 "species/accommodation_model",
-                format!("{species}/{}", name(atmosphere.accommodation_model)),
+                format!(
+                    "{}/{}",
+                    atmosphere.species.name(),
+                    atmosphere.accommodation_model.name()
+                ),
                 "`altitude_km` as well (they need the atmosphere)",
             ));
         }

@@ -30,28 +30,37 @@ pub struct Echo<'a> {
 }
 
 impl Echo<'_> {
-    /// What a user must hear of the inputs, one line each: the mesh's warnings (named by the
-    /// mesh file), then, with an atmosphere, a Knudsen number below 10 for `L_ref` (the flow is
-    /// not free-molecular, and the panel method is not valid there; docs/physics.md §8).
+    /// What a user must hear of the inputs, one line each: [`Echo::mesh_warnings`], then
+    /// [`Echo::flow_warning`].
     pub fn warnings(&self) -> Vec<String> {
-        let mut out: Vec<String> = self
-            .loaded
-            .report
+        let mut out = self.mesh_warnings();
+        out.extend(self.flow_warning());
+        out
+    }
+
+    /// The mesh's warnings, named by the mesh file.
+    pub fn mesh_warnings(&self) -> Vec<String> {
+        let mesh = self.mesh.display();
+        let report = &self.loaded.report;
+        report
             .warnings
             .iter()
-            .map(|w| format!("{}: {w}", self.mesh.display()))
-            .collect();
-        if let Some(env) = self.environment {
-            let l = self.choice.reference.length;
-            let kn = env.knudsen(l);
-            if kn < 10.0 {
-                out.push(format!(
-                    "Kn = {kn:.3} < 10 at {} km for L_ref = {l} m: the flow is not free-molecular, and panel-method results are not valid there",
-                    env.inputs.altitude_km
-                ));
-            }
-        }
-        out
+            .map(|w| format!("{mesh}: {w}"))
+            .collect()
+    }
+
+    /// With an atmosphere, a Knudsen number below 10 for `L_ref`: the flow is not
+    /// free-molecular, and the panel method is not valid there (docs/physics.md §8).
+    pub fn flow_warning(&self) -> Option<String> {
+        let env = self.environment?;
+        let l = self.choice.reference.length;
+        let kn = env.knudsen(l);
+        (kn < 10.0).then(|| {
+            format!(
+                "Kn = {kn:.3} < 10 at {} km for L_ref = {l} m: the flow is not free-molecular, and panel-method results are not valid there",
+                env.inputs.altitude_km
+            )
+        })
     }
 }
 

@@ -13,6 +13,10 @@ use crate::error::{Error, Result};
 use crate::shadow::{ShadowKind, ShadowOptions};
 use std::time::{Duration, Instant};
 
+/// The angles of attack a sweep takes when none are given \[deg\] (the command line's and
+/// Python's default; `start:end:step`).
+pub const DEFAULT_ALPHA: &str = "-30:30:5";
+
 /// What a sweep is asked to do: every input, typed. [`SweepJob::new`] checks it.
 #[derive(Clone, Debug)]
 pub struct SweepSpec {

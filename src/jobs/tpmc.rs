@@ -117,7 +117,7 @@ impl<'m> TpmcJob<'m> {
         if spec.atmosphere.species != SpeciesMode::Mean {
             return Err(Error::parameter(
                 "species",
-                "each",
+                spec.atmosphere.species.name(),
                 "mean for tpmc (one gas per run)",
             ));
         }
@@ -145,6 +145,13 @@ impl<'m> TpmcJob<'m> {
             lent,
         )?;
         Ok(Self { spec, setup })
+    }
+
+    /// A job for [`TpmcJob::trace_batches`] only: batch sums are the CPU engine's, so its
+    /// backend is checked to be the CPU before anything is set up (no GPU is probed).
+    pub fn for_batches(spec: TpmcSpec, lent: Option<&'m LoadedMesh>) -> Result<Self> {
+        Self::cpu_sums_only(&spec)?;
+        Self::new(spec, lent)
     }
 
     /// Batch sums are the CPU engine's (the ray engine's streams differ): backend cpu, and the
