@@ -1,9 +1,10 @@
 //! Behaviour kept through refactors: every shipped case file (`cases/*.toml`), run end to end by
 //! the binary, writes the same CSV and JSON bytes as recorded in `tests/golden/cases.txt`.
 //!
-//! Each case runs as shipped (its CSV outputs, and the perigee summary's JSON), then once more
-//! with its `sweep`, `tpmc` and `srp` sections writing `--format json` (the inputs record,
-//! mesh report, rows and dimensional loads). The record holds, per output file, its length and
+//! Each case runs as shipped (its CSV, VTK and JSON files and what it prints on stdout), then
+//! once more with its `sweep`, `tpmc` and `srp` sections writing `--format json` (the inputs
+//! record, mesh report, rows and dimensional loads), and once with its `stability`, `dumping`
+//! and `orbit` sections in `--format json`. The record holds, per output file, its length and
 //! a 64-bit FNV-1a hash of its bytes, with only what must vary between two runs of the same
 //! inputs taken out first: the temporary output folder's path (written as `$OUT`), the
 //! checkout's path (`$ROOT`) and the wall-clock times in JSON (`seconds`, `run_seconds` …,
@@ -71,7 +72,11 @@ fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
         let p = e.unwrap().path();
         if p.is_dir() {
             files_under(&p, out);
-        } else if p.extension().is_some_and(|e| e == "csv" || e == "json") {
+        } else if p.extension().is_some_and(|e| {
+            ["csv", "json", "vtu", "vtk", "stdout"]
+                .iter()
+                .any(|x| e == *x)
+        }) {
             out.push(p);
         }
     }
@@ -124,8 +129,53 @@ fn json_variant(case: &Path) -> Option<String> {
     any.then(|| toml::to_string(&table).unwrap())
 }
 
-/// Runs `fmfray run CASE --quiet --out-dir OUT` in the checkout.
-fn run_case(case: &Path, out: &Path) {
+/// The attitude variant of a case: its `stability` and `dumping` sections printing
+/// `--format json` (the whole document, on stdout), its `orbit` section writing
+/// `STEM_orbit.json`; no plots. `None` for a case with none of them.
+fn attitude_variant(case: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(case).unwrap();
+    let mut table: toml::Table = text.parse().unwrap();
+    let stem = case.file_stem().unwrap().to_string_lossy().into_owned();
+    let mesh_dir = case.parent().unwrap();
+    if let Some(toml::Value::String(m)) = table.get("mesh").cloned() {
+        let full = mesh_dir.join(m).canonicalize().unwrap();
+        table.insert(
+            "mesh".into(),
+            toml::Value::String(full.display().to_string()),
+        );
+    }
+    let mut any = false;
+    let sections: Vec<String> = table
+        .iter()
+        .filter(|(_, v)| v.is_table())
+        .map(|(k, _)| k.clone())
+        .collect();
+    for section in sections {
+        match (section.as_str(), table.get_mut(&section)) {
+            ("stability" | "dumping" | "orbit", Some(toml::Value::Table(t))) => {
+                for k in ["plot", "map", "cog_scan_plot", "response_plot"] {
+                    t.remove(k);
+                }
+                t.insert("format".into(), toml::Value::String("json".into()));
+                if section == "orbit" {
+                    t.insert(
+                        "out".into(),
+                        toml::Value::String(format!("{stem}_orbit.json")),
+                    );
+                }
+                any = true;
+            }
+            _ => {
+                table.remove(&section);
+            }
+        }
+    }
+    any.then(|| toml::to_string(&table).unwrap())
+}
+
+/// Runs `fmfray run CASE --quiet --out-dir OUT` in the checkout; what it prints on stdout goes to
+/// `OUT/NAME.stdout`.
+fn run_case(case: &Path, out: &Path, name: &str) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let run = Command::new(env!("CARGO_BIN_EXE_fmfray"))
         .current_dir(root)
@@ -141,6 +191,7 @@ fn run_case(case: &Path, out: &Path) {
         case.display(),
         String::from_utf8_lossy(&run.stderr)
     );
+    std::fs::write(out.join(format!("{name}.stdout")), &run.stdout).unwrap();
 }
 
 /// `case/file → (length, hash)` of every CSV and JSON output of every shipped case.
@@ -157,11 +208,16 @@ fn run_cases() -> BTreeMap<String, (usize, u64)> {
     for case in &cases {
         let name = case.file_stem().unwrap().to_string_lossy().into_owned();
         let dir = tempfile::tempdir().unwrap();
-        run_case(case.strip_prefix(root).unwrap(), dir.path());
-        if let Some(variant) = json_variant(case) {
-            let path = dir.path().join("json_variant.toml");
-            std::fs::write(&path, variant).unwrap();
-            run_case(&path, dir.path());
+        run_case(case.strip_prefix(root).unwrap(), dir.path(), "shipped");
+        for (variant, text) in [
+            ("json_variant", json_variant(case)),
+            ("attitude_variant", attitude_variant(case)),
+        ] {
+            if let Some(text) = text {
+                let path = dir.path().join(format!("{variant}.toml"));
+                std::fs::write(&path, text).unwrap();
+                run_case(&path, dir.path(), variant);
+            }
         }
         let mut files = Vec::new();
         files_under(dir.path(), &mut files);
