@@ -42,35 +42,10 @@ impl PyHinge {
         side: Option<String>,
         sense: f64,
     ) -> PyResult<Self> {
-        let side = match side.as_deref() {
-            None => None,
-            Some(s) => {
-                let b = s.as_bytes();
-                if b.len() != 3 || !b"xyz".contains(&b[0]) || !b"<>".contains(&b[1]) || b[2] != b'0'
-                {
-                    return Err(Error::new_err(format!(
-                        "invalid side = {s:?}: one of x>0, x<0, y>0, y<0, z>0, z<0"
-                    )));
-                }
-                Some(Side {
-                    axis: (b[0] - b'x') as usize,
-                    positive: b[1] == b'>',
-                })
-            }
-        };
-        if sense != 1.0 && sense != -1.0 {
-            return Err(Error::new_err(format!("invalid sense = {sense}: 1 or -1")));
-        }
         Ok(Self {
             input: HingeInput {
                 name,
-                drive: DriveInput {
-                    material,
-                    side,
-                    axis: vec3("axis", axis)?,
-                    point: vec3("point", point)?,
-                    sense,
-                },
+                drive: drive("", material, side.as_deref(), axis, point, sense)?,
                 angles_deg: angle_list("angles", angles)?,
             },
         })
@@ -94,6 +69,46 @@ impl PyHinge {
             self.input.name, self.input.drive, self.input.angles_deg
         )
     }
+}
+
+/// A turning part: `material`'s panels (on `side` of the origin, `"y>0"` …, when given) turned
+/// by `sense · θ` about `axis` through `point` (mesh frame, metres); `prefix` names the keyword
+/// in errors (`"track[0]."`).
+fn drive(
+    prefix: &str,
+    material: String,
+    side: Option<&str>,
+    axis: &Bound<'_, PyAny>,
+    point: &Bound<'_, PyAny>,
+    sense: f64,
+) -> PyResult<DriveInput> {
+    let side = match side {
+        None => None,
+        Some(s) => {
+            let b = s.as_bytes();
+            if b.len() != 3 || !b"xyz".contains(&b[0]) || !b"<>".contains(&b[1]) || b[2] != b'0' {
+                return Err(Error::new_err(format!(
+                    "invalid {prefix}side = {s:?}: one of x>0, x<0, y>0, y<0, z>0, z<0"
+                )));
+            }
+            Some(Side {
+                axis: (b[0] - b'x') as usize,
+                positive: b[1] == b'>',
+            })
+        }
+    };
+    if sense != 1.0 && sense != -1.0 {
+        return Err(Error::new_err(format!(
+            "invalid {prefix}sense = {sense}: 1 or -1"
+        )));
+    }
+    Ok(DriveInput {
+        material,
+        side,
+        axis: vec3(&format!("{prefix}axis"), axis)?,
+        point: vec3(&format!("{prefix}point"), point)?,
+        sense,
+    })
 }
 
 /// Three finite numbers from a sequence or array.
@@ -450,22 +465,7 @@ pub fn reference_inputs(kw: &mut Kw<'_>) -> PyResult<ReferenceInputs> {
 
 /// Altitudes \[km\]: a number, a non-empty sequence or array of numbers, or `"start:end:step"`.
 pub fn altitudes(name: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    if let Ok(s) = v.extract::<String>() {
-        return engine::database::parse_range(name, &s).map_err(err);
-    }
-    if let Ok(h) = v.extract::<f64>() {
-        return Ok(vec![h]);
-    }
-    v.try_iter()
-        .and_then(|it| it.map(|x| x?.extract::<f64>()).collect::<PyResult<Vec<f64>>>())
-        .ok()
-        .filter(|hs| !hs.is_empty())
-        .ok_or_else(|| {
-            Error::new_err(format!(
-                "invalid {name} = {}: a number, a non-empty sequence or array of numbers, or 'start:end:step' [km]",
-                v.repr().map(|r| r.to_string()).unwrap_or_default()
-            ))
-        })
+    numbers(name, v, "km")
 }
 
 /// The atmosphere: `altitude_km` (a number, a sequence/array or `"start:end:step"`: several
@@ -584,4 +584,132 @@ pub fn optical_edits(kw: &mut Kw<'_>) -> PyResult<Vec<engine::jobs::srp::Optical
         out.push(e);
     }
     Ok(out)
+}
+
+/// Turning parts, `name=[{"material": "array", "axis": (0, 1, 0), "point": (0, 0, 0),
+/// "side": "y>0", "sense": -1}, …]` (`side` and `sense` optional): the arrays of `dumping`, the
+/// tracking arrays of `orbit`.
+pub fn drives(kw: &mut Kw<'_>, name: &'static str) -> PyResult<Vec<DriveInput>> {
+    let Some(v) = kw.take(name)? else {
+        return Ok(Vec::new());
+    };
+    let bad = || {
+        Error::new_err(format!(
+            "invalid {name}: a list of dicts {{\"material\": …, \"axis\": (x, y, z), \"point\": (x, y, z)[, \"side\": \"y>0\", \"sense\": -1]}}"
+        ))
+    };
+    let items: Vec<Bound<'_, PyAny>> = v
+        .try_iter()
+        .and_then(|it| it.collect::<PyResult<Vec<_>>>())
+        .map_err(|_| bad())?;
+    let mut out = Vec::with_capacity(items.len());
+    for (k, item) in items.iter().enumerate() {
+        let d = item.cast::<PyDict>().map_err(|_| bad())?;
+        let prefix = format!("{name}[{k}].");
+        for key in d.keys() {
+            let key: String = key.extract()?;
+            if !["material", "axis", "point", "side", "sense"].contains(&key.as_str()) {
+                return Err(Error::new_err(format!(
+                    "invalid {prefix}{key}: the keys are material, axis, point, side, sense"
+                )));
+            }
+        }
+        let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+            d.get_item(key)?
+                .ok_or_else(|| Error::new_err(format!("{prefix}{key} is missing")))
+        };
+        let material: String = get("material")?
+            .extract()
+            .map_err(|_| Error::new_err(format!("invalid {prefix}material: a material name")))?;
+        let side: Option<String> = match d.get_item("side")? {
+            Some(x) if !x.is_none() => Some(x.extract()?),
+            _ => None,
+        };
+        let sense: f64 = match d.get_item("sense")? {
+            Some(x) if !x.is_none() => x.extract()?,
+            _ => 1.0,
+        };
+        out.push(drive(
+            &prefix,
+            material,
+            side.as_deref(),
+            &get("axis")?,
+            &get("point")?,
+            sense,
+        )?);
+    }
+    Ok(out)
+}
+
+/// Numbers: a number, a non-empty sequence or array, or `"start:end:step"` (`unit` for errors).
+pub fn numbers(name: &str, v: &Bound<'_, PyAny>, unit: &str) -> PyResult<Vec<f64>> {
+    if let Ok(s) = v.extract::<String>() {
+        return engine::database::parse_range(name, &s).map_err(err);
+    }
+    if let Ok(h) = v.extract::<f64>() {
+        return Ok(vec![h]);
+    }
+    v.try_iter()
+        .and_then(|it| it.map(|x| x?.extract::<f64>()).collect::<PyResult<Vec<f64>>>())
+        .ok()
+        .filter(|hs| !hs.is_empty())
+        .ok_or_else(|| {
+            Error::new_err(format!(
+                "invalid {name} = {}: a number, a non-empty sequence or array of numbers, or 'start:end:step' [{unit}]",
+                v.repr().map(|r| r.to_string()).unwrap_or_default()
+            ))
+        })
+}
+
+/// A keyword that must be given.
+pub fn required<T>(name: &str, v: Option<T>, what: &str) -> PyResult<T> {
+    v.ok_or_else(|| Error::new_err(format!("{name} is required: {what}")))
+}
+
+/// The body of the attitude jobs: the mesh, the flow and atmosphere keywords, `cog` (x, y, z)
+/// \[m, mesh frame\] (required), `aref`, `lref`, `shadow`, `backend`.
+pub fn body_spec(
+    mesh: &Bound<'_, PyAny>,
+    kw: &mut Kw<'_>,
+) -> PyResult<(engine::jobs::body::BodySpec, Option<Arc<LoadedMesh>>)> {
+    kw.refuse(
+        &["ref_point"],
+        "the attitude jobs take moments about the centre of mass: give cog=(x, y, z)",
+    )?;
+    let (mesh, loaded) = mesh_input(mesh, kw)?;
+    let spec = engine::jobs::body::BodySpec {
+        mesh,
+        flow: flow_inputs(kw)?,
+        atmosphere: atmosphere(kw, true)?,
+        cog: required(
+            "cog",
+            kw.vec3("cog")?,
+            "the centre of mass (x, y, z) in metres, mesh frame",
+        )?,
+        aref: kw.f64("aref")?,
+        lref: kw.f64("lref")?,
+        shadow: kw.parsed("shadow", engine::shadow::ShadowKind::None)?,
+        backend: kw.parsed("backend", engine::jobs::backend::BackendChoice::Auto)?,
+    };
+    Ok((spec, loaded))
+}
+
+/// The linearised response's keywords: `initial_deg` (θ, φ, ψ) \[deg\], `initial_rates`
+/// \[deg per orbit\], `orbits`, `samples_per_orbit`, `q_orbit` (`"constant"`,
+/// `"day-night:R"`, `"atmosphere"`).
+pub fn response_settings(kw: &mut Kw<'_>) -> PyResult<engine::jobs::stability::ResponseSettings> {
+    let d = engine::jobs::stability::ResponseSettings::default();
+    Ok(engine::jobs::stability::ResponseSettings {
+        initial_deg: kw
+            .vec3("initial_deg")?
+            .map_or(d.initial_deg, |v| v.to_array()),
+        initial_rates: kw
+            .vec3("initial_rates")?
+            .map_or(d.initial_rates, |v| v.to_array()),
+        orbits: kw.f64_or("orbits", d.orbits)?,
+        samples_per_orbit: kw
+            .usize("samples_per_orbit")?
+            .unwrap_or(d.samples_per_orbit),
+        q_orbit: kw.parsed("q_orbit", d.q_orbit)?,
+    })
 }

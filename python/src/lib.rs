@@ -1,11 +1,10 @@
 //! `import fmfray`: the engine from Python with NumPy arrays in and out.
 //!
-//! Every function builds the command line it stands for (`sweep(mesh, alpha=…, model="cll",
-//! alpha_n=0.5)` is `fmfray sweep MESH --alpha … --model cll --alpha-n 0.5`), parses it with the
-//! command line's own definitions (so names, defaults and checks are the same) and runs the same
-//! library code (`engine::cli::sweep_output`); results come back as arrays instead of text. Long
-//! calls release the GIL. Errors raise `fmfray.Error` (a `ValueError`) with the command line's
-//! messages. Long calls run on a thread of their own while Python waits with the GIL released,
+//! Every function reads its typed keywords ([`kw`]: numbers, tuples, NumPy arrays, dicts,
+//! `fmfray.Hinge`, enum names as strings) into the library's job (`engine::jobs`), the same
+//! typed job the command line and case files build, so names, defaults, checks and numbers are
+//! the same; results come back as arrays and dicts instead of text. Errors raise `fmfray.Error`
+//! (a `ValueError`) naming the keyword. Long calls run on a thread of their own while Python waits with the GIL released,
 //! checking for Ctrl-C: a `KeyboardInterrupt` stops the job between attitudes.
 //!
 //! This is the extension module `fmfray._fmfray`; `python/pkg/fmfray/` is the Python package
@@ -13,15 +12,13 @@
 
 mod kw;
 
-use clap::Parser;
-use engine::cli::args::{Cli, Command};
-use engine::cli::config::LoadedMesh;
+use engine::jobs::setup::LoadedMesh;
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
+use pyo3::types::{PyBytes, PyDict};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -43,81 +40,6 @@ struct PyMesh {
     loaded: Arc<LoadedMesh>,
     /// The file it came from, or `<arrays>`.
     path: PathBuf,
-}
-
-/// `--opt value` pairs from Python keyword arguments: `_` becomes `-`; `True` is a flag and
-/// `False` leaves it out; lists and tuples repeat the option (`material=["a=…", "b=…"]`), except
-/// `altitude_km`, whose list (or array) is one comma-separated value; other
-/// values are written with `str()` (Python's float repr reads back exactly).
-fn options(kwargs: Option<&Bound<'_, PyDict>>, argv: &mut Vec<String>) -> PyResult<()> {
-    let Some(kw) = kwargs else {
-        return Ok(());
-    };
-    for (k, v) in kw.iter() {
-        let name = format!("--{}", k.extract::<String>()?.replace('_', "-"));
-        if let Ok(b) = v.extract::<bool>() {
-            if v.is_instance_of::<pyo3::types::PyBool>() {
-                if b {
-                    argv.push(name);
-                }
-                continue;
-            }
-        }
-        if v.is_none() {
-            continue;
-        }
-        // `--name=value`, so that a value starting with `-` is never read as an option.
-        // A list of altitudes is one value (`--altitude-km=200,300`), as angles are.
-        if name == "--altitude-km"
-            && !v.is_instance_of::<pyo3::types::PyString>()
-            && v.hasattr("__iter__")?
-        {
-            argv.push(format!("{name}={}", angles(&v)?));
-            continue;
-        }
-        if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-            for item in v.try_iter()? {
-                argv.push(format!("{name}={}", item?.str()?));
-            }
-            continue;
-        }
-        argv.push(format!("{name}={}", v.str()?));
-    }
-    Ok(())
-}
-
-/// Angles as the command line takes them: a number, a `start:end:step` string, or a sequence /
-/// array of numbers (joined with commas; each reads back bit for bit).
-fn angles(v: &Bound<'_, PyAny>) -> PyResult<String> {
-    if let Ok(s) = v.extract::<String>() {
-        return Ok(s);
-    }
-    if let Ok(x) = v.extract::<f64>() {
-        return Ok(format_f64(x));
-    }
-    let list = v.call_method0("__iter__").and_then(|_| {
-        v.try_iter()?
-            .map(|x| x.and_then(|x| x.extract::<f64>()))
-            .collect::<PyResult<Vec<f64>>>()
-    });
-    match list {
-        Ok(xs) if !xs.is_empty() => Ok(xs.into_iter().map(format_f64).collect::<Vec<_>>().join(",")),
-        _ => Err(Error::new_err(format!(
-            "angles must be a number, a 'start:end:step' string or a non-empty sequence of numbers, not {}",
-            v.repr()?
-        ))),
-    }
-}
-
-/// Rust's shortest round-trip form of an f64 (the parser reads it back exactly).
-fn format_f64(x: f64) -> String {
-    format!("{x:?}")
-}
-
-fn parse(argv: &[String]) -> PyResult<Command> {
-    Cli::try_parse_from(argv)
-        .map(|c| c.command)
-        .map_err(|e| err(e.render().to_string().trim_end()))
 }
 
 /// Runs `job` on a thread of its own while the calling thread waits with the GIL released,
@@ -571,62 +493,6 @@ fn columns_of(csv: &str) -> PyResult<(Vec<String>, Vec<Vec<f64>>)> {
     Ok((names, cols))
 }
 
-/// The command line of `command` on `mesh` (a `Mesh` or a path) over `alpha` × `beta`, with
-/// the keyword options; and the `Mesh`'s loaded data when one was given.
-fn command_line(
-    command: &str,
-    mesh: &Bound<'_, PyAny>,
-    alpha: Option<&Bound<'_, PyAny>>,
-    beta: Option<&Bound<'_, PyAny>>,
-    kwargs: Option<&Bound<'_, PyDict>>,
-) -> PyResult<(Vec<String>, Option<Arc<LoadedMesh>>)> {
-    let preloaded: Option<(Arc<LoadedMesh>, PathBuf)> = mesh
-        .cast::<PyMesh>()
-        .ok()
-        .map(|m| (m.get().loaded.clone(), m.get().path.clone()));
-    let path = match &preloaded {
-        Some((_, p)) => p.display().to_string(),
-        None => mesh.extract::<PathBuf>()?.display().to_string(),
-    };
-    let mut argv = vec!["fmfray".to_string(), command.into(), path];
-    if let Some(a) = alpha {
-        argv.push(format!("--alpha={}", angles(a)?));
-    }
-    if let Some(b) = beta {
-        argv.push(format!("--beta={}", angles(b)?));
-    }
-    options(kwargs, &mut argv)?;
-    if preloaded.is_some() {
-        for o in [
-            "--scale",
-            "--flip-normals",
-            "--lenient",
-            "--drop-degenerate",
-            "--drop-duplicates",
-        ] {
-            if argv
-                .iter()
-                .any(|x| x == o || x.starts_with(&format!("{o}=")))
-            {
-                return Err(Error::new_err(format!(
-                    "{o} is a load option: give it to Mesh.load or Mesh.from_arrays, or pass a path"
-                )));
-            }
-        }
-    }
-    for o in ["--out", "--plot", "--format", "--panel-out", "--compare"] {
-        if argv
-            .iter()
-            .any(|x| x == o || x.starts_with(&format!("{o}=")))
-        {
-            return Err(Error::new_err(format!(
-                "{o} is not taken here: the result holds the database (to_csv(), to_pandas())"
-            )));
-        }
-    }
-    Ok((argv, preloaded.map(|p| p.0)))
-}
-
 fn result_of(csv: String, json: String, inputs: &serde_json::Value) -> PyResult<PyResult_> {
     let (names, columns) = columns_of(&csv)?;
     Ok(PyResult_ {
@@ -871,33 +737,57 @@ fn merge(py: Python<'_>, parts: Vec<String>) -> PyResult<PyResult_> {
     }
 }
 
+/// The typed attitude of `panels` and `render`: `alpha`, `beta` \[deg\] (numbers), the flow
+/// and atmosphere keywords, `shadow`, `shadow_samples`, `map_res`, `backend`.
+fn fields_spec(
+    mesh: &Bound<'_, PyAny>,
+    alpha: Option<f64>,
+    beta: Option<f64>,
+    kw: &mut kw::Kw<'_>,
+) -> PyResult<(engine::jobs::fields::FieldsSpec, Option<Arc<LoadedMesh>>)> {
+    let (mesh, loaded) = kw::mesh_input(mesh, kw)?;
+    let mut spec = engine::jobs::fields::FieldsSpec::new(mesh);
+    spec.flow = kw::flow_inputs(kw)?;
+    spec.atmosphere = kw::atmosphere(kw, true)?;
+    spec.alpha = alpha.unwrap_or(0.0);
+    spec.beta = beta.unwrap_or(0.0);
+    spec.shadow = kw.parsed("shadow", spec.shadow)?;
+    spec.shadow_options.samples = kw.usize("shadow_samples")?;
+    spec.shadow_options.map_res = kw.u32("map_res")?;
+    spec.backend = kw.parsed("backend", spec.backend)?;
+    Ok((spec, loaded))
+}
+
 /// `fmfray panels`: per-panel fields of one attitude (`alpha`, `beta` \[deg\], numbers), as
 /// a dict of NumPy arrays in triangle order: `cp`, `ctau` (pressure and shear coefficients,
 /// panel-averaged), `lit_fraction`, `incidence_deg`, `material_id`, `area_m2`, and (M, 3)
 /// arrays `force_per_area_body` and `force_per_area_mesh` (force per area over q, body / mesh
 /// frame; Σ area × this = F/q), `centroid_body_m`, `normal_body`; with `altitude_km` also
-/// `pressure_pa` and `shear_pa`. The same numbers as the cells of `--out FILE.vtk`.
+/// `pressure_pa` and `shear_pa`. The same numbers as the cells of the command line's VTK file.
 #[pyfunction]
 #[pyo3(signature = (mesh, alpha = None, beta = None, progress = false, **kwargs))]
 fn panels<'py>(
     py: Python<'py>,
     mesh: &Bound<'py, PyAny>,
-    alpha: Option<&Bound<'py, PyAny>>,
-    beta: Option<&Bound<'py, PyAny>>,
+    alpha: Option<f64>,
+    beta: Option<f64>,
     progress: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (mut argv, loaded) = command_line("panels", mesh, alpha, beta, kwargs)?;
-    // `--out` is required by the command line and refused from Python: the fields come back
-    // as arrays, and this placeholder is never written.
-    argv.push("--out=unwritten.vtk".into());
-    let Command::Panels(mut a) = parse(&argv)? else {
-        unreachable!("parsed as panels")
-    };
-    a.at.quiet = !progress;
-    let r = run_job(py, move || {
-        engine::cli::visual::attitude_fields(&a.at, "panels", loaded)
-            .map_err(engine::cli::flags::rename)
+    let _ = progress; // one attitude: nothing to show
+    let mut kw = kw::Kw::new("panels", kwargs)?;
+    refuse_outputs(&mut kw)?;
+    let (spec, loaded) = fields_spec(mesh, alpha, beta, &mut kw)?;
+    kw.finish()?;
+    let (r, loaded_mesh) = run_job(py, move || {
+        let mesh = match loaded {
+            Some(l) => l,
+            None => Arc::new(spec.mesh.load()?),
+        };
+        let job = engine::jobs::fields::FieldsJob::new(spec, Some(&mesh))?;
+        warn(&job.echo("panels"));
+        let r = job.run()?;
+        Ok((r, mesh))
     })?;
     let d = PyDict::new(py);
     let scalars = |f: &dyn Fn(&engine::aero::PanelField) -> f64| -> Vec<f64> {
@@ -910,7 +800,7 @@ fn panels<'py>(
             .reshape([n, 3])
             .expect("n × 3 elements")
     };
-    let p = &r.loaded.panels.panels;
+    let p = &loaded_mesh.panels.panels;
     d.set_item("cp", scalars(&|f| f.cp).into_pyarray(py))?;
     d.set_item("ctau", scalars(&|f| f.ctau).into_pyarray(py))?;
     d.set_item("lit_fraction", scalars(&|f| f.lit).into_pyarray(py))?;
@@ -920,7 +810,7 @@ fn panels<'py>(
     )?;
     d.set_item(
         "material_id",
-        r.loaded
+        loaded_mesh
             .mesh
             .material
             .iter()
@@ -1027,10 +917,35 @@ fn env(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PyResult_
     result_of(out.csv(), json, &list)
 }
 
+/// A JSON document as a Python object (dicts, lists, numbers).
+fn py_json<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (v.to_string(),))
+}
+
+/// The response's angles as a dict of arrays: `orbit`, `theta_deg`, `phi_deg`, `psi_deg`.
+fn response_rows<'py>(
+    py: Python<'py>,
+    r: &engine::jobs::stability::ResponseOutput,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let orbit: Vec<f64> = r.series(0).iter().map(|p| p.0).collect();
+    d.set_item("orbit", orbit.into_pyarray(py))?;
+    for (name, i) in [("theta_deg", 0), ("phi_deg", 2), ("psi_deg", 4)] {
+        let v: Vec<f64> = r.series(i).iter().map(|p| p.1).collect();
+        d.set_item(name, v.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
 /// `fmfray stability`: trim, stability derivatives \[1/rad\], the linear and Lyapunov
-/// conditions and the verdict, as `--format json`'s document (a dict); the command line's
-/// options as keywords (`inertia`, `cog`, `altitude_km`, `cog_scan`, `map`, `response`, …;
-/// files named by `map`, `cog_scan_plot`, `response`, `response_plot` are written as there).
+/// conditions and the verdict, as `--format json`'s document (a dict). Keywords: `inertia=(Ix,
+/// Iy, Iz)` \[kg·m²\] and `cog=(x, y, z)` \[m, mesh frame\] (required), the flow and
+/// atmosphere (`altitude_km=300`: without it, gravity gradient only), `aref`, `lref`, `shadow`,
+/// `backend`; `cog_scan` (x positions \[m\]: a sequence, an array or `"x0:x1:dx"`);
+/// `response=True` with `initial_deg`, `initial_rates` \[deg/orbit\], `orbits`,
+/// `samples_per_orbit`, `q_orbit` integrates the linearised response (its multipliers under
+/// `"response"`, its angles as arrays under `"response_rows"`). The GIL is released while it
+/// runs.
 #[pyfunction]
 #[pyo3(signature = (mesh, **kwargs))]
 fn stability<'py>(
@@ -1038,22 +953,110 @@ fn stability<'py>(
     mesh: &Bound<'py, PyAny>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (argv, loaded) = command_line("stability", mesh, None, None, kwargs)?;
-    let Command::Stability(a) = parse(&argv)? else {
-        unreachable!("parsed as stability")
+    let mut kw = kw::Kw::new("stability", kwargs)?;
+    kw.refuse(
+        &["map", "cog_scan_plot", "response_plot", "format"],
+        "the result is the document; plot it from its values",
+    )?;
+    let (body, loaded) = kw::body_spec(mesh, &mut kw)?;
+    let inertia = kw::required(
+        "inertia",
+        kw.vec3("inertia")?,
+        "the principal moments (Ix, Iy, Iz) in kg·m²",
+    )?
+    .to_array();
+    let cog_scan = kw
+        .take("cog_scan")?
+        .map(|v| kw::numbers("cog_scan", &v, "m"))
+        .transpose()?;
+    let response = kw.flag("response")?;
+    let settings = kw::response_settings(&mut kw)?;
+    kw.finish()?;
+    let spec = engine::jobs::stability::StabilitySpec {
+        body,
+        inertia,
+        cog_scan,
+        response: response.then_some(settings),
     };
     let out = run_job(py, move || {
-        engine::cli::attitude::stability_output(&a, loaded).map_err(engine::cli::flags::rename)
+        engine::jobs::stability::StabilityJob::new(spec, loaded.as_deref())?.run()
     })?;
-    py.import("json")?
-        .call_method1("loads", (out.doc.to_string(),))
+    let doc = py_json(py, &out.doc())?;
+    if let Some(r) = &out.response {
+        doc.set_item("response_rows", response_rows(py, r)?)?;
+    }
+    Ok(doc)
+}
+
+/// `fmfray response`: the linearised attitude response of a given stiffness (no mesh):
+/// `inertia=(Ix, Iy, Iz)` \[kg·m²\] (required), `a_p`, `a_y` (from `stability`), `initial_deg`
+/// (θ, φ, ψ) \[deg\], `initial_rates` \[deg per orbit\], `orbits`, `samples_per_orbit`,
+/// `q_orbit` (`"constant"` or `"day-night:R"`). A `Result` with the columns `orbit`,
+/// `theta_deg`, `phi_deg`, `psi_deg` (the command line's CSV); `.inputs` holds the Floquet
+/// multipliers.
+#[pyfunction]
+#[pyo3(signature = (**kwargs))]
+fn response(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PyResult_> {
+    let mut kw = kw::Kw::new("response", kwargs)?;
+    kw.refuse(&["plot"], "the result holds the angles")?;
+    let spec = engine::jobs::stability::ResponseSpec {
+        inertia: kw::required(
+            "inertia",
+            kw.vec3("inertia")?,
+            "the principal moments (Ix, Iy, Iz) in kg·m²",
+        )?
+        .to_array(),
+        a_p: kw.f64_or("a_p", 0.0)?,
+        a_y: kw.f64_or("a_y", 0.0)?,
+        settings: kw::response_settings(&mut kw)?,
+    };
+    kw.finish()?;
+    let r = run_job(py, move || {
+        engine::jobs::stability::ResponseJob::new(spec)?.run()
+    })?;
+    let json = r.json();
+    result_of(r.csv(), json.to_string(), &json)
+}
+
+/// `fmfray dumping`: the momentum each axis can dump per orbit by attitude offsets (or by
+/// turning `arrays`), as `--format json`'s document (a dict). Keywords: `cog=(x, y, z)` \[m\]
+/// and `altitude_km` (required), the flow and atmosphere, `aref`, `lref`, `shadow`, `backend`;
+/// `offset_limit` \[deg\], `steps`, `mass` \[kg\] (ΔV per year), `arrays=[{"material":
+/// "array", "axis": (0, 1, 0), "point": (0, 0, 0), "side": "y>0", "sense": -1}]` and
+/// `array_limit` \[deg\]. `progress=True` draws the progress bar on stderr.
+#[pyfunction]
+#[pyo3(signature = (mesh, progress = false, **kwargs))]
+fn dumping<'py>(
+    py: Python<'py>,
+    mesh: &Bound<'py, PyAny>,
+    progress: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut kw = kw::Kw::new("dumping", kwargs)?;
+    kw.refuse(&["format"], "the result is the document")?;
+    let (body, loaded) = kw::body_spec(mesh, &mut kw)?;
+    let mut spec = engine::jobs::stability::DumpingSpec::new(body);
+    spec.offset_limit = kw.f64_or("offset_limit", spec.offset_limit)?;
+    spec.steps = kw.usize("steps")?.unwrap_or(spec.steps);
+    spec.mass = kw.f64("mass")?;
+    spec.arrays = kw::drives(&mut kw, "arrays")?;
+    spec.array_limit = kw.f64_or("array_limit", spec.array_limit)?;
+    kw.finish()?;
+    let out = run_job(py, move || {
+        engine::jobs::stability::DumpingJob::new(spec, loaded.as_deref())?
+            .run(&progress_of(progress))
+    })?;
+    py_json(py, &out.doc())
 }
 
 /// `fmfray orbit`: one circular orbit with sun-tracking arrays, as `--format json`'s document (a
 /// dict: `inputs`, `summary` — momentum per orbit, eclipse fraction, drag as flown and feathered,
-/// the offsets' effect — and `points`, one dict per position); the command line's options as
-/// keywords (`cog`, `altitude_km`, `inclination`, `date`, `ltan` or `raan`, `track=[…]`,
-/// `sun_face`, `track_offset`, `night`, `positions`, …). The GIL is released while it runs.
+/// the offsets' effect — and `points`, one dict per position). Keywords: `cog=(x, y, z)` \[m\],
+/// `altitude_km`, `inclination` \[deg\], `date` (required), `ltan` \[h\] or `raan` \[deg\],
+/// `track=[{"material": "array", "axis": (0, 1, 0), "point": (0, 0, 0), "side": "y>0"}, …]`,
+/// `sun_face=(nx, ny, nz)` (mesh frame), `track_offset`, `roll_offset`, `pitch_offset`,
+/// `yaw_offset` \[deg\], `night` (`"track"`, `"feather"`, `"hold"`), `positions`, and the flow
+/// keywords. The GIL is released while it runs.
 #[pyfunction]
 #[pyo3(signature = (mesh, progress = false, **kwargs))]
 fn orbit<'py>(
@@ -1062,16 +1065,184 @@ fn orbit<'py>(
     progress: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (argv, loaded) = command_line("orbit", mesh, None, None, kwargs)?;
-    let Command::Orbit(mut a) = parse(&argv)? else {
-        unreachable!("parsed as orbit")
+    use engine::jobs::orbit::{Node, OrbitJob, OrbitSpec};
+    let mut kw = kw::Kw::new("orbit", kwargs)?;
+    refuse_outputs(&mut kw)?;
+    let (body, loaded) = kw::body_spec(mesh, &mut kw)?;
+    let node = match (kw.f64("ltan")?, kw.f64("raan")?) {
+        (Some(_), Some(_)) => {
+            return Err(Error::new_err(
+                "ltan and raan: give one (the local time of the node, or its right ascension)",
+            ))
+        }
+        (Some(l), None) => Some(Node::Ltan(l)),
+        (None, Some(r)) => Some(Node::Raan(r)),
+        (None, None) => None,
     };
-    a.quiet = !progress;
+    let mut spec = OrbitSpec {
+        node,
+        ..OrbitSpec::new(body, Node::Ltan(0.0))
+    };
+    spec.track = kw::drives(&mut kw, "track")?;
+    spec.sun_face = kw.vec3("sun_face")?;
+    spec.track_offset = kw.f64_or("track_offset", 0.0)?;
+    spec.roll_offset = kw.f64_or("roll_offset", 0.0)?;
+    spec.pitch_offset = kw.f64_or("pitch_offset", 0.0)?;
+    spec.yaw_offset = kw.f64_or("yaw_offset", 0.0)?;
+    spec.night = kw.parsed("night", spec.night)?;
+    spec.positions = kw.usize("positions")?.unwrap_or(spec.positions);
+    kw.finish()?;
     let out = run_job(py, move || {
-        engine::cli::attitude::orbit_output(&a, loaded).map_err(engine::cli::flags::rename)
+        OrbitJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
     })?;
-    py.import("json")?
-        .call_method1("loads", (out.doc().to_string(),))
+    py_json(py, &out.doc())
+}
+
+/// `fmfray perigee`: one perigee pass of a transfer orbit, flown at the nominal attitude and along
+/// the optimal manoeuvre (docs/physics.md §9.2), from `database` (a table JSON or a database CSV
+/// with moments about the centre of mass). Keywords (units as the command line's): `inertia`
+/// (Ixx, Iyy, Izz[, Ixy, Ixz, Iyz]) \[kg·m²\] (required), `perigee_km`, `apogee_km`,
+/// `inclination`, `raan`, `arg_perigee` \[deg\], `ceiling_km`, `date`, `f107`, `f107a`, `ap`,
+/// `wheels` (`"orthogonal"`, `"pyramid"`), `pyramid_deg`, `wheel_momentum` \[N·m·s\],
+/// `wheel_torque` \[N·m\], `wheel_h0` (one per wheel), `cost` (`"final"`, `"integral"`,
+/// `"peak"`, `"effort"`), `effort_weight`, `rate_max` \[deg/s\], `array` (`"fixed"`,
+/// `"free"`), `array_angle`, `array_range=(lo, hi)` \[deg\], `array_rate` \[deg/s\],
+/// `array_axis`, `sun_face` (mesh frame), `sun_max_deg`, `aero`, `gravity_gradient` (booleans),
+/// `intervals`, `nodes`, `tol`, `max_iter`. A `Result` with the optimal history's columns (the
+/// command line's CSV); `.to_json()` is `--format json`'s document (inputs, summary, rows).
+/// `progress=True` prints the solver's iterations on stderr.
+#[pyfunction]
+#[pyo3(signature = (database, progress = false, **kwargs))]
+fn perigee(
+    py: Python<'_>,
+    database: PathBuf,
+    progress: bool,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyResult_> {
+    use engine::jobs::perigee::{PerigeeJob, PerigeeSpec};
+    let mut kw = kw::Kw::new("perigee", kwargs)?;
+    refuse_outputs(&mut kw)?;
+    kw.refuse(&["summary"], "the result's JSON holds the summary")?;
+    let inertia = kw::required(
+        "inertia",
+        kw.take("inertia")?,
+        "(Ixx, Iyy, Izz[, Ixy, Ixz, Iyz]) in kg·m²",
+    )?;
+    let inertia: Vec<f64> = inertia.extract().map_err(|_| {
+        Error::new_err(
+            "invalid inertia: three or six numbers (Ixx, Iyy, Izz[, Ixy, Ixz, Iyz]) in kg·m²",
+        )
+    })?;
+    let mut s = PerigeeSpec::new(database, inertia);
+    s.perigee_km = kw.f64_or("perigee_km", s.perigee_km)?;
+    s.apogee_km = kw.f64_or("apogee_km", s.apogee_km)?;
+    s.inclination = kw.f64_or("inclination", s.inclination)?;
+    s.raan = kw.f64_or("raan", s.raan)?;
+    s.arg_perigee = kw.f64_or("arg_perigee", s.arg_perigee)?;
+    s.ceiling_km = kw.f64_or("ceiling_km", s.ceiling_km)?;
+    s.date = kw.string("date")?.unwrap_or(s.date);
+    s.f107 = kw.f64("f107")?;
+    s.f107a = kw.f64("f107a")?;
+    s.ap = kw.f64("ap")?;
+    s.wheels = kw.parsed("wheels", s.wheels)?;
+    s.pyramid_deg = kw.f64_or("pyramid_deg", s.pyramid_deg)?;
+    s.wheel_momentum = kw.f64_or("wheel_momentum", s.wheel_momentum)?;
+    s.wheel_torque = kw.f64_or("wheel_torque", s.wheel_torque)?;
+    s.wheel_h0 = kw
+        .take("wheel_h0")?
+        .map(|v| kw::numbers("wheel_h0", &v, "N·m·s"))
+        .transpose()?;
+    s.cost = kw.parsed("cost", s.cost)?;
+    s.effort_weight = kw.f64_or("effort_weight", s.effort_weight)?;
+    s.rate_max = kw.f64_or("rate_max", s.rate_max)?;
+    s.array = kw.parsed("array", s.array)?;
+    s.array_angle = kw.f64_or("array_angle", s.array_angle)?;
+    s.array_range = match kw.take("array_range")? {
+        None => None,
+        Some(v) => Some(
+            v.extract::<(f64, f64)>()
+                .map_err(|_| Error::new_err("invalid array_range: (lo, hi) in degrees"))?,
+        ),
+    };
+    s.array_rate = kw.f64_or("array_rate", s.array_rate)?;
+    s.array_axis = kw.vec3("array_axis")?;
+    s.sun_face = kw.vec3("sun_face")?;
+    s.sun_max_deg = kw.f64_or("sun_max_deg", s.sun_max_deg)?;
+    for (name, field) in [
+        ("aero", &mut s.aero),
+        ("gravity_gradient", &mut s.gravity_gradient),
+    ] {
+        if let Some(v) = kw.take(name)? {
+            *field = v
+                .extract::<bool>()
+                .map_err(|_| Error::new_err(format!("invalid {name}: True or False")))?;
+        }
+    }
+    s.intervals = kw.usize("intervals")?.unwrap_or(s.intervals);
+    s.nodes = kw.usize("nodes")?.unwrap_or(s.nodes);
+    s.tol = kw.f64_or("tol", s.tol)?;
+    s.max_iter = kw.usize("max_iter")?.unwrap_or(s.max_iter);
+    kw.finish()?;
+    let run = run_job(py, move || PerigeeJob::new(s)?.run(&progress_of(progress)))?;
+    let doc = run.doc();
+    result_of(run.csv(), doc.to_string(), &run.inputs)
+}
+
+/// `fmfray render`: a picture (PNG bytes) of one per-panel field at one attitude: `field`
+/// (`"cp"`, `"ctau"`, `"lit"`, `"incidence"`, `"pressure"`, `"shear"`: the last two need
+/// `altitude_km`), `view` (`"flow"`, `"+x"` … `"-z"`, or `(azimuth, elevation)` \[deg\], mesh
+/// frame), `size` \[px\], `range=(lo, hi)` of the colour bar, `shade`, `edges`, and the keywords
+/// of `panels`. `open("cp.png", "wb").write(fmfray.render(mesh, alpha=10))`.
+#[pyfunction]
+#[pyo3(signature = (mesh, alpha = None, beta = None, **kwargs))]
+fn render<'py>(
+    py: Python<'py>,
+    mesh: &Bound<'py, PyAny>,
+    alpha: Option<f64>,
+    beta: Option<f64>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyBytes>> {
+    use engine::plot::render::Viewpoint;
+    let mut kw = kw::Kw::new("render", kwargs)?;
+    kw.refuse(
+        &["out", "flat"],
+        "the result is the PNG's bytes; shade=False draws flat colours",
+    )?;
+    let (at, loaded) = fields_spec(mesh, alpha, beta, &mut kw)?;
+    let mut spec = engine::jobs::fields::RenderSpec::new(at);
+    spec.field = kw.parsed("field", spec.field)?;
+    if let Some(v) = kw.take("view")? {
+        spec.view = match v.extract::<String>() {
+            Ok(s) => s.parse().map_err(err)?,
+            Err(_) => {
+                let (az, el) = v.extract::<(f64, f64)>().map_err(|_| {
+                    Error::new_err("invalid view: \"flow\", \"+x\" … \"-z\", or (azimuth, elevation) in degrees")
+                })?;
+                Viewpoint::AzEl(az, el)
+            }
+        };
+    }
+    spec.size = kw.u32("size")?.unwrap_or(spec.size);
+    spec.range = match kw.take("range")? {
+        None => None,
+        Some(v) => Some(
+            v.extract::<(f64, f64)>()
+                .map_err(|_| Error::new_err("invalid range: (lo, hi)"))?,
+        ),
+    };
+    if let Some(v) = kw.take("shade")? {
+        spec.shade = v
+            .extract()
+            .map_err(|_| Error::new_err("invalid shade: True or False"))?;
+    }
+    spec.edges = kw.flag("edges")?;
+    kw.finish()?;
+    let pic = run_job(py, move || {
+        let job = engine::jobs::fields::RenderJob::new(spec, loaded.as_deref())?;
+        warn(&job.fields().echo("render"));
+        job.run()
+    })?;
+    Ok(PyBytes::new(py, &pic.png))
 }
 
 /// The size of a run, for splitting it into tasks (`fmfray.distributed`): the number of
@@ -1231,6 +1402,10 @@ fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(srp, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(orbit, m)?)?;
+    m.add_function(wrap_pyfunction!(response, m)?)?;
+    m.add_function(wrap_pyfunction!(dumping, m)?)?;
+    m.add_function(wrap_pyfunction!(perigee, m)?)?;
+    m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(_tpmc_batches, m)?)?;
     m.add_function(wrap_pyfunction!(_tpmc_join, m)?)?;

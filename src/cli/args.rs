@@ -213,6 +213,9 @@ pub struct DumpingArgs {
     /// Output format: text or json.
     #[arg(long, default_value = "text")]
     pub format: String,
+    /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`]: no progress bar.
+    #[arg(skip)]
+    pub quiet: bool,
 }
 
 /// `fmfray perigee`.

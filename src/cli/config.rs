@@ -238,24 +238,6 @@ pub(crate) fn drive_input(flag: &str, spec: &str) -> Result<DriveInput> {
     })
 }
 
-/// [`drive_input`] resolved on `loaded`; errors in the command line's words, the spec as typed.
-pub(crate) fn parse_drive(
-    flag: &str,
-    spec: &str,
-    loaded: &LoadedMesh,
-) -> Result<crate::mesh::Drive> {
-    drive_input(flag, spec)?
-        .resolve(flag, loaded)
-        .map_err(|e| match e {
-            Error::Parameter { name, expected, .. } => Error::Parameter {
-                name,
-                value: spec.to_string(),
-                expected,
-            },
-            e => e,
-        })
-}
-
 /// The hinge dimensions of a database: `--hinge NAME=SPEC` ([`drive_input`]'s syntax after the
 /// name), repeatable, each with `--hinge-angles NAME=LIST|RANGE` \[deg\]; resolved on the mesh
 /// by the job.

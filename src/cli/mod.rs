@@ -47,7 +47,10 @@ fn dispatch(cli: Cli) -> Result<()> {
             a.quiet = quiet;
             attitude::response(a)
         }
-        Command::Dumping(a) => attitude::dumping(*a),
+        Command::Dumping(mut a) => {
+            a.quiet = quiet;
+            attitude::dumping(*a)
+        }
         Command::Orbit(mut a) => {
             a.quiet = quiet;
             attitude::orbit(*a)

@@ -1,107 +1,50 @@
 //! `fmfray panels`, `plot` and `render`: results people can look at.
 
 use super::args::{AttitudeOpts, PanelsArgs, PlotArgs, RenderArgs};
-use super::config::LoadedMesh;
-use super::{echo_inputs, env, Echo};
-use crate::aero::PanelField;
-use crate::database::AngleGrid;
+use super::echo_inputs;
+use super::flags::rename;
 use crate::error::{Error, Result};
-use crate::frames::FlowAngles;
+use crate::jobs::fields::{FieldsJob, FieldsSpec, RenderJob, RenderSpec};
 use crate::output::vtk::{panel_vtk, VtkFormat};
 use crate::output::write_atomic;
-use crate::plot::render::{render as render_picture, Camera};
 use crate::plot::{read_database, DatabasePlot, ImageFormat, PlotData};
-use crate::shadow::ShadowKind;
 use std::path::Path;
 
-/// Per-panel fields of one attitude (`fmfray panels`, `render` and Python's `panels`), with the
-/// loaded mesh and the dynamic pressure (when an atmosphere was given). Mixtures
-/// (`--species each`) are summed by mass fraction.
-pub struct AttitudeFields {
-    /// The mesh the fields are on (panels in triangle order, body frame).
-    pub loaded: std::sync::Arc<LoadedMesh>,
-    /// One field per panel.
-    pub fields: Vec<PanelField>,
-    /// Dynamic pressure \[Pa\] with `--altitude-km`.
-    pub q: Option<f64>,
-    /// The attitude.
-    pub angles: FlowAngles,
+impl AttitudeOpts {
+    /// The typed attitude these flags give.
+    pub fn spec(&self) -> Result<FieldsSpec> {
+        Ok(FieldsSpec {
+            mesh: self.mesh.input(),
+            flow: self.flow.inputs()?,
+            atmosphere: self.env.atmosphere()?,
+            alpha: self.alpha,
+            beta: self.beta,
+            shadow: self.shadows.shadow.parse()?,
+            shadow_options: crate::shadow::ShadowOptions {
+                samples: self.shadows.shadow_samples,
+                map_res: self.shadows.map_res,
+            },
+            backend: self.backend.parse()?,
+        })
+    }
 }
 
-/// Sets up and evaluates one attitude's per-panel fields: mesh (`preloaded` or loaded from
-/// `o.mesh`), flows, shadow method, the input echo (unless quiet); nothing is written.
-pub fn attitude_fields(
-    o: &AttitudeOpts,
-    command: &str,
-    preloaded: Option<std::sync::Arc<LoadedMesh>>,
-) -> Result<AttitudeFields> {
-    let loaded = match preloaded {
-        Some(l) => l,
-        None => std::sync::Arc::new(o.mesh.load()?),
-    };
-    let (flows, environment, accommodation_note) = env::flows(&o.flow, &o.env, &loaded.mesh)?;
-    let kind = o.shadows.shadow.parse::<ShadowKind>()?;
-    let shadow = kind.build(
-        &loaded.panels,
-        &crate::shadow::ShadowOptions {
-            samples: o.shadows.shadow_samples,
-            map_res: o.shadows.map_res,
-        },
-        super::accel(&super::choose_backend(&o.backend, o.quiet)?, kind)?,
-    )?;
-    let choice =
-        crate::database::default_reference(&loaded.mesh, &loaded.panels, None, None, None)?;
-    let grid = AngleGrid {
-        alpha_deg: vec![o.alpha],
-        beta_deg: vec![o.beta],
-    };
-    echo_inputs(
-        &Echo {
-            command,
-            mesh: &o.mesh.mesh,
-            loaded: &loaded,
-            flows: &flows,
-            environment: environment.as_ref(),
-            accommodation_note: accommodation_note.as_deref(),
-            choice: &choice,
-            grid: &grid,
-            shadow: shadow.name(),
-        },
-        o.quiet,
-    );
-    if !(o.alpha.is_finite() && o.beta.is_finite()) {
-        return Err(Error::parameter(
-            "--alpha/--beta",
-            format!("{}/{}", o.alpha, o.beta),
-            "finite angles in degrees",
-        ));
-    }
-    let angles = FlowAngles::from_degrees(o.alpha, o.beta);
-    let u = angles.flow_dir_body();
-    let lit = shadow.lit(&loaded.panels, u)?;
-    let mut fields = vec![PanelField::default(); loaded.panels.panels.len()];
-    for (w, f) in &flows {
-        let part = crate::aero::panel_fields(&loaded.panels.panels, &f.laws, lit.as_deref(), u);
-        for (acc, p) in fields.iter_mut().zip(part) {
-            acc.cp += w * p.cp;
-            acc.ctau += w * p.ctau;
-            acc.force_per_area += *w * p.force_per_area;
-            acc.lit = p.lit;
-            acc.incidence_deg = p.incidence_deg;
-        }
-    }
-    Ok(AttitudeFields {
-        loaded,
-        fields,
-        q: environment.map(|e| e.dynamic_pressure),
-        angles,
-    })
+/// Echoes a fields job's set-up as `command` (unless `quiet`): the backend's notice, the inputs.
+fn echo(job: &FieldsJob<'_>, command: &str, quiet: bool) {
+    super::print_notices(job.notices(), quiet);
+    echo_inputs(&job.echo(command), quiet);
 }
 
 pub(super) fn panels(a: PanelsArgs) -> Result<()> {
     let format = VtkFormat::of(&a.out)?;
     crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
-    let r = attitude_fields(&a.at, "panels", None)?;
+    let (job, r) = (|| {
+        let job = FieldsJob::new(a.at.spec()?, None)?;
+        echo(&job, "panels", a.at.quiet);
+        let r = job.run()?;
+        Ok((job, r))
+    })()
+    .map_err(rename)?;
     let title = format!(
         "fmfray panels {} alpha_deg={} beta_deg={} model={}{}",
         a.at.mesh.mesh.display(),
@@ -112,7 +55,7 @@ pub(super) fn panels(a: PanelsArgs) -> Result<()> {
             .as_ref()
             .map_or(String::new(), |c| format!(" case={}", c.display()))
     );
-    let bytes = panel_vtk(&r.loaded.mesh, &r.fields, r.q, &[], format, &title)?;
+    let bytes = panel_vtk(&job.mesh().mesh, &r.fields, r.q, &[], format, &title)?;
     write_atomic(&a.out, &bytes)?;
     if !a.at.quiet {
         eprintln!(
@@ -244,83 +187,36 @@ pub(super) fn plot(a: PlotArgs) -> Result<()> {
     write_plot(&data, &title, &a.out, size)
 }
 
-/// The fields `render` can show: name, label.
-pub const RENDER_FIELDS: [(&str, &str); 6] = [
-    ("cp", "c_p [–]"),
-    ("ctau", "c_τ [–]"),
-    ("lit", "lit fraction [–]"),
-    ("incidence", "incidence [deg]"),
-    ("pressure", "p [Pa]"),
-    ("shear", "τ [Pa]"),
-];
-
 pub(super) fn render(a: RenderArgs) -> Result<()> {
-    let Some(&(field, label)) = RENDER_FIELDS.iter().find(|(n, _)| *n == a.field) else {
-        return Err(Error::parameter(
-            "--field",
-            &a.field,
-            "one of cp, ctau, lit, incidence, pressure, shear",
-        ));
-    };
     ImageFormat::of(&a.out, "--out", &[ImageFormat::Png])?;
     crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
-    let range = match &a.range {
-        None => None,
-        Some(t) => {
-            let v: Vec<f64> = t.split(',').filter_map(|x| x.trim().parse().ok()).collect();
-            if v.len() != 2 || v[0] >= v[1] || !v.iter().all(|x| x.is_finite()) {
-                return Err(Error::parameter("--range", t, "LO,HI with LO < HI"));
+    let spec = || -> Result<RenderSpec> {
+        let range = match &a.range {
+            None => None,
+            Some(t) => {
+                let v: Vec<f64> = t.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+                if v.len() != 2 {
+                    return Err(Error::parameter("--range", t, "LO,HI with LO < HI"));
+                }
+                Some((v[0], v[1]))
             }
-            Some((v[0], v[1]))
-        }
-    };
-    if !(16..=4096).contains(&a.size) {
-        return Err(Error::parameter("--size", a.size, "16 to 4096 pixels"));
-    }
-    if matches!(field, "pressure" | "shear") && a.at.env.altitude_km.is_none() {
-        return Err(Error::parameter(
-            "--field",
-            field,
-            "--altitude-km as well (pressure and shear in Pa need the dynamic pressure); or use cp / ctau",
-        ));
-    }
-    let r = attitude_fields(&a.at, "render", None)?;
-    let q = r.q.unwrap_or(1.0);
-    let values: Vec<f64> = r
-        .fields
-        .iter()
-        .map(|f| match field {
-            "cp" => f.cp,
-            "ctau" => f.ctau,
-            "lit" => f.lit,
-            "incidence" => f.incidence_deg,
-            "pressure" => q * f.cp,
-            _ => q * f.ctau,
-        })
-        .collect();
-    let camera = Camera::parse(&a.view, r.angles.flow_dir_body())?;
-    let title = format!(
-        "{} — {label} at α = {}°, β = {}°, {} model, view {}",
-        a.at.mesh.label(),
-        a.at.alpha,
-        a.at.beta,
-        a.at.flow.model,
-        a.view
-    );
-    let pic = render_picture(
-        &r.loaded.panels,
-        &values,
-        &camera,
-        a.size,
-        &title,
-        label,
-        range,
-        &crate::plot::render::Style {
+        };
+        Ok(RenderSpec {
+            at: a.at.spec()?,
+            field: a.field.parse()?,
+            view: a.view.parse()?,
+            size: a.size,
+            range,
             shade: !a.flat,
             edges: a.edges,
-            flow_dir_body: Some(r.angles.flow_dir_body()),
-        },
-    )?;
+        })
+    };
+    let pic = (|| {
+        let job = RenderJob::new(spec()?, None)?;
+        echo(job.fields(), "render", a.at.quiet);
+        job.run()
+    })()
+    .map_err(rename)?;
     write_atomic(&a.out, &pic.png)?;
     if !a.at.quiet {
         eprintln!(

@@ -33,12 +33,17 @@
 
 pub mod atmosphere;
 pub mod backend;
+pub mod body;
 pub mod env;
+pub mod fields;
 pub mod grid;
 pub mod merge;
+pub mod orbit;
+pub mod perigee;
 pub mod record;
 pub mod setup;
 pub mod srp;
+pub mod stability;
 pub mod sweep;
 pub mod tpmc;
 

@@ -37,18 +37,55 @@ impl Camera {
         Self { to_viewer: d, up }
     }
 
-    /// Parses `--view`: `flow` (from upstream, looking along the gas direction `u`), `+x`, `-x`,
-    /// `+y`, `-y`, `+z`, `-z` (mesh axes), or `AZ,EL` \[deg\] (mesh frame: azimuth from +x towards
-    /// +y, elevation towards +z).
+    /// Parses a view ([`Viewpoint`]'s spelling) for the gas direction `flow_dir_body`.
     pub fn parse(text: &str, flow_dir_body: DVec3) -> Result<Self> {
-        let mesh_dir = match text.trim() {
-            "flow" => return Ok(Self::looking_from(-flow_dir_body)),
-            "+x" | "x" => DVec3::X,
-            "-x" => -DVec3::X,
-            "+y" | "y" => DVec3::Y,
-            "-y" => -DVec3::Y,
-            "+z" | "z" => DVec3::Z,
-            "-z" => -DVec3::Z,
+        Ok(text.parse::<Viewpoint>()?.camera(flow_dir_body))
+    }
+}
+
+/// Where a picture is taken from: from upstream, along a mesh axis, or from an azimuth and
+/// elevation (mesh frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Viewpoint {
+    /// From upstream, looking along the gas direction.
+    Flow,
+    /// From a mesh axis: 0, 1, 2 for x, y, z, and its sign (`true`: +).
+    Axis(usize, bool),
+    /// From azimuth (from +x towards +y) and elevation (towards +z) \[deg\], mesh frame.
+    AzEl(f64, f64),
+}
+
+impl Viewpoint {
+    /// The camera for the gas direction `flow_dir_body` (unit, body frame).
+    pub fn camera(self, flow_dir_body: DVec3) -> Camera {
+        let mesh_dir = match self {
+            Self::Flow => return Camera::looking_from(-flow_dir_body),
+            Self::Axis(i, plus) => {
+                let mut v = DVec3::ZERO;
+                v[i] = if plus { 1.0 } else { -1.0 };
+                v
+            }
+            Self::AzEl(az, el) => {
+                let (az, el) = (az.to_radians(), el.to_radians());
+                DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
+            }
+        };
+        Camera::looking_from(mesh_to_body(mesh_dir))
+    }
+}
+
+impl std::str::FromStr for Viewpoint {
+    type Err = Error;
+    /// `flow`, `+x`, `-x`, `+y`, `-y`, `+z`, `-z` (`x` is `+x`), or `AZ,EL` \[deg\].
+    fn from_str(text: &str) -> Result<Self> {
+        Ok(match text.trim() {
+            "flow" => Self::Flow,
+            "+x" | "x" => Self::Axis(0, true),
+            "-x" => Self::Axis(0, false),
+            "+y" | "y" => Self::Axis(1, true),
+            "-y" => Self::Axis(1, false),
+            "+z" | "z" => Self::Axis(2, true),
+            "-z" => Self::Axis(2, false),
             t => {
                 let v: Vec<f64> = t
                     .split(',')
@@ -63,11 +100,24 @@ impl Camera {
                             "flow, +x, -x, +y, -y, +z, -z, or AZ,EL in degrees (mesh frame)",
                         )
                     })?;
-                let (az, el) = (v[0].to_radians(), v[1].to_radians());
-                DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
+                Self::AzEl(v[0], v[1])
             }
-        };
-        Ok(Self::looking_from(mesh_to_body(mesh_dir)))
+        })
+    }
+}
+
+impl std::fmt::Display for Viewpoint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Flow => write!(f, "flow"),
+            Self::Axis(i, plus) => write!(
+                f,
+                "{}{}",
+                if *plus { '+' } else { '-' },
+                ["x", "y", "z"][*i]
+            ),
+            Self::AzEl(az, el) => write!(f, "{az},{el}"),
+        }
     }
 }
 

@@ -9,7 +9,6 @@ pub mod dumping;
 pub mod orbit;
 pub mod pass;
 pub mod perigee;
-pub mod perigee_job;
 pub mod response;
 
 use crate::aero::Coefficients;
