@@ -1285,19 +1285,13 @@ impl PyTable {
     /// α × β × one hinge's `NAME_deg`, the grid complete.
     #[staticmethod]
     fn build(path: PathBuf) -> PyResult<Self> {
-        let text = engine::input::read_text(&path, "database CSV", 4 << 30).map_err(err)?;
-        engine::table::AeroTable::from_database(&text, &path.display().to_string())
-            .map(Self)
-            .map_err(err)
+        engine::jobs::table::build(&path).map(Self).map_err(err)
     }
 
     /// Reads a table written by `fmfray table build` or `Table.to_json()` (a path).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        let text = engine::input::read_text(&path, "table (JSON)", 1 << 30).map_err(err)?;
-        engine::table::AeroTable::from_json(&text, &path.display().to_string())
-            .map(Self)
-            .map_err(err)
+        engine::jobs::table::load(&path).map(Self).map_err(err)
     }
 
     /// The table as JSON text (`fmfray table build`'s file).

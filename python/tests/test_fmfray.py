@@ -236,13 +236,78 @@ def test_env_and_stability_equal_the_command_line():
         fmfray.env(altitude_km=300, lref=-1)
     path = str(MESHES / "cubesat_3u_panels.obj")
     opts = ["--cog=-0.05,0,0", "--inertia", "0.05,0.05,0.01", "--altitude-km", "300"]
-    doc = fmfray.stability(path, cog="-0.05,0,0", inertia="0.05,0.05,0.01", altitude_km=300)
+    doc = fmfray.stability(path, cog=(-0.05, 0, 0), inertia=np.array([0.05, 0.05, 0.01]), altitude_km=300)
     import json
     assert doc == json.loads(cli("stability", path, *opts, "--format", "json"))
     assert doc["cm_alpha"] < 0 and isinstance(doc["verdict"], str)
-    loaded = fmfray.stability(fmfray.Mesh.load(path), cog="-0.05,0,0", inertia="0.05,0.05,0.01",
+    loaded = fmfray.stability(fmfray.Mesh.load(path), cog=(-0.05, 0, 0), inertia=(0.05, 0.05, 0.01),
                               altitude_km=300)
     assert loaded == doc
+    # The scan and the response, typed: the document is the command line's, and the angles are
+    # its response CSV.
+    scan = fmfray.stability(path, cog=(-0.05, 0, 0), inertia=(0.05, 0.05, 0.01), altitude_km=300,
+                            cog_scan=np.array([-0.1, 0.0, 0.1]), response=True, orbits=2,
+                            q_orbit="day-night:3")
+    csv = pathlib.Path(os.environ.get("TMPDIR", "/tmp")) / "fmfray_stability_response.csv"
+    want = json.loads(cli("stability", path, *opts, "--cog-scan=-0.1:0.1:0.1", "--response", str(csv),
+                          "--orbits", "2", "--q-orbit", "day-night:3", "--format", "json"))
+    rows = scan.pop("response_rows")
+    assert scan == want and len(scan["cog_scan"]) == 3
+    lines = csv.read_text().splitlines()
+    assert len(rows["orbit"]) == len(lines) - 1
+    assert [float(x) for x in lines[-1].split(",")] == [rows[k][-1] for k in ("orbit", "theta_deg", "phi_deg", "psi_deg")]
+    for call, needle in [
+        (lambda: fmfray.stability(path, inertia=(1, 1, 1)), "cog is required"),
+        (lambda: fmfray.stability(path, cog=(0, 0), inertia=(1, 1, 1)), "invalid cog = (0, 0)"),
+        (lambda: fmfray.stability(path, cog=(0, 0, 0), inertia=(1, 1, 5)), "invalid inertia"),
+        (lambda: fmfray.stability(path, cog=(0, 0, 0), inertia=(1, 1, 1), response=True, q_orbit="day-night:0.5"),
+         "invalid q_orbit = day-night:0.5"),
+        (lambda: fmfray.stability(path, cog=(0, 0, 0), inertia=(1, 1, 1), map="m.png"), "map is not taken here"),
+    ]:
+        with pytest.raises(fmfray.Error, match=re.escape(needle)):
+            call()
+
+
+def test_response_dumping_render_and_perigee_equal_the_command_line(tmp_path):
+    import json
+    r = fmfray.response(inertia=(0.05, 0.05, 0.01), a_p=3.0, a_y=2.0, orbits=3, initial_deg=(2, 0, 1))
+    assert r.to_csv() == cli("response", "--inertia", "0.05,0.05,0.01", "--a-p", "3", "--a-y", "2",
+                             "--orbits", "3", "--initial-deg", "2,0,1", "-q")
+    assert r.columns == ["orbit", "theta_deg", "phi_deg", "psi_deg"] and r["orbit"][-1] == 3.0
+    with pytest.raises(fmfray.Error, match=re.escape("invalid q_orbit = atmosphere")):
+        fmfray.response(inertia=(1, 1, 1), q_orbit="atmosphere")
+    path = str(MESHES / "box_wing.obj")
+    wings = [{"material": "array", "side": "y>0", "axis": (0, 1, 0), "point": (0, 0, 0)},
+             {"material": "array", "side": "y<0", "axis": (0, 1, 0), "point": (0, 0, 0), "sense": -1}]
+    d = fmfray.dumping(path, cog=(0.1, 0, 0), altitude_km=300, arrays=wings, steps=5, mass=200)
+    want = json.loads(cli("dumping", path, "--cog", "0.1,0,0", "--altitude-km", "300", "--steps", "5",
+                          "--mass", "200", "--array", "array@y>0:axis=0,1,0:point=0,0,0",
+                          "--array", "array@y<0:axis=0,1,0:point=0,0,0:sense=-1", "--format", "json", "-q"))
+    assert d == want and len(d["axes"]) == 3
+    with pytest.raises(fmfray.Error, match=re.escape("invalid arrays[0].side")):
+        fmfray.dumping(path, cog=(0, 0, 0), altitude_km=300, arrays=[{**wings[0], "side": "y>1"}])
+    with pytest.raises(fmfray.Error, match="altitude_km"):
+        fmfray.dumping(path, cog=(0, 0, 0))
+    png = fmfray.render(path, alpha=10, beta=5, field="cp", view=(30, 20), size=200, backend="cpu")
+    cli("render", path, "--alpha", "10", "--beta", "5", "--field", "cp", "--view", "30,20", "--size", "200",
+        "--backend", "cpu", "--out", str(tmp_path / "r.png"), "-q")
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and png == (tmp_path / "r.png").read_bytes()
+    with pytest.raises(fmfray.Error, match=re.escape("invalid field = pressure")):
+        fmfray.render(path, field="pressure")
+    db = tmp_path / "db.csv"
+    cli("sweep", path, "--ref-point", "0.1,0,0", "--alpha", "-30:30:10", "--beta", "-20:20:10",
+        "--out", str(db), "-q")
+    opts = dict(inertia=(900, 400, 950), wheel_h0=[1, -1, 2], intervals=4, nodes=4, tol=1e-6)
+    p = fmfray.perigee(db, **opts)
+    text = cli("perigee", str(db), "--inertia", "900,400,950", "--wheel-h0", "1,-1,2", "--intervals", "4",
+               "--nodes", "4", "--tol", "1e-6", "-q")
+    assert p.to_csv() == text and p.columns[0] == "t_s"
+    doc = json.loads(p.to_json())
+    assert doc["inputs"]["cost"] == "final" and doc["summary"]["wheel_limit_nms"] == 50.0
+    with pytest.raises(fmfray.Error, match=re.escape("invalid wheel_h0")):
+        fmfray.perigee(db, inertia=(900, 400, 950), wheel_h0=[1, 2])
+    with pytest.raises(fmfray.Error, match=re.escape("invalid array = free")):
+        fmfray.perigee(db, inertia=(900, 400, 950), array="free")
 
 
 def test_merge_of_parts_equals_the_whole_run_and_results_pickle():
@@ -336,20 +401,23 @@ def test_hinge_angles_and_orbit_equal_the_command_line():
                                                 angles=[0])])
     with pytest.raises(fmfray.Error, match="invalid side"):
         fmfray.Hinge("w", material="array", side="y>1", axis=(0, 1, 0), point=(0, 0, 0), angles=[0])
-    opts = dict(cog="0.1,0,0", altitude_km=300, inclination=51.6, date="2024-06-21T12:00:00Z",
-                ltan=10.5, track=["array@y>0:axis=0,1,0:point=0,0,0",
-                                  "array@y<0:axis=0,1,0:point=0,0,0:sense=-1"],
-                sun_face="0,0,1", track_offset=5, positions=24)
+    track = [{"material": "array", "side": "y>0", "axis": (0, 1, 0), "point": (0, 0, 0)},
+             {"material": "array", "side": "y<0", "axis": (0, 1, 0), "point": (0, 0, 0), "sense": -1}]
+    opts = dict(cog=(0.1, 0, 0), altitude_km=300, inclination=51.6, date="2024-06-21T12:00:00Z",
+                ltan=10.5, track=track, sun_face=(0, 0, 1), track_offset=5, positions=24)
     doc = fmfray.orbit(path, **opts)
     import json
     want = json.loads(cli("orbit", path, "--cog", "0.1,0,0", "--altitude-km", "300", "--inclination",
                           "51.6", "--date", "2024-06-21T12:00:00Z", "--ltan", "10.5", "--track",
-                          opts["track"][0], "--track", opts["track"][1], "--sun-face", "0,0,1",
+                          "array@y>0:axis=0,1,0:point=0,0,0", "--track",
+                          "array@y<0:axis=0,1,0:point=0,0,0:sense=-1", "--sun-face", "0,0,1",
                           "--track-offset", "5", "--positions", "24", "--format", "json", "-q"))
-    assert doc["summary"] == want["summary"] and len(doc["points"]) == 24
+    assert doc == want and len(doc["points"]) == 24
     assert doc["summary"]["eclipse_fraction"] == pytest.approx(0.4042, abs=1e-4)
-    with pytest.raises(fmfray.Error, match="--sun-face"):
-        fmfray.orbit(path, **{**opts, "sun_face": "0,1,0"})
+    with pytest.raises(fmfray.Error, match="invalid sun_face = \\[0.0, 1.0, 0.0\\]"):
+        fmfray.orbit(path, **{**opts, "sun_face": (0, 1, 0)})
+    with pytest.raises(fmfray.Error, match="invalid track\\[1\\].axis"):
+        fmfray.orbit(path, **{**opts, "track": [track[0], {**track[1], "axis": "0,1,0"}]})
 
 
 def test_table_equals_the_command_line(tmp_path):

@@ -412,8 +412,7 @@ fn per_part(flag: &str) -> Error {
 
 fn table_build(a: args::TableBuildArgs) -> Result<()> {
     crate::output::check_outputs(&[("--out", Some(&a.out))], Some("json"))?;
-    let text = crate::input::read_text(&a.database, "database CSV", 4 << 30)?;
-    let t = crate::table::AeroTable::from_database(&text, &a.database.display().to_string())?;
+    let t = crate::jobs::table::build(&a.database)?;
     write_atomic(&a.out, t.to_json()?.as_bytes())?;
     eprintln!(
         "table: {} over {} written to {}",
@@ -429,62 +428,21 @@ fn table_build(a: args::TableBuildArgs) -> Result<()> {
 }
 
 fn table_eval(a: args::TableEvalArgs) -> Result<()> {
-    let text = crate::input::read_text(&a.table, "table (JSON)", 1 << 30)?;
-    let t = crate::table::AeroTable::from_json(&text, &a.table.display().to_string())?;
-    let alphas = crate::database::parse_angles("--alpha", &a.alpha)?;
-    let betas = crate::database::parse_angles("--beta", &a.beta)?;
-    let hinges = match (&a.hinge, t.axes.len()) {
-        (Some(h), 3) => crate::database::parse_angles("--hinge", h)?,
-        (None, 2) => vec![f64::NAN],
-        (Some(_), _) => {
-            return Err(Error::parameter(
-                "--hinge",
-                "given",
-                "a table with a hinge axis",
-            ))
-        }
-        (None, _) => {
-            return Err(Error::parameter(
-                "--hinge",
-                "(none)",
-                &format!("the hinge angles of this table's axis {}", t.axes[2].name),
-            ))
-        }
-    };
-    let names: Vec<&str> = t.axes.iter().map(|x| x.name.as_str()).collect();
-    let mut head: Vec<String> = names.iter().map(|s| s.to_string()).collect();
-    head.extend(crate::table::COLUMNS.iter().map(|c| c.to_string()));
-    for n in &names {
-        let short = n.trim_end_matches("_deg");
-        head.extend(
-            crate::table::COLUMNS
-                .iter()
-                .map(|c| format!("d{c}_d{short}_per_rad")),
-        );
-    }
-    let mut out = head.join(",") + "\n";
-    for &h in &hinges {
-        for &b in &betas {
-            for &al in &alphas {
-                let mut x = vec![al.to_radians(), b.to_radians()];
-                if !h.is_nan() {
-                    x.push(h.to_radians());
-                }
-                let v = t.eval(&x)?;
-                let mut row: Vec<f64> = vec![al, b];
-                if !h.is_nan() {
-                    row.push(h);
-                }
-                row.extend(v.values);
-                for g in &v.gradient {
-                    row.extend(g);
-                }
-                let line: Vec<String> = row.into_iter().map(crate::output::format_number).collect();
-                out += &(line.join(",") + "\n");
-            }
-        }
-    }
-    emit(None, &out)
+    let t = crate::jobs::table::load(&a.table)?;
+    let angles = |flag: &str, s: &str| crate::database::parse_angles(flag, s);
+    let hinge = a
+        .hinge
+        .as_deref()
+        .map(|h| angles("--hinge", h))
+        .transpose()?;
+    let csv = crate::jobs::table::eval_csv(
+        &t,
+        &angles("--alpha", &a.alpha)?,
+        &angles("--beta", &a.beta)?,
+        hinge.as_deref(),
+    )
+    .map_err(flags::rename)?;
+    emit(None, &csv)
 }
 
 /// `fmfray merge`: reads the parts and writes [`merge_output`]'s database.
@@ -635,143 +593,21 @@ pub fn choose_backend(name: &str, quiet: bool) -> Result<Backend> {
 }
 
 fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
-    use crate::database::shadow_bench as bench;
-    use crate::shadow::{
-        panel::PanelTest, raycast::RayCastShadow, shadow_map::ShadowMap, ShadowMethod,
-    };
-    if !(a.time_cap.is_finite() && a.time_cap > 0.0 && a.time_cap <= 3600.0) {
-        return Err(Error::parameter(
-            "--time-cap",
-            a.time_cap,
-            "a time cap per attitude in (0, 3600] s",
-        ));
-    }
-    if !(1..=1000).contains(&a.attitudes) {
-        return Err(Error::parameter(
-            "--attitudes",
-            a.attitudes,
-            "1 to 1000 attitudes per mesh (each method runs every one of them)",
-        ));
-    }
-    let backend = choose_backend(&a.backend, false)?;
-    let mut meshes: Vec<(String, crate::mesh::Mesh)> = Vec::new();
-    if a.meshes.is_empty() {
-        let sizes: &[usize] = if a.quick {
-            &[1_000, 10_000, 100_000]
-        } else {
-            &[1_000, 10_000, 100_000, 1_000_000]
-        };
-        for &n in sizes {
-            let cells = generate::box_wing_cells_for(n);
-            let (m, _) = generate::box_wing_refined(cells)?;
-            meshes.push((format!("box-wing {cells}/m"), m));
-        }
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes");
-        for f in ["box_wing.obj", "cubesat_3u_panels.obj"] {
-            let p = root.join(f);
-            if p.exists() {
-                meshes.push((f.to_string(), crate::mesh::load(&p, &Default::default())?.0));
-            }
-        }
-    } else {
-        let opts = crate::mesh::LoadOptions {
+    let spec = || -> Result<crate::jobs::bench::BenchShadowSpec> {
+        Ok(crate::jobs::bench::BenchShadowSpec {
+            meshes: a.meshes.clone(),
             scale: a.scale,
-            ..Default::default()
-        };
-        for p in &a.meshes {
-            meshes.push((p.display().to_string(), crate::mesh::load(p, &opts)?.0));
-        }
-    }
-    let mut rows = Vec::new();
-    let mut prev = std::collections::HashMap::new();
-    for (label, mesh) in &meshes {
-        let panels = mesh.panels();
-        let flow = a.flow.setup(mesh)?;
-        let choice = crate::database::default_reference(mesh, &panels, None, None, None)?;
-        eprintln!("bench-shadow: {label}: {} triangles", panels.panels.len());
-        let k = crate::shadow::raycast::default_samples(panels.panels.len());
-        let ray = RayCastShadow::new(&panels, k)?;
-        // The ray engine's BVH (watertight, f32): its CPU twin, and the GPU below.
-        let bvh = std::sync::Arc::new(crate::bvh::Bvh::build(
-            &panels,
-            &crate::bvh::Coincident::of(&panels),
-        )?);
-        let ray_twin = crate::shadow::raycast::DeviceRayCast::new(
-            &panels,
-            k,
-            Box::new(crate::rays::TwinRays::new(bvh.clone())),
-        )?;
-        let map_cpu = ShadowMap::new(Box::new(crate::shadow::shadow_map::CpuRaster), None)?;
-        #[cfg(feature = "gpu")]
-        let (map_gpu, ray_gpu) = match &backend {
-            Backend::Gpu(ctx) => (
-                Some(ShadowMap::new(
-                    Box::new(crate::gpu::ShadowMapGpu::new(ctx.clone())?),
-                    None,
-                )?),
-                Some(crate::shadow::raycast::DeviceRayCast::new(
-                    &panels,
-                    k,
-                    Box::new(crate::gpu::RaysGpu::new(ctx.clone(), &bvh)?),
-                )?),
-            ),
-            Backend::Cpu => (None, None),
-        };
-        #[cfg_attr(
-            not(feature = "gpu"),
-            expect(unused_mut, reason = "the GPU map is added only with the gpu feature")
-        )]
-        let mut methods: Vec<(String, &dyn ShadowMethod, Option<usize>)> = vec![
-            ("none".into(), &crate::shadow::BackFaceOnly, None),
-            ("panel".into(), &PanelTest::ADBSAT, None),
-            ("panel-strict".into(), &PanelTest::STRICT, None),
-            ("raycast".into(), &ray, Some(k)),
-            ("raycast-twin".into(), &ray_twin, Some(k)),
-            ("map-cpu".into(), &map_cpu, None),
-        ];
-        #[cfg(feature = "gpu")]
-        if let Some(m) = &map_gpu {
-            methods.push(("map-gpu".into(), m, None));
-        }
-        #[cfg(feature = "gpu")]
-        if let Some(m) = &ray_gpu {
-            methods.push(("raycast-gpu".into(), m, Some(k)));
-        }
-        let reference = RayCastShadow::new(&panels, bench::reference_samples(panels.panels.len()))?;
-        rows.extend(bench::bench_mesh(
-            label,
-            &panels,
-            &flow.laws,
-            &choice.reference,
-            &methods,
-            &reference,
-            a.attitudes,
-            a.time_cap,
-            &mut prev,
-        )?);
-    }
-    let _ = &backend;
-    let note = format!(
-        "Model {}; reference: ray casting with 4096 (N < 2k), 1024 (N < 20k), 64 (N < 200k) or 16 rays per panel; lit area = projected lit area Σ f A γ; errors are the worst over {} attitudes; time = median per attitude, shadow + panel sums, {} CPU threads.",
-        a.flow.model,
-        a.attitudes,
-        rayon::current_num_threads()
-    );
-    emit(None, &bench::markdown(&rows, &note))
-}
-
-/// `--segments` of the cylinder and cone generators: 3 to 2^20 (a million segments is already
-/// 16M triangles, 1.5 GB of panels).
-fn segments(n: usize) -> Result<usize> {
-    if (3..=1 << 20).contains(&n) {
-        Ok(n)
-    } else {
-        Err(Error::parameter(
-            "--segments",
-            n,
-            "3 to 1048576 segments around",
-        ))
-    }
+            flow: a.flow.inputs()?,
+            attitudes: a.attitudes,
+            time_cap: a.time_cap,
+            quick: a.quick,
+            backend: a.backend.parse()?,
+        })
+    };
+    let text = spec()
+        .and_then(|s| crate::jobs::bench::run(&s, &CliProgress::new(false)))
+        .map_err(flags::rename)?;
+    emit(None, &text)
 }
 
 fn mesh_gen(a: MeshGenArgs) -> Result<()> {
@@ -796,34 +632,16 @@ fn mesh_gen(a: MeshGenArgs) -> Result<()> {
         }
         return Ok(());
     }
-    let (mesh, _) = match a.kind.as_str() {
-        "flat-plate" => generate::flat_plate(1.0)?,
-        "cube" => generate::cuboid(glam::DVec3::ONE, [1, 1, 1], "default", "cube")?,
-        "cuboid-3u" => generate::cuboid(glam::DVec3::new(0.3405, 0.1, 0.1), [1, 1, 1], "default", "cuboid_3u")?,
-        "icosphere" => generate::icosphere(a.level, 1.0)?,
-        "cylinder" => {
-            if !(a.length_over_diameter.is_finite() && a.length_over_diameter > 0.0) {
-                return Err(Error::parameter("--length-over-diameter", a.length_over_diameter, "a value > 0"));
-            }
-            generate::cylinder(0.5, a.length_over_diameter, segments(a.segments)?, 4)?
-        }
-        "cone" => {
-            if !(a.half_angle > 0.0 && a.half_angle < 90.0) {
-                return Err(Error::parameter("--half-angle", a.half_angle, "a half-angle in (0, 90) degrees"));
-            }
-            generate::cone(a.half_angle.to_radians(), 0.5, segments(a.segments)?, 4)?
-        }
-        "cubesat-3u-panels" => generate::cubesat_3u_panels()?,
-        "box-wing" => generate::box_wing()?,
-        "v-groove" => generate::v_groove(1.0, 2.0)?,
-        other => {
-            return Err(Error::parameter(
-                "KIND",
-                other,
-                "all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone, cubesat-3u-panels, box-wing, v-groove",
-            ))
-        }
-    };
+    let mesh = generate::of_kind(
+        &a.kind,
+        &generate::Sizes {
+            level: a.level,
+            segments: a.segments,
+            length_over_diameter: a.length_over_diameter,
+            half_angle_deg: a.half_angle,
+        },
+    )
+    .map_err(flags::rename)?;
     let comment = format!("fmfray mesh {}", a.kind);
     match a.out.as_deref() {
         Some(p) if has_extension(p, "stl") => write_atomic(p, &generate::to_stl(&mesh, &comment)),

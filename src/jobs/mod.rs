@@ -33,6 +33,7 @@
 
 pub mod atmosphere;
 pub mod backend;
+pub mod bench;
 pub mod body;
 pub mod env;
 pub mod fields;
@@ -45,6 +46,7 @@ pub mod setup;
 pub mod srp;
 pub mod stability;
 pub mod sweep;
+pub mod table;
 pub mod tpmc;
 
 /// Hears how far a job has come. Every method has a default that does nothing; [`Quiet`]

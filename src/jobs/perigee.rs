@@ -242,7 +242,7 @@ impl PerigeeJob {
     /// Checks `spec`, reads the table and sets the pass up.
     pub fn new(spec: PerigeeSpec) -> Result<Self> {
         let s = &spec;
-        let table = load_table(&s.database)?;
+        let table = super::table::load_table(&s.database)?;
         let orbit = EllipticOrbit::from_altitudes(
             s.perigee_km * 1e3,
             s.apogee_km * 1e3,
@@ -692,20 +692,5 @@ impl PerigeeRun {
                 "\nNOT ACCEPTED: the KKT residuals or the re-propagation are outside tolerance"
             }
         )
-    }
-}
-
-/// Reads a table from `path`: a table JSON (`fmfray table build`) or a database CSV (any
-/// `sweep`/`tpmc` output, built into a table here).
-pub fn load_table(path: &std::path::Path) -> Result<AeroTable> {
-    let text = crate::input::read_text(path, "aerodynamic table or database", 4 << 30)?;
-    let what = path.display().to_string();
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
-    {
-        AeroTable::from_json(&text, &what)
-    } else {
-        AeroTable::from_database(&text, &what)
     }
 }

@@ -148,7 +148,7 @@ impl ResponseSettings {
                     return Err(Error::parameter(
                         "q_orbit",
                         "atmosphere",
-                        "constant or day-night:R here (atmosphere needs a body and its `altitude_km`: the stability job's response)",
+                        "constant or day-night:R here (atmosphere needs the body's `altitude_km`: integrate the response within a stability analysis)",
                     ));
                 };
                 let along = crate::environment::along_orbit(inputs, ORBIT_SAMPLES)?;

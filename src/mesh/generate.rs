@@ -575,3 +575,68 @@ pub fn shipped() -> Result<Vec<Shipped>> {
     )?;
     Ok(out)
 }
+
+/// The sizes of the generators that take them ([`of_kind`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sizes {
+    /// Icosphere subdivision level (20·4^level triangles).
+    pub level: u32,
+    /// Segments around a cylinder or cone, 3 … 2^20 (a million segments is already 16M
+    /// triangles, 1.5 GB of panels).
+    pub segments: usize,
+    /// Cylinder length over diameter (diameter 1 m), > 0.
+    pub length_over_diameter: f64,
+    /// Cone half-angle \[deg\], in (0, 90) (base radius 0.5 m).
+    pub half_angle_deg: f64,
+}
+
+/// The generated mesh of `kind` (`fmfray mesh KIND`): flat-plate, cube, cuboid-3u, icosphere,
+/// cylinder, cone, cubesat-3u-panels, box-wing, v-groove.
+pub fn of_kind(kind: &str, sizes: &Sizes) -> Result<Mesh> {
+    let segments = || {
+        if (3..=1 << 20).contains(&sizes.segments) {
+            Ok(sizes.segments)
+        } else {
+            Err(Error::parameter(
+                "segments",
+                sizes.segments,
+                "3 to 1048576 segments around",
+            ))
+        }
+    };
+    let (mesh, _) = match kind {
+        "flat-plate" => flat_plate(1.0)?,
+        "cube" => cuboid(DVec3::ONE, [1, 1, 1], "default", "cube")?,
+        "cuboid-3u" => cuboid(DVec3::new(0.3405, 0.1, 0.1), [1, 1, 1], "default", "cuboid_3u")?,
+        "icosphere" => icosphere(sizes.level, 1.0)?,
+        "cylinder" => {
+            let lod = sizes.length_over_diameter;
+            if !(lod.is_finite() && lod > 0.0) {
+                return Err(Error::parameter("length_over_diameter", lod, "a value > 0"));
+            }
+            cylinder(0.5, lod, segments()?, 4)?
+        }
+        "cone" => {
+            let h = sizes.half_angle_deg;
+            if !(h > 0.0 && h < 90.0) {
+                return Err(Error::parameter(
+                    "half_angle",
+                    h,
+                    "a half-angle in (0, 90) degrees",
+                ));
+            }
+            cone(h.to_radians(), 0.5, segments()?, 4)?
+        }
+        "cubesat-3u-panels" => cubesat_3u_panels()?,
+        "box-wing" => box_wing()?,
+        "v-groove" => v_groove(1.0, 2.0)?,
+        other => {
+            return Err(Error::parameter(
+                "kind",
+                other,
+                "all, flat-plate, cube, cuboid-3u, icosphere, cylinder, cone, cubesat-3u-panels, box-wing, v-groove",
+            ))
+        }
+    };
+    Ok(mesh)
+}

@@ -1,9 +1,10 @@
 """fmfray: free-molecular-flow aerodynamics of satellites from Python.
 
-The functions are the command line's (`fmfray sweep|tpmc|panels|env|stability|orbit|srp|merge`), run by
-the same Rust code, with the same defaults, checks and numbers. `sweep`, `tpmc`, `srp` and `env` take typed
-values (numbers, tuples, NumPy arrays, dicts, `Hinge`) and build the library's jobs directly; their
-errors name the keyword. The others still take the command line's option names (with `_` for `-`).
+Every command of the command line has its function (`sweep`, `tpmc`, `panels`, `render`, `env`,
+`srp`, `stability`, `response`, `dumping`, `orbit`, `perigee`, `merge`, and `Table` for `table`),
+run by the same Rust code with the same defaults, checks and numbers. Each takes typed values
+(numbers, tuples, NumPy arrays, dicts, `Hinge`, enum names as strings), builds the library's job
+(`fmfray::jobs`) directly, and raises `fmfray.Error` naming the keyword and what it takes.
 Units are SI; angles are degrees at this interface; coefficients and forces are in the body
 frame (x forward, y right, z down) unless a name says otherwise. `fmfray.distributed` spreads
 sweeps and TPMC runs over a Dask cluster. README, "Python", has examples.
@@ -16,9 +17,13 @@ from ._fmfray import (
     Result,
     Table,
     env,
+    dumping,
     merge,
     orbit,
     panels,
+    perigee,
+    render,
+    response,
     srp,
     stability,
     sweep,
@@ -33,9 +38,13 @@ __all__ = [
     "Result",
     "Table",
     "env",
+    "dumping",
     "merge",
     "orbit",
     "panels",
+    "perigee",
+    "render",
+    "response",
     "srp",
     "stability",
     "sweep",

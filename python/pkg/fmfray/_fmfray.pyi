@@ -7,7 +7,7 @@ coefficients are in the body frame (x forward, y right, z down) unless a column 
 
 from collections.abc import Sequence
 from os import PathLike
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -117,8 +117,9 @@ def tpmc(mesh: Mesh | str | PathLike[str], alpha: Angles | None = None,
     (streams keyed by seed, attitude, particle). The GIL is released while it runs."""
 
 def panels(mesh: Mesh | str | PathLike[str], alpha: float | None = None, beta: float | None = None,
-           progress: bool = False, **options: Any) -> dict[str, npt.NDArray[Any]]:
-    """`fmfray panels`: per-panel fields of one attitude [deg], triangle order: cp, ctau,
+           progress: bool = False, **sweep_keywords: Any) -> dict[str, npt.NDArray[Any]]:
+    """`fmfray panels` on the library's typed job (the sweep's flow, atmosphere, shadow and
+    backend keywords): per-panel fields of one attitude [deg], triangle order: cp, ctau,
     lit_fraction, incidence_deg [deg], material_id (int64), area_m2 [m²], (M, 3)
     force_per_area_body / force_per_area_mesh (F/q per area, body / mesh frame),
     centroid_body_m [m], normal_body; with altitude_km also pressure_pa, shear_pa [Pa]. The
@@ -148,16 +149,78 @@ def srp(mesh: Mesh | str | PathLike[str], sun_alpha: Angles | None = None,
     `distance_au` [AU]; the sweep's columns (cd along the light) and fd_n … mz_nm [N, N·m] at
     P = Φ/c."""
 
-def stability(mesh: Mesh | str | PathLike[str], **options: Any) -> dict[str, Any]:
-    """`fmfray stability`: --format json's document (trim [deg], derivatives [1/rad], stiffness,
-    conditions, verdict, scan, response); `inertia`, `cog` required as at the command line."""
+class Drive(TypedDict, total=False):
+    """A turning part (the arrays of `dumping`, the tracking arrays of `orbit`): `material`'s
+    panels (those on `side` of the origin, e.g. "y>0", when given) turned by `sense` (1 or −1)
+    times the angle about `axis` through `point` [m] (mesh frame)."""
+    material: str
+    axis: Vec3
+    point: Vec3
+    side: str
+    sense: float
 
-def orbit(mesh: Mesh | str | PathLike[str], progress: bool = False,
-          **options: Any) -> dict[str, Any]:
-    """`fmfray orbit`: one circular orbit with sun-tracking arrays, --format json's document
-    (inputs; summary: momentum per orbit [N·m·s], eclipse fraction, drag as flown and feathered
-    [N], the offsets' effect; points: one dict per position); `cog`, `altitude_km`,
-    `inclination`, `date`, `ltan` or `raan`, `track=[…]`, `sun_face` as at the command line."""
+def stability(mesh: Mesh | str | PathLike[str], *, cog: Vec3, inertia: Vec3,
+              cog_scan: float | str | npt.ArrayLike | None = None, response: bool = False,
+              initial_deg: Vec3 = (1, 1, 1), initial_rates: Vec3 = (0, 0, 0),
+              orbits: float = 10.0, samples_per_orbit: int = 720, q_orbit: str = "constant",
+              aref: float | None = None, lref: float | None = None, shadow: str = "none",
+              backend: str = "auto", **flow_and_atmosphere: Any) -> dict[str, Any]:
+    """`fmfray stability` on the library's typed job: --format json's document (trim [deg],
+    derivatives [1/rad], k1–k3, a_p, a_y, conditions, verdict, reference, environment); `cog`
+    [m, mesh frame] and `inertia` (Ix, Iy, Iz) [kg·m²] required; `altitude_km` gives q (else
+    gravity gradient only); `cog_scan` x positions [m]; `response=True` integrates the
+    linearised response (`initial_deg` [deg], `initial_rates` [deg/orbit], `orbits`,
+    `samples_per_orbit`, `q_orbit` "constant" | "day-night:R" | "atmosphere"): its multipliers
+    under "response", its angles (orbit, theta_deg, phi_deg, psi_deg arrays) under
+    "response_rows"."""
+
+def response(*, inertia: Vec3, a_p: float = 0.0, a_y: float = 0.0,
+             initial_deg: Vec3 = (1, 1, 1), initial_rates: Vec3 = (0, 0, 0),
+             orbits: float = 10.0, samples_per_orbit: int = 720,
+             q_orbit: str = "constant") -> Result:
+    """`fmfray response` on the library's typed job: the linearised attitude response of a given
+    stiffness; columns orbit, theta_deg, phi_deg, psi_deg [deg]; `.inputs` holds the Floquet
+    multipliers over one orbit."""
+
+def dumping(mesh: Mesh | str | PathLike[str], progress: bool = False, *, cog: Vec3,
+            altitude_km: float, offset_limit: float = 5.0, steps: int = 11,
+            mass: float | None = None, arrays: Sequence[Drive] = (), array_limit: float = 30.0,
+            aref: float | None = None, lref: float | None = None, shadow: str = "none",
+            backend: str = "auto", **flow_and_atmosphere: Any) -> dict[str, Any]:
+    """`fmfray dumping` on the library's typed job: --format json's document (trim [deg], q [Pa],
+    period [s], per axis the torque range [N·m] at its attitude or array angle, the momentum per
+    orbit [N·m·s] and drag increment [N], ΔV per year [m/s] with `mass` [kg])."""
+
+def orbit(mesh: Mesh | str | PathLike[str], progress: bool = False, *, cog: Vec3,
+          altitude_km: float, inclination: float, date: str, ltan: float | None = None,
+          raan: float | None = None, track: Sequence[Drive] = (), sun_face: Vec3 | None = None,
+          track_offset: float = 0.0, roll_offset: float = 0.0, pitch_offset: float = 0.0,
+          yaw_offset: float = 0.0, night: str = "track", positions: int = 72,
+          **flow_and_body: Any) -> dict[str, Any]:
+    """`fmfray orbit` on the library's typed job: one circular orbit with sun-tracking arrays,
+    --format json's document (inputs; summary: momentum per orbit [N·m·s], eclipse fraction,
+    drag as flown and feathered [N], the offsets' effect; points: one dict per position).
+    Angles [deg], `ltan` [h], `sun_face` mesh frame."""
+
+def perigee(database: str | PathLike[str], progress: bool = False, *,
+            inertia: Sequence[float], **options: Any) -> Result:
+    """`fmfray perigee` on the library's typed job: the optimal manoeuvre through one perigee pass
+    (docs/physics.md §9.2) from a table JSON or database CSV; `inertia` (Ixx, Iyy, Izz[, Ixy,
+    Ixz, Iyz]) [kg·m²]; the command line's options as keywords with their units (`perigee_km`,
+    `wheel_h0`, `cost`, `array="free"`, `array_range=(lo, hi)` [deg], `array_axis`, `sun_face`,
+    `aero=False`, `intervals`, `tol`, …). Columns of the optimal history (t_s, altitude_km,
+    q_pa, quaternion, Euler angles [deg], rates [deg/s], wheel momenta [N·m·s] and torques
+    [N·m], array and flow angles [deg], torques [N·m]); `.to_json()` is --format json's
+    document (inputs, summary, rows)."""
+
+def render(mesh: Mesh | str | PathLike[str], alpha: float | None = None,
+           beta: float | None = None, *, field: str = "cp",
+           view: str | tuple[float, float] = "flow", size: int = 700,
+           range: tuple[float, float] | None = None, shade: bool = True, edges: bool = False,
+           **panels_keywords: Any) -> bytes:
+    """`fmfray render` on the library's typed job: a PNG (bytes) of one per-panel field (cp,
+    ctau, lit, incidence [deg], pressure, shear [Pa]: these need altitude_km) at α, β [deg],
+    seen from `view` ("flow", "+x" … "-z", or (azimuth, elevation) [deg], mesh frame)."""
 
 def merge(parts: Sequence[str]) -> Result:
     """`fmfray merge`: the whole run from its parts' JSON (`Result.to_json()` of runs with
