@@ -138,6 +138,20 @@ impl<'m> FieldsJob<'m> {
     }
 
     /// Evaluates the attitude's fields.
+    ///
+    /// ```
+    /// use fmfray::jobs::{fields::{FieldsJob, FieldsSpec}, setup::MeshInput};
+    /// let mesh = MeshInput::new(concat!(env!("CARGO_MANIFEST_DIR"), "/meshes/cube.obj"));
+    /// let job = FieldsJob::new(FieldsSpec::new(mesh), None)?; // head-on, Sentman, s = 8
+    /// let out = job.run()?;
+    /// // Σ area × (force per area over q) = F/q; over A_ref = 1 m² it is the unit cube's
+    /// // C_D = c_d(1) + c_d(−1) + 4 c_d(0) = 2.419071 (docs/physics.md §6.5).
+    /// let panels = &job.mesh().panels.panels;
+    /// let f: glam::DVec3 = panels.iter().zip(&out.fields).map(|(p, f)| p.area * f.force_per_area).sum();
+    /// assert!((f.length() - 2.419071).abs() < 1e-6);
+    /// assert!(out.q.is_none()); // no atmosphere: coefficients only
+    /// # Ok::<(), fmfray::Error>(())
+    /// ```
     pub fn run(&self) -> Result<PanelFields> {
         let loaded = &self.loaded;
         let angles = FlowAngles::from_degrees(self.spec.alpha, self.spec.beta);

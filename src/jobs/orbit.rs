@@ -1,5 +1,5 @@
 //! One circular orbit flown with sun-tracking arrays (`fmfray orbit`, `fmfray.orbit`;
-//! docs/physics.md §9.6): the aerodynamic torque, the momentum it builds per orbit and the drag,
+//! docs/physics.md §9.3): the aerodynamic torque, the momentum it builds per orbit and the drag,
 //! as flown and, with offsets, beside the nominal orbit.
 //!
 //! Units: altitude km, angles degrees (inclination, node, offsets), local time hours; the

@@ -5,7 +5,7 @@
 //!
 //! Units: inertia kg·m², angles in degrees where a field says `_deg` (trim, offsets, limits),
 //! derivatives per radian, stiffness dimensionless (`a_p`, `a_y`: aerodynamic over
-//! gravity-gradient, docs/physics.md §9.1), time in orbits for the response.
+//! gravity-gradient, docs/physics.md §9), time in orbits for the response.
 
 use super::body::{Body, BodySpec};
 use super::setup::{DriveInput, LoadedMesh};
@@ -15,7 +15,8 @@ use crate::stability::dumping::AxisCapacity;
 use crate::stability::response::{spectral_radius, Linear, Modulation, State};
 use crate::stability::{CogPoint, Condition, Derivatives, Inertia};
 
-/// The dynamic pressure around the orbit in the linearised response (docs/physics.md §9.3).
+/// The dynamic pressure around the orbit in the linearised response (docs/physics.md §9: a
+/// periodic system, judged by its Floquet multipliers).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum QOrbit {
     /// `q` constant.
@@ -339,6 +340,24 @@ impl ResponseJob {
     }
 
     /// Integrates the response.
+    ///
+    /// ```
+    /// use fmfray::jobs::stability::{ResponseJob, ResponseSettings, ResponseSpec};
+    /// // Gravity gradient only: pitch obeys θ'' + 3k2 θ = 0 in τ = n t (docs/physics.md §9),
+    /// // k2 = (I_x − I_z)/I_y = 0.5, so θ(τ) = θ0 cos(√1.5 τ) from rest.
+    /// let spec = ResponseSpec {
+    ///     inertia: [2.5, 3.0, 1.0],
+    ///     a_p: 0.0,
+    ///     a_y: 0.0,
+    ///     settings: ResponseSettings { initial_deg: [1.0, 0.0, 0.0], orbits: 1.0, ..Default::default() },
+    /// };
+    /// let out = ResponseJob::new(spec)?.run()?;
+    /// let (orbit, theta) = *out.series(0).last().unwrap();
+    /// let exact = (1.5f64.sqrt() * 2.0 * std::f64::consts::PI * orbit).cos();
+    /// assert!((orbit - 1.0).abs() < 1e-12 && (theta - exact).abs() < 1e-7);
+    /// assert!((out.pitch_max_abs - 1.0).abs() < 1e-9); // an undamped oscillation: |λ| = 1
+    /// # Ok::<(), fmfray::Error>(())
+    /// ```
     pub fn run(&self) -> Result<ResponseOutput> {
         self.settings.integrate(&self.sys)
     }
@@ -406,6 +425,25 @@ impl<'m> StabilityJob<'m> {
     }
 
     /// Trim, derivatives, stiffness, conditions and verdict, the scan and the response.
+    ///
+    /// ```
+    /// use fmfray::jobs::{body::BodySpec, setup::MeshInput, stability::{StabilityJob, StabilitySpec}};
+    /// let mesh = MeshInput::new(concat!(env!("CARGO_MANIFEST_DIR"), "/meshes/cube.obj"));
+    /// let spec = StabilitySpec {
+    ///     body: BodySpec::new(mesh, glam::DVec3::ZERO), // no altitude: gravity gradient only
+    ///     inertia: [2.5, 3.0, 1.0],
+    ///     cog_scan: None,
+    ///     response: None,
+    /// };
+    /// let out = StabilityJob::new(spec, None)?.run()?;
+    /// // k1 = (I_y − I_z)/I_x, k2 = (I_x − I_z)/I_y, k3 = (I_y − I_x)/I_z (docs/physics.md §9):
+    /// for (k, want) in out.k.iter().zip([0.8, 0.5, 0.5]) {
+    ///     assert!((k - want).abs() < 1e-15);
+    /// }
+    /// assert_eq!((out.a_p, out.a_y), (0.0, 0.0));
+    /// assert!(out.verdict().starts_with("stable")); // I_y > I_x > I_z: the Lagrange region
+    /// # Ok::<(), fmfray::Error>(())
+    /// ```
     pub fn run(&self) -> Result<StabilityOutput> {
         use crate::stability::{
             cog_scan, conditions, derivatives, neutral_point, orbit_rate, stiffness, trim,
@@ -600,7 +638,7 @@ impl StabilityOutput {
 }
 
 /// Momentum-dumping capacity by attitude offsets or by articulated arrays (docs/physics.md
-/// §9.5): every input, typed. [`DumpingJob::new`] checks it.
+/// §9.1): every input, typed. [`DumpingJob::new`] checks it.
 #[derive(Clone, Debug)]
 pub struct DumpingSpec {
     /// The body (`altitude_km` required: it sets `q` and the orbit period).
