@@ -56,6 +56,7 @@ pub mod kernels;
 pub mod layout;
 pub mod mesh;
 pub mod optimal;
+pub mod orbit;
 pub mod output;
 pub mod plot;
 pub mod rays;

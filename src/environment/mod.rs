@@ -358,12 +358,11 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
 pub fn along_orbit(inputs: &EnvInputs, samples: usize) -> Result<Vec<Environment>> {
     let i = inputs.inclination_deg.unwrap_or(0.0).to_radians();
     let u0 = inputs.arg_latitude_deg.to_radians();
-    let node = inputs.longitude_deg.to_radians() - (i.cos() * u0.sin()).atan2(u0.cos());
+    let node = crate::orbit::node_longitude(i, u0, inputs.longitude_deg.to_radians());
     (0..samples)
         .map(|k| {
             let u = u0 + 2.0 * std::f64::consts::PI * k as f64 / samples as f64;
-            let lat = (i.sin() * u.sin()).asin();
-            let lon = node + (i.cos() * u.sin()).atan2(u.cos());
+            let (lat, lon) = crate::orbit::ground_track(i, node, u);
             let mut at = inputs.clone();
             at.latitude_deg = lat.to_degrees();
             at.longitude_deg = (lon.to_degrees() + 180.0).rem_euclid(360.0) - 180.0;
