@@ -122,44 +122,7 @@ fn info(a: InfoArgs) -> Result<()> {
     let r = &report;
     let text = match a.format.as_str() {
         "json" => serde_json::to_string_pretty(r).map_err(|e| Error::Output(e.to_string()))? + "\n",
-        "text" => {
-            let mut s = String::new();
-            s += &format!("mesh: {}\n", a.mesh.mesh.display());
-            s += &format!("triangles: {}\nvertices: {}\n", r.triangles, r.vertices);
-            s += &format!("total area: {:.9} m²\n", r.total_area_m2);
-            s += &format!(
-                "bounding box (mesh frame, m): x [{}, {}]  y [{}, {}]  z [{}, {}]\n",
-                r.bbox_min_m[0],
-                r.bbox_max_m[0],
-                r.bbox_min_m[1],
-                r.bbox_max_m[1],
-                r.bbox_min_m[2],
-                r.bbox_max_m[2]
-            );
-            s += &format!(
-                "components: {}\nclosed: {}\nopen edges: {}\n",
-                r.components,
-                if r.closed { "yes" } else { "no" },
-                r.open_edges
-            );
-            s += &format!(
-                "enclosed volume: {:.9} m³ (closed components)\n",
-                r.enclosed_volume_m3
-            );
-            s += "materials:\n";
-            for (name, n, area) in &r.materials {
-                s += &format!("  {name}: {n} triangles, {area:.9} m²\n");
-            }
-            if r.warnings.is_empty() {
-                s += "warnings: none\n";
-            } else {
-                s += "warnings:\n";
-                for w in &r.warnings {
-                    s += &format!("  {w}\n");
-                }
-            }
-            s
-        }
+        "text" => r.text(&a.mesh.mesh),
         other => return Err(Error::parameter("--format", other, "text or json")),
     };
     emit(None, &text)
@@ -456,7 +419,7 @@ fn merge(a: args::MergeArgs) -> Result<()> {
             crate::input::read_text(path, "database part", 16 << 30)?,
         ));
     }
-    let merged = merge_output(&texts)?;
+    let merged = merge_output(&texts).map_err(flags::rename)?;
     let text = if a.format == "csv" {
         merged.csv()
     } else {
@@ -641,7 +604,10 @@ fn mesh_gen(a: MeshGenArgs) -> Result<()> {
             half_angle_deg: a.half_angle,
         },
     )
-    .map_err(flags::rename)?;
+    // `kind` is the positional KIND here.
+    .map_err(|e| {
+        flags::rename(e.renamed(|n| if n == "kind" { "KIND".into() } else { n.into() }))
+    })?;
     let comment = format!("fmfray mesh {}", a.kind);
     match a.out.as_deref() {
         Some(p) if has_extension(p, "stl") => write_atomic(p, &generate::to_stl(&mesh, &comment)),

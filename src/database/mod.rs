@@ -322,7 +322,7 @@ pub fn default_reference(
     let (area, area_note) = match area {
         Some(a) => (
             Reference::check_area("aref", a)?,
-            "given (--aref)".to_string(),
+            "given (aref)".to_string(),
         ),
         None => {
             let frontal: f64 = panels
@@ -347,7 +347,7 @@ pub fn default_reference(
     let (length, length_note) = match length {
         Some(l) => (
             Reference::check_length("lref", l)?,
-            "given (--lref)".to_string(),
+            "given (lref)".to_string(),
         ),
         None => {
             let l = hi.x - lo.x;

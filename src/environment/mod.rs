@@ -235,7 +235,7 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
             fa,
             MagneticActivity::Daily { ap },
             ap,
-            "given (--f107, --f107a, --ap)".to_string(),
+            "given (f107, f107a, ap)".to_string(),
         ),
         (_, _, _, Some(mjd)) => {
             let rec = nrlmsise00::drivers::Drivers::embedded();

@@ -55,7 +55,7 @@ pub fn merge_output(texts: &[(String, String)]) -> Result<Merged> {
     for (name, text) in texts {
         let bad = |what: String| {
             Error::Input(format!(
-                "{name}: {what} (expected a part written by fmfray sweep|tpmc --shard K/N --format json)"
+                "{name}: {what} (expected the JSON of one part of a sweep or tpmc run with a `shard` K/N)"
             ))
         };
         let mut doc: serde_json::Value =

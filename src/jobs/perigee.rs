@@ -281,14 +281,9 @@ impl PerigeeJob {
                 Wheels::pyramid(s.pyramid_deg.to_radians(), s.wheel_momentum, s.wheel_torque)?
             }
         };
+        // Its length and the wheels' limit are checked with the manoeuvre
+        // (`stability::perigee::Manoeuvre::check`, before any work in `run`).
         let h0 = s.wheel_h0.clone().unwrap_or_else(|| vec![0.0; wheels.n()]);
-        if h0.len() != wheels.n() || h0.iter().any(|h| !h.is_finite()) {
-            return Err(Error::parameter(
-                "wheel_h0",
-                format!("{h0:?}"),
-                &format!("{} finite momenta in N·m·s, one per wheel", wheels.n()),
-            ));
-        }
         let array = match s.array {
             ArrayMode::Fixed => ArrayAngle::Fixed(s.array_angle.to_radians()),
             ArrayMode::Free => {

@@ -222,7 +222,7 @@ impl FlowInputs {
             None => match self.stream {
                 StreamInput::SpeedRatio(s) => (
                     FreeStream::from_speed_ratio(s, self.t_inf, species)?,
-                    "given (--speed-ratio)".to_string(),
+                    "given (speed_ratio)".to_string(),
                 ),
                 StreamInput::Velocity { speed, molar_mass } => {
                     let m = molar_mass.unwrap_or(species.molar_mass_g_per_mol());

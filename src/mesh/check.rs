@@ -36,6 +36,51 @@ pub struct MeshReport {
     pub warnings: Vec<String>,
 }
 
+impl MeshReport {
+    /// The report as `fmfray info` prints it, for the mesh file `mesh`.
+    pub fn text(&self, mesh: &std::path::Path) -> String {
+        let mut s = String::new();
+        s += &format!("mesh: {}\n", mesh.display());
+        s += &format!(
+            "triangles: {}\nvertices: {}\n",
+            self.triangles, self.vertices
+        );
+        s += &format!("total area: {:.9} m²\n", self.total_area_m2);
+        s += &format!(
+            "bounding box (mesh frame, m): x [{}, {}]  y [{}, {}]  z [{}, {}]\n",
+            self.bbox_min_m[0],
+            self.bbox_max_m[0],
+            self.bbox_min_m[1],
+            self.bbox_max_m[1],
+            self.bbox_min_m[2],
+            self.bbox_max_m[2]
+        );
+        s += &format!(
+            "components: {}\nclosed: {}\nopen edges: {}\n",
+            self.components,
+            if self.closed { "yes" } else { "no" },
+            self.open_edges
+        );
+        s += &format!(
+            "enclosed volume: {:.9} m³ (closed components)\n",
+            self.enclosed_volume_m3
+        );
+        s += "materials:\n";
+        for (name, n, area) in &self.materials {
+            s += &format!("  {name}: {n} triangles, {area:.9} m²\n");
+        }
+        if self.warnings.is_empty() {
+            s += "warnings: none\n";
+        } else {
+            s += "warnings:\n";
+            for w in &self.warnings {
+                s += &format!("  {w}\n");
+            }
+        }
+        s
+    }
+}
+
 /// Describes triangle `t` for a message: its index and, where known, its source line.
 pub(crate) fn describe(t: usize, lines: Option<&[u32]>) -> String {
     match lines.and_then(|l| l.get(t)) {
