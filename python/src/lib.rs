@@ -51,9 +51,29 @@ fn run_job<T: Send>(
     job: impl FnOnce() -> engine::error::Result<T> + Send,
 ) -> PyResult<T> {
     std::thread::scope(|scope| {
-        let handle = scope.spawn(job);
-        while !handle.is_finished() {
-            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
+        // The job says it is over through `done`; a job that panics says nothing, and
+        // `is_finished` sees it.
+        let done = std::sync::Arc::new((std::sync::Mutex::new(false), std::sync::Condvar::new()));
+        let said = done.clone();
+        let handle = scope.spawn(move || {
+            let r = job();
+            *said.0.lock().unwrap_or_else(|p| p.into_inner()) = true;
+            said.1.notify_all();
+            r
+        });
+        // Wake as soon as the job ends; look at Python's signal handlers every 20 ms meanwhile.
+        loop {
+            let over = py.detach(|| {
+                let (flag, bell) = &*done;
+                let g = flag.lock().unwrap_or_else(|p| p.into_inner());
+                let (g, _) = bell
+                    .wait_timeout_while(g, std::time::Duration::from_millis(20), |d| !*d)
+                    .unwrap_or_else(|p| p.into_inner());
+                *g
+            });
+            if over || handle.is_finished() {
+                break;
+            }
             if let Err(e) = py.check_signals() {
                 engine::interrupt::request();
                 let _ = py.detach(move || handle.join());
@@ -1384,6 +1404,14 @@ fn version() -> &'static str {
 #[pymodule]
 #[pyo3(name = "_fmfray")]
 fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // As the command line (src/main.rs): Mesa's Vulkan device-select layer prints "error:
+    // XDG_RUNTIME_DIR is invalid" on headless machines without that variable; it only reorders
+    // adapters, which fmfray chooses itself. Set at import, before any GPU probe.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
     m.add("Error", m.py().get_type::<Error>())?;
     m.add_class::<PyMesh>()?;
     m.add_class::<PyResult_>()?;

@@ -71,7 +71,7 @@ pub fn choose(choice: BackendChoice) -> Result<Chosen> {
             #[cfg(feature = "gpu")]
             {
                 let auto = choice == BackendChoice::Auto;
-                match crate::gpu::GpuContext::new() {
+                match context() {
                     Ok(ctx) if auto && ctx.info.device_type == crate::gpu::wgpu::DeviceType::Cpu => {
                         Ok(Chosen {
                             backend: Backend::Cpu,
@@ -83,7 +83,7 @@ pub fn choose(choice: BackendChoice) -> Result<Chosen> {
                     }
                     Ok(ctx) => Ok(Chosen {
                         notice: Some(format!("backend gpu: {}", ctx.describe())),
-                        backend: Backend::Gpu(std::sync::Arc::new(ctx)),
+                        backend: Backend::Gpu(ctx),
                     }),
                     Err(e)
                         if auto && !matches!(&e, Error::Gpu(m) if m.contains("WGPU_ADAPTER_NAME")) =>
@@ -117,6 +117,26 @@ pub fn choose(choice: BackendChoice) -> Result<Chosen> {
             }
         }
     }
+}
+
+/// The process's GPU context, opened on first use and kept (an adapter probe and a device cost
+/// tens of milliseconds; a Python session makes many calls): the device, or why there is none.
+#[cfg(feature = "gpu")]
+fn context() -> Result<std::sync::Arc<crate::gpu::GpuContext>> {
+    static CONTEXT: std::sync::OnceLock<
+        std::result::Result<std::sync::Arc<crate::gpu::GpuContext>, String>,
+    > = std::sync::OnceLock::new();
+    CONTEXT
+        .get_or_init(|| {
+            crate::gpu::GpuContext::new()
+                .map(std::sync::Arc::new)
+                .map_err(|e| match e {
+                    Error::Gpu(m) => m,
+                    e => e.to_string(),
+                })
+        })
+        .clone()
+        .map_err(Error::Gpu)
 }
 
 /// The shadow methods' device for `backend`: the GPU rasteriser for `map` and the GPU BVH for

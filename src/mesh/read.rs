@@ -606,7 +606,7 @@ fn binary_size_error(len: u64, head: &[u8]) -> Option<String> {
     } else {
         format!(
             "the header says {count} triangles but the file holds {held}{} ({len} bytes for {expected}); the file is corrupt: re-export it",
-            if (len - 84) % 50 == 0 { "" } else { " and a partial one" }
+            if (len - 84).is_multiple_of(50) { "" } else { " and a partial one" }
         )
     })
 }
