@@ -590,8 +590,8 @@ fn warn(echo: &engine::jobs::record::Echo<'_>) {
 
 /// A job's progress for Python: the command line's bar on stderr with `progress=True`, else
 /// nothing.
-fn progress_of(progress: bool) -> engine::cli::CliProgress {
-    engine::cli::CliProgress::new(!progress)
+fn progress_of(progress: bool) -> engine::jobs::bar::StderrProgress {
+    engine::jobs::bar::StderrProgress::new(!progress, str::to_string)
 }
 
 /// `fmfray sweep`: the attitude database of `mesh` (a `Mesh` or a path) over `alpha` × `beta`

@@ -245,7 +245,7 @@ pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
         return Err(Error::parameter("--format", &a.format, "text or json"));
     }
     let out = dumping_spec(&a)
-        .and_then(|spec| DumpingJob::new(spec, None)?.run(&super::CliProgress::new(a.quiet)))
+        .and_then(|spec| DumpingJob::new(spec, None)?.run(&super::progress(a.quiet)))
         .map_err(rename)?;
     let text = if a.format == "json" {
         serde_json::to_string_pretty(&out.doc()).map_err(|e| Error::Output(e.to_string()))? + "\n"
@@ -288,7 +288,7 @@ pub fn orbit_spec(a: &args::OrbitArgs) -> Result<OrbitSpec> {
 /// Flies `orbit` ([`OrbitJob`]) without writing anything, in the command line's words.
 pub fn orbit_output(a: &args::OrbitArgs) -> Result<OrbitOutput> {
     orbit_spec(a)
-        .and_then(|spec| OrbitJob::new(spec, None)?.run(&super::CliProgress::new(a.quiet)))
+        .and_then(|spec| OrbitJob::new(spec, None)?.run(&super::progress(a.quiet)))
         .map_err(rename)
 }
 
@@ -452,7 +452,7 @@ pub(super) fn perigee(a: args::PerigeeArgs) -> Result<()> {
     }
     let run = perigee_spec(&a)
         .and_then(PerigeeJob::new)
-        .and_then(|job| job.run(&super::CliProgress::new(a.quiet)))
+        .and_then(|job| job.run(&super::progress(a.quiet)))
         .map_err(rename)?;
     let text = if a.format == "json" {
         serde_json::to_string_pretty(&run.doc()).map_err(|e| Error::Output(e.to_string()))? + "\n"

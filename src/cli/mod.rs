@@ -16,8 +16,7 @@ use crate::error::{Error, Result};
 use crate::mesh::generate;
 use crate::output::write_atomic;
 use args::{Cli, Command, InfoArgs, MeshGenArgs, SweepArgs};
-use config::describe_materials;
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::time::Instant;
 
 /// Runs a parsed command line.
@@ -128,97 +127,6 @@ fn info(a: InfoArgs) -> Result<()> {
     emit(None, &text)
 }
 
-pub(crate) use crate::output::duration;
-
-/// A progress bar on stderr (indicatif) for work that takes more than a second: hidden for the
-/// first second, when stderr is not a terminal, and with `--quiet`; after the first second it is
-/// drawn (and its elapsed time kept moving) even before the first unit is done.
-pub(crate) struct Progress {
-    bar: indicatif::ProgressBar,
-    start: Instant,
-    shown: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    enabled: bool,
-    /// Without a terminal (a log, CI) and not quiet: one line estimating the whole run's time
-    /// at the first finished unit, when it will take more than 30 s.
-    estimate: Option<(usize, String, std::sync::atomic::AtomicBool)>,
-}
-
-impl Progress {
-    /// A bar over `total` units of `what` (e.g. "attitudes").
-    pub(crate) fn new(total: usize, what: &str, quiet: bool) -> Self {
-        let bar = indicatif::ProgressBar::with_draw_target(
-            Some(total as u64),
-            indicatif::ProgressDrawTarget::hidden(),
-        );
-        if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
-            "{{bar:40}} {{pos}}/{{len}} {what}, {{elapsed}} elapsed, ETA {{eta}}"
-        )) {
-            bar.set_style(style);
-        }
-        let enabled = !quiet && std::io::stderr().is_terminal();
-        let shown = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-        if enabled {
-            // Shown from the first second on even when no unit has finished yet (one TPMC batch
-            // of a billion particles takes minutes): the elapsed time keeps moving.
-            let (weak, flag) = (bar.downgrade(), shown.clone());
-            std::thread::spawn(move || {
-                std::thread::sleep(std::time::Duration::from_secs(1));
-                if let Some(b) = weak.upgrade() {
-                    if !b.is_finished() && !flag.swap(true, std::sync::atomic::Ordering::Relaxed) {
-                        b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-                    }
-                    b.enable_steady_tick(std::time::Duration::from_millis(500));
-                }
-            });
-        }
-        let estimate = (!quiet && !enabled).then(|| {
-            (
-                total,
-                what.to_string(),
-                std::sync::atomic::AtomicBool::new(false),
-            )
-        });
-        Self {
-            bar,
-            start: Instant::now(),
-            shown,
-            enabled,
-            estimate,
-        }
-    }
-
-    /// Reports `done` units finished (from any thread).
-    pub(crate) fn tick(&self, done: usize) {
-        if let Some((total, what, said)) = &self.estimate {
-            let t = self.start.elapsed().as_secs_f64();
-            let whole = t * *total as f64 / done.max(1) as f64;
-            if done > 0 && whole > 30.0 && !said.swap(true, std::sync::atomic::Ordering::Relaxed) {
-                eprintln!(
-                    "fmfray: {done} of {total} {what} in {t:.1} s: about {} in all",
-                    duration(whole)
-                );
-            }
-        }
-        if !self.enabled {
-            return;
-        }
-        if !self.shown.load(std::sync::atomic::Ordering::Relaxed)
-            && self.start.elapsed().as_secs_f64() > 1.0
-            && !self.shown.swap(true, std::sync::atomic::Ordering::Relaxed)
-        {
-            self.bar
-                .set_draw_target(indicatif::ProgressDrawTarget::stderr());
-        }
-        self.bar.set_position(done as u64);
-    }
-}
-
-impl Drop for Progress {
-    fn drop(&mut self) {
-        self.bar.finish_and_clear();
-    }
-}
-
 /// `--format` of a database command: csv or json.
 pub(crate) fn check_database_format(format: &str) -> Result<()> {
     if matches!(format, "csv" | "json") {
@@ -251,45 +159,10 @@ pub(crate) fn check_database_outputs(
 pub use crate::jobs::record::Echo;
 pub use crate::jobs::sweep::SweepOutput;
 
-/// A [`crate::jobs::Progress`] for the command line: [`Progress`]'s bar (or one-line estimate)
-/// on stderr, made when the job says how much work there is.
-pub struct CliProgress {
-    quiet: bool,
-    bar: std::sync::OnceLock<Progress>,
-}
-
-impl CliProgress {
-    /// Silent with `quiet`.
-    pub fn new(quiet: bool) -> Self {
-        Self {
-            quiet,
-            bar: std::sync::OnceLock::new(),
-        }
-    }
-}
-
-impl crate::jobs::Progress for CliProgress {
-    fn start(&self, total: usize, unit: &str) {
-        let _ = self.bar.set(Progress::new(total, unit, self.quiet));
-    }
-    fn tick(&self, done: usize) {
-        if let Some(b) = self.bar.get() {
-            b.tick(done);
-        }
-    }
-    fn finish(&self) {
-        if let Some(b) = self.bar.get() {
-            b.bar.finish_and_clear();
-        }
-    }
-    fn wants_notes(&self) -> bool {
-        !self.quiet
-    }
-    fn note(&self, line: &str) {
-        if !self.quiet {
-            eprintln!("{}", flags::rename_text(line));
-        }
-    }
+/// The command line's [`crate::jobs::Progress`]: the bar on stderr (silent with `quiet`), notes
+/// in its words (fields renamed to flags).
+pub fn progress(quiet: bool) -> crate::jobs::bar::StderrProgress {
+    crate::jobs::bar::StderrProgress::new(quiet, flags::rename_text)
 }
 
 /// The typed sweep these flags give: texts parsed (`--alpha`, `--beta`, `--ref-point`,
@@ -349,7 +222,7 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
                 );
             }
         }
-        job.run(&CliProgress::new(a.quiet))
+        job.run(&progress(a.quiet))
     };
     run().map_err(flags::rename)
 }
@@ -472,70 +345,13 @@ fn sweep(a: SweepArgs) -> Result<()> {
 /// ([`Echo::warnings`]: the mesh's, and the Knudsen number's when the flow is not
 /// free-molecular).
 pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
-    let reference = e.choice.reference;
-    let flow = &e.flows[0].1;
     for w in e.mesh_warnings() {
         eprintln!("fmfray: warning: {w}");
     }
     if !quiet {
-        let r = &e.loaded.report;
-        eprintln!(
-            "fmfray {}: {} — {} triangles, materials {}, closed: {}",
-            e.command,
-            e.mesh.display(),
-            r.triangles,
-            e.loaded.mesh.material_names.join(", "),
-            if r.closed { "yes" } else { "no" }
-        );
-        let s = &flow.stream;
-        eprintln!(
-            "  model {}, s = {} ({}), T∞ = {} K, gas {} ({} g/mol)",
-            flow.model.name(),
-            s.speed_ratio,
-            flow.speed_ratio_source,
-            s.temperature,
-            s.species.name(),
-            s.molar_mass
-        );
-        for line in describe_materials(flow) {
-            eprintln!("  {line}");
+        for line in e.lines() {
+            eprintln!("{line}");
         }
-        if let Some(env) = e.environment {
-            eprintln!(
-                "  atmosphere: {} km, ρ = {:.4e} kg/m³, T∞ = {:.1} K, V_rel = {:.1} m/s, q = {:.4e} Pa, F10.7 = {} / F10.7A = {} / Ap = {} ({})",
-                env.inputs.altitude_km, env.density, env.temperature, env.relative_speed, env.dynamic_pressure, env.f107, env.f107a, env.ap, env.indices_source
-            );
-            if e.flows.len() > 1 {
-                eprintln!(
-                    "  species evaluated separately (mass-fraction weights): {}",
-                    e.flows
-                        .iter()
-                        .map(|(w, f)| format!("{} {w:.3e}", f.stream.species.name()))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                );
-            }
-            if let Some(n) = e.accommodation_note {
-                eprintln!("  accommodation: {n}");
-            }
-        }
-        let p = crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body));
-        eprintln!("  A_ref = {} m² ({})", reference.area, e.choice.area_note);
-        eprintln!(
-            "  L_ref = {} m ({})",
-            reference.length, e.choice.length_note
-        );
-        eprintln!("  moments about ({}, {}, {}) m, mesh frame; coefficients cmx/cmy/cmz in body axes (x fwd, y right, z down)", p.x, p.y, p.z);
-        eprintln!(
-            "  α: {} values [{} … {}] deg, β: {} values [{} … {}] deg, shadow {}",
-            e.grid.alpha_deg.len(),
-            e.grid.alpha_deg[0],
-            e.grid.alpha_deg[e.grid.alpha_deg.len() - 1],
-            e.grid.beta_deg.len(),
-            e.grid.beta_deg[0],
-            e.grid.beta_deg[e.grid.beta_deg.len() - 1],
-            e.shadow
-        );
     }
     if let Some(w) = e.flow_warning() {
         eprintln!("fmfray: warning: {w}");
@@ -568,7 +384,7 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
         })
     };
     let text = spec()
-        .and_then(|s| crate::jobs::bench::run(&s, &CliProgress::new(false)))
+        .and_then(|s| crate::jobs::bench::run(&s, &progress(false)))
         .map_err(flags::rename)?;
     emit(None, &text)
 }

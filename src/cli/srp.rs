@@ -91,7 +91,7 @@ pub fn srp_output(a: &SrpArgs, preloaded: Option<&LoadedMesh>) -> Result<SrpOutp
                 );
             }
         }
-        job.run(&super::CliProgress::new(a.quiet))
+        job.run(&super::progress(a.quiet))
     };
     run().map_err(super::flags::rename)
 }

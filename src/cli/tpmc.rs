@@ -91,7 +91,7 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
             );
         }
         super::print_notices(&job.setup().notices, a.quiet);
-        job.run(&super::CliProgress::new(a.quiet))
+        job.run(&super::progress(a.quiet))
     };
     run().map_err(super::flags::rename)
 }

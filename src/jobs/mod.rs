@@ -33,6 +33,7 @@
 
 pub mod atmosphere;
 pub mod backend;
+pub mod bar;
 pub mod bench;
 pub mod body;
 pub mod env;

@@ -30,6 +30,76 @@ pub struct Echo<'a> {
 }
 
 impl Echo<'_> {
+    /// What the run resolved, a line each, as the command line echoes it on stderr: the mesh,
+    /// the gas and each material's parameters, the atmosphere, the reference and the grid.
+    pub fn lines(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let reference = self.choice.reference;
+        let flow = &self.flows[0].1;
+        let r = &self.loaded.report;
+        out.push(format!(
+            "fmfray {}: {} — {} triangles, materials {}, closed: {}",
+            self.command,
+            self.mesh.display(),
+            r.triangles,
+            self.loaded.mesh.material_names.join(", "),
+            if r.closed { "yes" } else { "no" }
+        ));
+        let s = &flow.stream;
+        out.push(format!(
+            "  model {}, s = {} ({}), T∞ = {} K, gas {} ({} g/mol)",
+            flow.model.name(),
+            s.speed_ratio,
+            flow.speed_ratio_source,
+            s.temperature,
+            s.species.name(),
+            s.molar_mass
+        ));
+        for line in super::setup::describe_materials(flow) {
+            out.push(format!("  {line}"));
+        }
+        if let Some(env) = self.environment {
+            out.push(format!(
+                "  atmosphere: {} km, ρ = {:.4e} kg/m³, T∞ = {:.1} K, V_rel = {:.1} m/s, q = {:.4e} Pa, F10.7 = {} / F10.7A = {} / Ap = {} ({})",
+                env.inputs.altitude_km, env.density, env.temperature, env.relative_speed, env.dynamic_pressure, env.f107, env.f107a, env.ap, env.indices_source
+            ));
+            if self.flows.len() > 1 {
+                out.push(format!(
+                    "  species evaluated separately (mass-fraction weights): {}",
+                    self.flows
+                        .iter()
+                        .map(|(w, f)| format!("{} {w:.3e}", f.stream.species.name()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            if let Some(n) = self.accommodation_note {
+                out.push(format!("  accommodation: {n}"));
+            }
+        }
+        let p = crate::frames::body_to_mesh(glam::DVec3::from_array(reference.point_body));
+        out.push(format!(
+            "  A_ref = {} m² ({})",
+            reference.area, self.choice.area_note
+        ));
+        out.push(format!(
+            "  L_ref = {} m ({})",
+            reference.length, self.choice.length_note
+        ));
+        out.push(format!("  moments about ({}, {}, {}) m, mesh frame; coefficients cmx/cmy/cmz in body axes (x fwd, y right, z down)", p.x, p.y, p.z));
+        out.push(format!(
+            "  α: {} values [{} … {}] deg, β: {} values [{} … {}] deg, shadow {}",
+            self.grid.alpha_deg.len(),
+            self.grid.alpha_deg[0],
+            self.grid.alpha_deg[self.grid.alpha_deg.len() - 1],
+            self.grid.beta_deg.len(),
+            self.grid.beta_deg[0],
+            self.grid.beta_deg[self.grid.beta_deg.len() - 1],
+            self.shadow
+        ));
+        out
+    }
+
     /// What a user must hear of the inputs, one line each: [`Echo::mesh_warnings`], then
     /// [`Echo::flow_warning`].
     pub fn warnings(&self) -> Vec<String> {
