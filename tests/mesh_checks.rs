@@ -55,6 +55,7 @@ fn scale_converts_to_metres() {
     )
     .unwrap();
     assert!((r.enclosed_volume_m3 - 1.0).abs() < 1e-12);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
     assert!(err(
         &p,
         LoadOptions {
@@ -63,6 +64,31 @@ fn scale_converts_to_metres() {
         }
     )
     .contains("invalid scale"));
+    // The same file read as metres is a 1 km box: the report warns and names the scale. A
+    // box of 5 mm warns the other way; 1 cm … 100 m is quiet.
+    let units = |scale: f64| {
+        let (_, r) = load(
+            &p,
+            &LoadOptions {
+                scale,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        r.warnings
+            .iter()
+            .find(|w| w.contains("across"))
+            .cloned()
+            .unwrap_or_default()
+    };
+    let big = units(1.0);
+    assert!(
+        big.contains("1.0000e3 m across") && big.contains("`scale` 0.001"),
+        "{big}"
+    );
+    assert!(units(5e-6).contains("smaller than any spacecraft"));
+    assert_eq!(units(2e-5), "", "2 cm is a spacecraft's size");
+    assert_eq!(units(0.0999), "", "99.9 m too");
 }
 
 #[test]

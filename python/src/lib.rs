@@ -29,6 +29,13 @@ pyo3::create_exception!(
     "An input fmfray refuses (the command line's message)."
 );
 
+pyo3::create_exception!(
+    fmfray,
+    FmfrayWarning,
+    pyo3::exceptions::PyUserWarning,
+    "What a user must hear of a job's inputs: a mesh's import warnings, a Knudsen number below 10 where the panel method is not valid. Filter it with Python's `warnings` module."
+);
+
 fn err(e: impl std::fmt::Display) -> PyErr {
     Error::new_err(e.to_string())
 }
@@ -57,9 +64,10 @@ fn run_job<T: Send>(
         let said = done.clone();
         let handle = scope.spawn(move || {
             let r = job();
+            let warnings = WARNINGS.with(|w| std::mem::take(&mut *w.borrow_mut()));
             *said.0.lock().unwrap_or_else(|p| p.into_inner()) = true;
             said.1.notify_all();
-            r
+            (r, warnings)
         });
         // Wake as soon as the job ends; look at Python's signal handlers every 20 ms meanwhile.
         loop {
@@ -82,7 +90,18 @@ fn run_job<T: Send>(
             }
         }
         match handle.join() {
-            Ok(r) => r.map_err(err),
+            Ok((r, warnings)) => {
+                let category = py.get_type::<FmfrayWarning>();
+                for w in warnings {
+                    PyErr::warn(
+                        py,
+                        &category,
+                        &std::ffi::CString::new(w).unwrap_or_default(),
+                        1,
+                    )?;
+                }
+                r.map_err(err)
+            }
             Err(panic) => std::panic::resume_unwind(panic),
         }
     })
@@ -580,12 +599,16 @@ fn refuse_outputs(kw: &mut kw::Kw<'_>) -> PyResult<()> {
     )
 }
 
-/// A job's warnings on stderr, as the command line prints them (the mesh's; a Knudsen number
-/// below 10, where the panel method is not valid), whatever `progress` says.
+thread_local! {
+    /// The warnings of the job running on this thread, issued when it ends ([`run_job`]).
+    static WARNINGS: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// A job's warnings (the mesh's; a Knudsen number below 10, where the panel method is not
+/// valid), kept for [`run_job`] to issue as `fmfray.FmfrayWarning`s through Python's
+/// `warnings` (shown once per call site by the default filter; silenced by a filter).
 fn warn(echo: &engine::jobs::record::Echo<'_>) {
-    for w in echo.warnings() {
-        eprintln!("fmfray: warning: {w}");
-    }
+    WARNINGS.with(|w| w.borrow_mut().extend(echo.warnings()));
 }
 
 /// A job's progress for Python: the command line's bar on stderr with `progress=True`, else
@@ -1301,10 +1324,21 @@ struct PyTable(engine::table::AeroTable);
 
 #[pymethods]
 impl PyTable {
-    /// Builds the table from a database CSV of `sweep` or `tpmc` (a path): α × β or
-    /// α × β × one hinge's `NAME_deg`, the grid complete.
+    /// Builds the table from a database of `sweep` or `tpmc` — a `Result` or the path of its
+    /// CSV — over α × β or α × β × one hinge's `NAME_deg`, the grid complete.
     #[staticmethod]
-    fn build(path: PathBuf) -> PyResult<Self> {
+    fn build(database: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(r) = database.cast::<PyResult_>() {
+            return engine::table::AeroTable::from_database(&r.get().csv, "the Result")
+                .map(Self)
+                .map_err(err);
+        }
+        let path: PathBuf = database.extract().map_err(|_| {
+            Error::new_err(format!(
+                "invalid database = {}: a fmfray.Result of sweep or tpmc, or the path of its CSV",
+                database.repr().map(|r| r.to_string()).unwrap_or_default()
+            ))
+        })?;
         engine::jobs::table::build(&path).map(Self).map_err(err)
     }
 
@@ -1413,6 +1447,7 @@ fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
         std::env::set_var("NODEVICE_SELECT", "1");
     }
     m.add("Error", m.py().get_type::<Error>())?;
+    m.add("FmfrayWarning", m.py().get_type::<FmfrayWarning>())?;
     m.add_class::<PyMesh>()?;
     m.add_class::<PyResult_>()?;
     m.add_class::<PyTable>()?;

@@ -40,6 +40,9 @@ def test_distributed_sweep_equals_the_local_one_bit_for_bit(client):
     assert sorted(loaded.values()) == [1, 1], loaded
     with pytest.raises(fmfray.Error, match="invalid model = nope"):
         fd.sweep(client, path, alpha=0, model="nope")
+    # A missing mesh is refused on the client, before any task.
+    with pytest.raises(fmfray.Error, match="no such file"):
+        fd.sweep(client, str(MESHES / "missing.obj"), alpha=0)
 
 
 def test_distributed_tpmc_equals_the_local_one_bit_for_bit(client):

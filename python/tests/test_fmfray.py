@@ -364,15 +364,25 @@ def test_srp_equals_the_command_line_bit_for_bit():
         fmfray.srp(path, sun_alpha=200)
 
 
-def test_warnings_reach_stderr_as_at_the_command_line(capfd):
+def test_warnings_are_python_warnings():
     # 120 km with a 10 m reference length: Kn < 10, the panel method is not valid there; the
-    # command line warns even when quiet, and so does Python.
+    # command line warns even when quiet, Python through `warnings` (fmfray.FmfrayWarning).
+    import warnings
+
     path = str(MESHES / "cube.obj")
-    fmfray.sweep(path, alpha=0, altitude_km=120, lref=10.0, backend="cpu")
-    err = capfd.readouterr().err
-    assert "warning: Kn = " in err and "not free-molecular" in err, err
-    fmfray.sweep(path, alpha=0, altitude_km=400, backend="cpu")
-    assert "warning" not in capfd.readouterr().err
+    with pytest.warns(fmfray.FmfrayWarning, match="Kn = .* not free-molecular"):
+        fmfray.sweep(path, alpha=0, altitude_km=120, lref=10.0, backend="cpu")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fmfray.sweep(path, alpha=0, altitude_km=400, backend="cpu")  # none at 400 km
+        warnings.simplefilter("ignore", fmfray.FmfrayWarning)
+        fmfray.sweep(path, alpha=0, altitude_km=120, lref=10.0, backend="cpu")  # silenced
+    # The default filter shows a warning once per call site.
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("default")
+        for _ in range(3):
+            fmfray.sweep(path, alpha=0, altitude_km=120, lref=10.0, backend="cpu")
+    assert len([w for w in seen if issubclass(w.category, fmfray.FmfrayWarning)]) == 1
 
 
 def test_a_sweep_over_altitude_equals_the_command_line():
@@ -435,6 +445,14 @@ def test_table_equals_the_command_line(tmp_path):
     assert fmfray.Table.load(tmp_path / "t.json").eval(2.5, 3.0)["cd"][0] == v["cd"][0]
     with pytest.raises(fmfray.Error, match="outside the table"):
         t.eval(25.0, 0.0)
+    # A Result builds the same table as its CSV (only the recorded source differs).
+    import json
+    r = fmfray.sweep(str(MESHES / "cube.obj"), alpha="-20:20:5", beta="-10:10:5", backend="cpu")
+    a, b = json.loads(fmfray.Table.build(r).to_json()), json.loads(t.to_json())
+    assert a.pop("source") == "the Result" and b.pop("source") == str(db)
+    assert a == b
+    with pytest.raises(fmfray.Error, match="invalid database = 3"):
+        fmfray.Table.build(3)
 
 
 def _write(path, text):

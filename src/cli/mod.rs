@@ -346,7 +346,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
 /// free-molecular).
 pub(crate) fn echo_inputs(e: &Echo, quiet: bool) {
     for w in e.mesh_warnings() {
-        eprintln!("fmfray: warning: {w}");
+        eprintln!("fmfray: warning: {}", flags::rename_text(&w));
     }
     if !quiet {
         for line in e.lines() {

@@ -9,6 +9,12 @@ use glam::DVec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
+/// A mesh longer than this \[m\] on its longest bounding-box side gets a units warning.
+pub const LARGEST_M: f64 = 100.0;
+
+/// A mesh shorter than this \[m\] on its longest side gets a units warning.
+pub const SMALLEST_M: f64 = 0.01;
+
 /// What `fmfray info` prints, and the warnings a load produced.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct MeshReport {
@@ -459,6 +465,21 @@ fn report(
         }
     }
     let closed = !comps.iter().any(|c| c.3);
+    // A spacecraft is between a centimetre and a hundred metres across: a size outside that is
+    // most likely a file in other units than metres (CAD exports in millimetres).
+    let extent = (hi - lo).max_element();
+    if extent > LARGEST_M {
+        warnings.push(format!(
+            "the mesh is {extent:.4e} m across (its bounding box's longest side), larger than any \
+             spacecraft ({LARGEST_M} m): if the file is in millimetres, load it with `scale` 0.001 \
+             (centimetres: 0.01)"
+        ));
+    } else if extent < SMALLEST_M {
+        warnings.push(format!(
+            "the mesh is {extent:.4e} m across (its bounding box's longest side), smaller than any \
+             spacecraft ({SMALLEST_M} m): check `scale` (the factor from the file's units to metres)"
+        ));
+    }
     Ok(MeshReport {
         triangles: nt,
         vertices: mesh.vertices.len(),

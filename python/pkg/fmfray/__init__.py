@@ -12,6 +12,7 @@ sweeps and TPMC runs over a Dask cluster. README, "Python", has examples.
 
 from ._fmfray import (
     Error,
+    FmfrayWarning,
     Hinge,
     Mesh,
     Result,
@@ -33,6 +34,7 @@ from ._fmfray import (
 
 __all__ = [
     "Error",
+    "FmfrayWarning",
     "Hinge",
     "Mesh",
     "Result",

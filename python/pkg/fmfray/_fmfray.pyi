@@ -15,6 +15,11 @@ import numpy.typing as npt
 class Error(ValueError):
     """An input fmfray refuses: the message names the keyword and what it takes."""
 
+class FmfrayWarning(UserWarning):
+    """What a user must hear of a job's inputs: a mesh's import warnings, a Knudsen number below
+    10 where the panel method is not valid. Issued through `warnings` (once per call site by the
+    default filter); `warnings.simplefilter("ignore", fmfray.FmfrayWarning)` silences it."""
+
 class Mesh:
     """A checked triangle mesh: vertices [m] in the mesh frame, CCW triangles, materials."""
 
@@ -230,7 +235,7 @@ class Table:
     """`fmfray table`: coefficients over α, β (and one hinge) as tensor not-a-knot cubic splines
     with analytic derivatives [per radian]."""
     @staticmethod
-    def build(path: str | PathLike[str]) -> Table: ...
+    def build(database: Result | str | PathLike[str]) -> Table: ...
     @staticmethod
     def load(path: str | PathLike[str]) -> Table: ...
     def to_json(self) -> str: ...

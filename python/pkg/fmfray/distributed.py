@@ -62,7 +62,12 @@ def _mesh_for_tasks(client: Any, mesh: Any, options: dict[str, Any]) -> Any:
         # by that call while this one uses it.
         return client.scatter(mesh, broadcast=True, hash=False)
     load = {k: options.pop(k) for k in LOAD_OPTIONS if k in options}
-    return (os.path.abspath(os.fspath(mesh)), load)
+    path = os.path.abspath(os.fspath(mesh))
+    # Checked here, before any task is submitted: a missing file would fail on every worker.
+    if not os.path.isfile(path):
+        raise _fmfray.Error(f"invalid mesh = {path}: no such file (a mesh file the workers can read, "
+                            "or a fmfray.Mesh)")
+    return (path, load)
 
 
 def _parts(client: Any, parts: int | None, units: int) -> int:
