@@ -942,7 +942,11 @@ fn stability_command() {
         "300",
     ]);
     let t = stdout(&o);
-    assert!(t.contains("a_p =") && t.contains("verdict:"), "{t}");
+    // The verdict says what it covers (the conditions, at the mean q).
+    assert!(
+        t.contains("a_p =") && t.contains("verdict (the conditions above, mean q):"),
+        "{t}"
+    );
     fails(
         &[
             "stability",
@@ -1023,8 +1027,11 @@ fn response_command() {
         "--orbits",
         "1",
     ]);
+    // The multipliers say what they cover: q as it varies around the orbit.
     assert!(
-        stderr(&o).contains("pitch Floquet") && stderr(&o).contains("growing"),
+        stderr(&o)
+            .contains("pitch Floquet multipliers over one orbit, q varying day to night (ratio 3)")
+            && stderr(&o).contains("growing"),
         "{}",
         stderr(&o)
     );

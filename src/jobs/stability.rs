@@ -268,14 +268,21 @@ impl ResponseOutput {
                 .join(", ")
         };
         let (rp, rr) = (self.pitch_max_abs, self.roll_yaw_max_abs);
+        // What the multipliers cover: the response with q as it varies around the orbit (a
+        // periodic system can grow where the constant-q conditions hold: parametric resonance).
+        let q = match &self.modulation {
+            Modulation::Constant => "constant q".to_string(),
+            Modulation::DayNight { ratio } => format!("q varying day to night (ratio {ratio})"),
+            Modulation::Table { .. } => "q from NRLMSISE-00 along the orbit".to_string(),
+        };
         vec![
             format!(
-                "pitch Floquet multipliers over one orbit: {} (max |λ| = {rp:.6}: {})",
+                "pitch Floquet multipliers over one orbit, {q}: {} (max |λ| = {rp:.6}: {})",
                 fmt(&self.pitch),
                 verdict(rp)
             ),
             format!(
-                "roll–yaw Floquet multipliers over one orbit: {} (max |λ| = {rr:.6}: {})",
+                "roll–yaw Floquet multipliers over one orbit, {q}: {} (max |λ| = {rr:.6}: {})",
                 fmt(&self.roll_yaw),
                 verdict(rr)
             ),
@@ -613,7 +620,11 @@ impl StabilityOutput {
                 if c.holds { "holds" } else { "FAILS" }
             );
         }
-        s += &format!("verdict: {}\n", self.verdict());
+        // The verdict is the conditions' (mean q); a response's Floquet lines below say their own.
+        s += &format!(
+            "verdict (the conditions above, mean q): {}\n",
+            self.verdict()
+        );
         if let Some(scan) = &self.scan {
             s += "centre-of-mass scan (mesh-frame x; y, z as `cog`):\n  x_m        C_mα [1/rad]   C_nβ [1/rad]\n";
             for c in scan {
