@@ -3,7 +3,8 @@
 //! command line writes it), then the optimal attitude through the 250 km perigee of a GEO
 //! transfer that dumps the wheels' momentum (a `PerigeeJob`), beside the nominal attitude.
 //!
-//! `cargo run --release --example perigee` (the summary on stdout, in about a second).
+//! `cargo run --release --example perigee` (the summary on stdout; 2.5 s on the project's 2-core
+//! machine, most of it the 117-attitude sweep).
 
 use fmfray::database::AngleGrid;
 use fmfray::jobs::backend::BackendChoice;

@@ -82,9 +82,9 @@ fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The JSON variant of a case: its `sweep`, `tpmc` and `srp` sections only, each writing
-/// `STEM_SECTION.json` with `--format json` (no plots), the mesh given by its full path.
-fn json_variant(case: &Path) -> Option<String> {
+/// A case's table with its mesh named by its full path (the variants run from the output
+/// folder), and the case's stem.
+fn variant_base(case: &Path) -> (toml::Table, String) {
     let text = std::fs::read_to_string(case).unwrap();
     let mut table: toml::Table = text.parse().unwrap();
     let stem = case.file_stem().unwrap().to_string_lossy().into_owned();
@@ -96,6 +96,13 @@ fn json_variant(case: &Path) -> Option<String> {
             toml::Value::String(full.display().to_string()),
         );
     }
+    (table, stem)
+}
+
+/// The JSON variant of a case: its `sweep`, `tpmc` and `srp` sections only, each writing
+/// `STEM_SECTION.json` with `--format json` (no plots), the mesh given by its full path.
+fn json_variant(case: &Path) -> Option<String> {
+    let (mut table, stem) = variant_base(case);
     let mut any = false;
     for section in [
         "sweep",
@@ -133,17 +140,7 @@ fn json_variant(case: &Path) -> Option<String> {
 /// `--format json` (the whole document, on stdout), its `orbit` section writing
 /// `STEM_orbit.json`; no plots. `None` for a case with none of them.
 fn attitude_variant(case: &Path) -> Option<String> {
-    let text = std::fs::read_to_string(case).unwrap();
-    let mut table: toml::Table = text.parse().unwrap();
-    let stem = case.file_stem().unwrap().to_string_lossy().into_owned();
-    let mesh_dir = case.parent().unwrap();
-    if let Some(toml::Value::String(m)) = table.get("mesh").cloned() {
-        let full = mesh_dir.join(m).canonicalize().unwrap();
-        table.insert(
-            "mesh".into(),
-            toml::Value::String(full.display().to_string()),
-        );
-    }
+    let (mut table, stem) = variant_base(case);
     let mut any = false;
     let sections: Vec<String> = table
         .iter()

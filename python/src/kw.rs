@@ -226,9 +226,21 @@ impl<'py> Kw<'py> {
         self.typed(name, "a string")
     }
 
-    /// `True` or `False`.
+    /// `True` or `False` (default `False`).
     pub fn flag(&mut self, name: &'static str) -> PyResult<bool> {
-        Ok(self.typed::<bool>(name, "True or False")?.unwrap_or(false))
+        self.flag_or(name, false)
+    }
+
+    /// `True` or `False`, or `default`.
+    pub fn flag_or(&mut self, name: &'static str, default: bool) -> PyResult<bool> {
+        Ok(self
+            .typed::<bool>(name, "True or False")?
+            .unwrap_or(default))
+    }
+
+    /// Two numbers `(lo, hi)`; `what` says what they are.
+    pub fn pair(&mut self, name: &'static str, what: &str) -> PyResult<Option<(f64, f64)>> {
+        self.typed(name, what)
     }
 
     /// A parsed enum name (`"cll"`, `"raycast"`), or `default`.

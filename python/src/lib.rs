@@ -1200,27 +1200,13 @@ fn perigee(
     s.rate_max = kw.f64_or("rate_max", s.rate_max)?;
     s.array = kw.parsed("array", s.array)?;
     s.array_angle = kw.f64_or("array_angle", s.array_angle)?;
-    s.array_range = match kw.take("array_range")? {
-        None => None,
-        Some(v) => Some(
-            v.extract::<(f64, f64)>()
-                .map_err(|_| Error::new_err("invalid array_range: (lo, hi) in degrees"))?,
-        ),
-    };
+    s.array_range = kw.pair("array_range", "(lo, hi) in degrees")?;
     s.array_rate = kw.f64_or("array_rate", s.array_rate)?;
     s.array_axis = kw.vec3("array_axis")?;
     s.sun_face = kw.vec3("sun_face")?;
     s.sun_max_deg = kw.f64_or("sun_max_deg", s.sun_max_deg)?;
-    for (name, field) in [
-        ("aero", &mut s.aero),
-        ("gravity_gradient", &mut s.gravity_gradient),
-    ] {
-        if let Some(v) = kw.take(name)? {
-            *field = v
-                .extract::<bool>()
-                .map_err(|_| Error::new_err(format!("invalid {name}: True or False")))?;
-        }
-    }
+    s.aero = kw.flag_or("aero", s.aero)?;
+    s.gravity_gradient = kw.flag_or("gravity_gradient", s.gravity_gradient)?;
     s.intervals = kw.usize("intervals")?.unwrap_or(s.intervals);
     s.nodes = kw.usize("nodes")?.unwrap_or(s.nodes);
     s.tol = kw.f64_or("tol", s.tol)?;
@@ -1266,18 +1252,8 @@ fn render<'py>(
         };
     }
     spec.size = kw.u32("size")?.unwrap_or(spec.size);
-    spec.range = match kw.take("range")? {
-        None => None,
-        Some(v) => Some(
-            v.extract::<(f64, f64)>()
-                .map_err(|_| Error::new_err("invalid range: (lo, hi)"))?,
-        ),
-    };
-    if let Some(v) = kw.take("shade")? {
-        spec.shade = v
-            .extract()
-            .map_err(|_| Error::new_err("invalid shade: True or False"))?;
-    }
+    spec.range = kw.pair("range", "(lo, hi) of the colour bar")?;
+    spec.shade = kw.flag_or("shade", spec.shade)?;
     spec.edges = kw.flag("edges")?;
     kw.finish()?;
     let pic = run_job(py, move || {

@@ -169,13 +169,7 @@ impl<'m> OrbitJob<'m> {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
-        if !(2..=100_000).contains(&spec.positions) {
-            return Err(Error::parameter(
-                "positions",
-                spec.positions,
-                "2 to 100000 positions around the orbit",
-            ));
-        }
+        orbit::check_positions(spec.positions)?;
         let setup = OrbitSetup {
             orbit: CircularOrbit {
                 altitude_m: h * 1e3,

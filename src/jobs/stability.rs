@@ -176,9 +176,8 @@ impl ResponseSettings {
         Ok(())
     }
 
-    /// Integrates `sys` from the initial state.
-    fn integrate(&self, sys: &Linear) -> Result<ResponseOutput> {
-        self.check_work(sys)?;
+    /// Integrates `sys` from the initial state (its work checked by [`Self::check_work`]).
+    fn integrate(&self, sys: &Linear) -> ResponseOutput {
         let (x0, r0) = (self.initial_deg, self.initial_rates);
         // d/dτ with τ = n t: a rate of r deg per orbit is r·(π/180)/(2π) rad per unit τ.
         let per_tau = |r: f64| r.to_radians() / (2.0 * std::f64::consts::PI);
@@ -195,14 +194,14 @@ impl ResponseSettings {
             self.samples_per_orbit,
         );
         let (pitch, roll_yaw) = (sys.pitch_floquet(), sys.roll_yaw_floquet());
-        Ok(ResponseOutput {
+        ResponseOutput {
             path,
             pitch_max_abs: spectral_radius(&pitch),
             roll_yaw_max_abs: spectral_radius(&roll_yaw),
             pitch,
             roll_yaw,
             modulation: sys.modulation.clone(),
-        })
+        }
     }
 }
 
@@ -366,7 +365,7 @@ impl ResponseJob {
     /// # Ok::<(), fmfray::Error>(())
     /// ```
     pub fn run(&self) -> Result<ResponseOutput> {
-        self.settings.integrate(&self.sys)
+        Ok(self.settings.integrate(&self.sys))
     }
 }
 
@@ -411,11 +410,7 @@ impl<'m> StabilityJob<'m> {
         }
         let body = Body::new(&spec.body, "stability", lent)?;
         let modulation = match &spec.response {
-            Some(r) => {
-                let atmosphere = &spec.body.atmosphere;
-                let env = atmosphere.altitude()?.map(|h| atmosphere.inputs(h));
-                Some(r.modulation(env.as_ref())?)
-            }
+            Some(r) => Some(r.modulation(body.environment.as_ref().map(|e| &e.inputs))?),
             None => None,
         };
         Ok(Self {
@@ -485,12 +480,17 @@ impl<'m> StabilityJob<'m> {
         };
         let neutral = scan.as_deref().and_then(neutral_point);
         let response = match (&self.spec.response, &self.modulation) {
-            (Some(r), Some(m)) => Some(r.integrate(&Linear {
-                k,
-                a_p,
-                a_y,
-                modulation: m.clone(),
-            })?),
+            (Some(r), Some(m)) => {
+                // The stiffness is known only now: the work is checked here, not in `new`.
+                let sys = Linear {
+                    k,
+                    a_p,
+                    a_y,
+                    modulation: m.clone(),
+                };
+                r.check_work(&sys)?;
+                Some(r.integrate(&sys))
+            }
             _ => None,
         };
         Ok(StabilityOutput {

@@ -200,6 +200,19 @@ pub fn accumulate(points: &mut [OrbitPoint], dt: f64) -> [f64; 3] {
     h
 }
 
+/// Positions around the orbit: 2 … 100000.
+pub fn check_positions(n: usize) -> Result<()> {
+    if (2..=100_000).contains(&n) {
+        Ok(())
+    } else {
+        Err(Error::parameter(
+            "positions",
+            n,
+            "2 to 100000 positions around the orbit",
+        ))
+    }
+}
+
 /// Flies one orbit: at each position the orbit's geometry, the Sun (and shadow), the arrays'
 /// tracking (or night) angles plus the offset, the co-rotating wind in body axes, `q` from
 /// `dynamic_pressure(u, lat, lon)` \[Pa\], the torque `q A_ref L_ref C_M` and drag
@@ -212,13 +225,7 @@ pub fn fly(
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<OrbitRun> {
     let o = &setup.orbit;
-    if !(2..=100_000).contains(&setup.positions) {
-        return Err(Error::parameter(
-            "positions",
-            setup.positions,
-            "2 to 100000 positions around the orbit",
-        ));
-    }
+    check_positions(setup.positions)?;
     let n = setup.positions;
     let (period, dt) = (o.period(), o.period() / n as f64);
     let body_from_orbital = setup.offsets.body_from_orbital();
