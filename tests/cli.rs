@@ -2910,6 +2910,27 @@ fn sweeps_over_altitude_equal_separate_runs_with_the_environment_beside_them() {
         ),
         (Some(250.0), Some(250.0), Some(45.0))
     );
+    // Issue 32 item 10: one definition of a level, echoed as the user gave it; the default
+    // indices are not called a level.
+    let source = |extra: &[&str]| -> String {
+        let mut a = vec!["env", "--altitude-km", "300", "--format", "json"];
+        a.extend_from_slice(extra);
+        let j: serde_json::Value = serde_json::from_str(&stdout(&fmfray(&a))).unwrap();
+        j[0]["indices_source"].as_str().unwrap().to_string()
+    };
+    assert_eq!(
+        source(&["--activity", "moderate"]),
+        "activity moderate (ECSS-E-ST-10-04C: F10.7 = F10.7A = 140, Ap = 15)"
+    );
+    let default = source(&[]);
+    assert!(
+        default.contains("150") && !default.contains("moderate"),
+        "{default}"
+    );
+    assert_eq!(
+        source(&["--f107", "140", "--f107a", "140", "--ap", "15"]),
+        "given (f107, f107a, ap)"
+    );
     // An env profile from the list syntax too.
     assert_eq!(
         stdout(&fmfray(&[

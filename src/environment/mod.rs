@@ -260,7 +260,7 @@ pub fn compute(inputs: &EnvInputs) -> Result<Environment> {
             150.0,
             MagneticActivity::Daily { ap: 4.0 },
             4.0,
-            "default (F10.7 = F10.7A = 150, Ap = 4: moderate activity)".to_string(),
+            "default (F10.7 = F10.7A = 150, Ap = 4: NRLMSISE-00's reference inputs; `activity` names a level)".to_string(),
         ),
     };
     let out = Model::new().gtd7d::<f64>(&Input::consistent(

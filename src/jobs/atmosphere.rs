@@ -302,9 +302,24 @@ impl Atmosphere {
     pub fn resolve(&self) -> Result<Option<Environment>> {
         self.check()?;
         match self.altitude()? {
-            Some(h) => Ok(Some(compute(&self.inputs(h))?)),
+            Some(h) => Ok(Some(self.environment(h)?)),
             None => Ok(None),
         }
+    }
+
+    /// NRLMSISE-00 at altitude `h` \[km\] ([`compute`]), its solar indices' source as the
+    /// user gave them: a named level says its name and values (ECSS-E-ST-10-04C, docs/physics.md
+    /// §8), not "given".
+    pub fn environment(&self, h: f64) -> Result<Environment> {
+        let mut env = compute(&self.inputs(h))?;
+        if let Some(level) = self.activity {
+            let (f, _, ap) = level.indices();
+            env.indices_source = format!(
+                "activity {} (ECSS-E-ST-10-04C: F10.7 = F10.7A = {f}, Ap = {ap})",
+                level.name()
+            );
+        }
+        Ok(env)
     }
 
     /// Energy accommodation from the accommodation model (`None` for constant), with a note

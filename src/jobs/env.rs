@@ -3,7 +3,7 @@
 //! (docs/physics.md §8).
 
 use super::atmosphere::Atmosphere;
-use crate::environment::{compute, Environment};
+use crate::environment::Environment;
 use crate::error::{Error, Result};
 
 /// What `env` is asked for: the atmosphere at one or several altitudes, and the length of its
@@ -51,7 +51,7 @@ impl EnvJob {
         let envs: Vec<Environment> = a
             .altitudes_km
             .iter()
-            .map(|&h| compute(&a.inputs(h)))
+            .map(|&h| a.environment(h))
             .collect::<Result<_>>()?;
         Ok(EnvOutput {
             envs,
