@@ -155,3 +155,103 @@ fn shading_keeps_the_hue_and_the_triad_is_drawn() {
         assert!(found, "triad colour {colour:?} missing");
     }
 }
+
+/// Issue 32 item 11: every line colour reads on white (relative luminance at most 0.5, so no
+/// bright yellow) and the first three differ clearly.
+#[test]
+fn line_colours_read_on_white() {
+    let lin = |c: u8| {
+        let c = c as f64 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    for (r, g, b) in fmfray::plot::SERIES_COLOURS {
+        let y = 0.2126 * lin(r) + 0.7152 * lin(g) + 0.0722 * lin(b);
+        assert!(y <= 0.5, "({r}, {g}, {b}): luminance {y:.2}");
+    }
+    let c = &fmfray::plot::SERIES_COLOURS[..3];
+    for i in 0..3 {
+        for j in 0..i {
+            let d: i32 = [
+                c[i].0 as i32 - c[j].0 as i32,
+                c[i].1 as i32 - c[j].1 as i32,
+                c[i].2 as i32 - c[j].2 as i32,
+            ]
+            .iter()
+            .map(|x| x.abs())
+            .sum();
+            assert!(d > 100, "{:?} vs {:?}", c[i], c[j]);
+        }
+    }
+}
+
+/// Issue 32 item 11: stacked charts whose y labels differ in width ("0.0015" above, "0.6"
+/// below) put their y axes at the same column, and a chart's bands (the orbit's eclipses) are
+/// shaded.
+#[test]
+fn stacked_charts_line_up_and_shade_their_bands() {
+    use fmfray::plot::charts::{LinePlot, Stacked};
+    let curve = |scale: f64| -> Vec<(f64, f64)> {
+        (0..=72)
+            .map(|k| {
+                let u = k as f64 * 5.0;
+                (u, scale * u.to_radians().sin())
+            })
+            .collect()
+    };
+    let plot = |title, scale, bands: Option<(String, Vec<(f64, f64)>)>| LinePlot {
+        title,
+        x_label: "u [deg]",
+        y_label: "y",
+        series: vec![("a".into(), curve(scale))],
+        markers: false,
+        vlines: Vec::new(),
+        bands,
+    };
+    let chart = Stacked(vec![
+        plot(
+            "small numbers",
+            0.0015,
+            Some(("eclipse".into(), vec![(140.0, 280.0)])),
+        ),
+        plot("large numbers", 0.6, None),
+    ]);
+    let (w, h) = (900u32, 800u32);
+    let png = fmfray::plot::draw_image(fmfray::plot::ImageFormat::Png, w, h, &chart).unwrap();
+    let (w2, h2, px) = decode(&png);
+    assert_eq!((w2, h2), (w, h));
+    let at = |x: u32, y: u32| {
+        let o = ((y * w + x) * 3) as usize;
+        (px[o], px[o + 1], px[o + 2])
+    };
+    // The y axis of each half: the first column dark over a third of the half's height.
+    let axis = |y0: u32, y1: u32| {
+        (0..w)
+            .find(|&x| {
+                (y0..y1)
+                    .filter(|&y| {
+                        let (r, g, b) = at(x, y);
+                        r < 90 && g < 90 && b < 90
+                    })
+                    .count() as u32
+                    > (y1 - y0) / 3
+            })
+            .expect("a y axis")
+    };
+    assert_eq!(axis(0, h / 2), axis(h / 2, h), "the x axes line up");
+    // The band: bluish-grey pixels (the fill over white) in the upper half only.
+    let shaded = |y0: u32, y1: u32| {
+        (y0..y1)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let (r, g, b) = at(x, y);
+                (220..=232).contains(&r) && r == g && b > r && b < 240
+            })
+            .count()
+    };
+    assert!(shaded(0, h / 2) > 10_000, "{}", shaded(0, h / 2));
+    assert_eq!(shaded(h / 2, h), 0);
+}

@@ -173,6 +173,7 @@ fn stability_files(a: &args::StabilityArgs, out: &StabilityOutput, mesh_name: &s
                     vec![(x, format!("neutral point x = {r} m"))]
                 })
                 .unwrap_or_default(),
+            bands: None,
         };
         crate::plot::write_image(p, "plot", &chart, CHART)?;
     }
@@ -326,6 +327,11 @@ pub(super) fn orbit(a: args::OrbitArgs) -> Result<()> {
                 out.run.sun_beta_deg,
                 a.night
             );
+            // The eclipse: the torque is the night attitude's there (feathered: near zero).
+            let shade = crate::plot::charts::intervals_where(
+                &pts.iter().map(|p| (p.u_deg, !p.sunlit)).collect::<Vec<_>>(),
+            );
+            let eclipse = (!shade.is_empty()).then(|| ("eclipse".to_string(), shade));
             let chart = crate::plot::charts::Stacked(vec![
                 LinePlot {
                     title: &title,
@@ -334,6 +340,7 @@ pub(super) fn orbit(a: args::OrbitArgs) -> Result<()> {
                     series: series(&|p, i| p.torque_nm[i]),
                     markers: false,
                     vlines: Vec::new(),
+                    bands: eclipse.clone(),
                 },
                 LinePlot {
                     title: "accumulated momentum from the node",
@@ -342,6 +349,7 @@ pub(super) fn orbit(a: args::OrbitArgs) -> Result<()> {
                     series: series(&|p, i| p.momentum_nms[i]),
                     markers: false,
                     vlines: Vec::new(),
+                    bands: eclipse,
                 },
             ]);
             let format = crate::plot::ImageFormat::of(
@@ -558,6 +566,7 @@ fn perigee_chart<'a>(run: &PerigeeRun, title: &'a str) -> crate::plot::charts::S
             series: h,
             markers: false,
             vlines: Vec::new(),
+            bands: None,
         },
         LinePlot {
             title: "optimal attitude from the orbital frame (3-2-1)",
@@ -566,6 +575,7 @@ fn perigee_chart<'a>(run: &PerigeeRun, title: &'a str) -> crate::plot::charts::S
             series: euler,
             markers: false,
             vlines: Vec::new(),
+            bands: None,
         },
         LinePlot {
             title: "flow angles and array angle",
@@ -574,6 +584,7 @@ fn perigee_chart<'a>(run: &PerigeeRun, title: &'a str) -> crate::plot::charts::S
             series: angles,
             markers: false,
             vlines: Vec::new(),
+            bands: None,
         },
     ])
 }

@@ -107,6 +107,16 @@ impl<'m> FieldsJob<'m> {
         })
     }
 
+    /// The flow in a picture's words ([`super::setup::flow_caption`]).
+    pub fn flow_caption(&self) -> String {
+        let altitudes: Vec<f64> = self
+            .environment
+            .iter()
+            .map(|e| e.inputs.altitude_km)
+            .collect();
+        super::setup::flow_caption(&self.flows, &altitudes)
+    }
+
     /// The inputs as given.
     pub fn spec(&self) -> &FieldsSpec {
         &self.spec
@@ -335,12 +345,13 @@ impl<'m> RenderJob<'m> {
         let u = r.angles.flow_dir_body();
         let label = s.field.name_and_label().1;
         let title = format!(
-            "{} — {label} at α = {}°, β = {}°, {} model, view {}",
+            "{} — {label} at α = {}°, β = {}°, seen {}\n{}; shadows: {}",
             at.mesh.label(),
             at.alpha,
             at.beta,
-            at.flow.model.name(),
-            s.view
+            s.view.seen(),
+            self.fields.flow_caption(),
+            at.shadow.name(),
         );
         crate::plot::render::render(
             &self.fields.mesh().panels,

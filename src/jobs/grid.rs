@@ -226,6 +226,16 @@ impl<'m> DatabaseSetup<'m> {
         crate::output::Blocks::of_runs(self.hinges.columns(), runs, self.heights.len() > 1)
     }
 
+    /// The flow in a picture's words ([`super::setup::flow_caption`]).
+    pub fn flow_caption(&self) -> String {
+        let altitudes: Vec<f64> = self
+            .heights
+            .iter()
+            .filter_map(|(_, e)| e.as_ref().map(|e| e.inputs.altitude_km))
+            .collect();
+        super::setup::flow_caption(&self.heights[0].0, &altitudes)
+    }
+
     /// The dynamic pressure \[Pa\] at the first altitude, with an atmosphere.
     pub fn q(&self) -> Option<f64> {
         self.heights[0].1.as_ref().map(|e| e.dynamic_pressure)

@@ -202,6 +202,33 @@ pub struct FlowSetup {
     pub laws: Vec<PanelLaw>,
 }
 
+/// A picture's words for the flow of a run: the model, then the atmosphere's altitudes
+/// (`300 km`, `150–600 km`, NRLMSISE-00; `per species` when several gases are summed) or the
+/// free stream (`s = 8, T∞ = 1000 K`) — e.g. `sentman, s = 8, T∞ = 1000 K`.
+pub fn flow_caption(flows: &[(f64, FlowSetup)], altitudes_km: &[f64]) -> String {
+    let Some((_, first)) = flows.first() else {
+        return String::new();
+    };
+    let short = |x: f64| format!("{}", (x * 1000.0).round() / 1000.0);
+    let gas = match altitudes_km {
+        [] => format!(
+            "s = {}, T∞ = {} K",
+            short(first.stream.speed_ratio),
+            short(first.stream.temperature)
+        ),
+        [h] => format!("{} km", short(*h)),
+        [h0, .., h1] => format!("{}–{} km", short(*h0), short(*h1)),
+    };
+    let atmosphere = if altitudes_km.is_empty() {
+        ""
+    } else if flows.len() > 1 {
+        " (NRLMSISE-00, per species)"
+    } else {
+        " (NRLMSISE-00)"
+    };
+    format!("{}, {gas}{atmosphere}", first.model.name())
+}
+
 impl FlowInputs {
     /// Checks the flow and binds a panel law to each material of `mesh`.
     pub fn setup(&self, mesh: &Mesh) -> Result<FlowSetup> {

@@ -238,7 +238,11 @@ impl<'m> SrpJob<'m> {
             pressure: self.pressure,
             inputs,
             mesh_report: loaded.report.clone(),
-            title: format!("{} — solar radiation pressure", self.spec.mesh.label()),
+            title: format!(
+                "{} — solar radiation pressure; shadows: {}",
+                self.spec.mesh.label(),
+                self.spec.shadow.name()
+            ),
             fields,
         })
     }

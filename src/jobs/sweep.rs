@@ -224,9 +224,10 @@ impl<'m> SweepJob<'m> {
             inputs,
             mesh_report: loaded.report.clone(),
             title: format!(
-                "{} — {} model",
+                "{} — {}; shadows: {}",
                 self.spec.mesh.label(),
-                setup.heights[0].0[0].1.model.name()
+                setup.flow_caption(),
+                self.spec.shadow.name()
             ),
             timing: SweepTiming {
                 stages: [t_load, t_setup, stages[0], stages[1], stages[2], stages[3]],

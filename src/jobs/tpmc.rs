@@ -320,9 +320,9 @@ impl<'m> TpmcJob<'m> {
             inputs,
             mesh_report: loaded.report.clone(),
             title: format!(
-                "{} — TPMC, {} kernel, ± 1σ",
+                "{} — TPMC (multiple reflections), ± 1σ; {}",
                 self.spec.mesh.label(),
-                setup.heights[0].0[0].1.model.name()
+                setup.flow_caption()
             ),
             shadow: self.spec.shadow.name().to_string(),
             result,

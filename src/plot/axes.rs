@@ -36,18 +36,42 @@ impl Ticks {
         } else {
             (-1.0, 1.0)
         };
-        let raw = (hi - lo) / target.max(2) as f64;
+        let target = target.max(2);
+        let raw = (hi - lo) / target as f64;
         let e = raw.log10().floor() as i32;
-        let base = 10f64.powi(e);
-        // The smallest round step at least as large as the raw one; the mantissa is written as
-        // an integer M times a power of ten so the label digits follow exactly.
-        let (_, int_m, int_e) = [(1.0, 1, e), (2.0, 2, e), (2.5, 25, e - 1), (5.0, 5, e)]
-            .into_iter()
-            .find(|&(m, _, _)| m * base >= raw * (1.0 - 1e-12))
-            .unwrap_or((10.0, 1, e + 1));
+        // Round steps `M · 10^E` (the mantissa an integer, so the label digits follow exactly)
+        // around the raw one, each with its tick count in the range.
+        let candidates: Vec<(i64, i32, i64, i64)> = (e - 1..=e + 1)
+            .flat_map(|k| [(1, k), (2, k), (25, k - 1), (5, k)])
+            .map(|(m, x)| {
+                let step = m as f64 * 10f64.powi(x);
+                let first = (lo / step - 1e-9).ceil() as i64;
+                let last = (hi / step + 1e-9).floor() as i64;
+                (m, x, first, last)
+            })
+            .collect();
+        let step_of = |c: &(i64, i32, i64, i64)| c.0 as f64 * 10f64.powi(c.1);
+        // The smallest round step at least as large as the raw one, unless another gives a tick
+        // count nearer the target (from 0.005 the next round step is 0.01: ±0.018 would get 3
+        // ticks instead of 7).
+        let first_up = candidates
+            .iter()
+            .filter(|c| step_of(c) >= raw * (1.0 - 1e-12))
+            .min_by(|a, b| step_of(a).total_cmp(&step_of(b)))
+            .copied()
+            .unwrap_or((1, e + 1, 0, 0));
+        let miss = |c: &(i64, i32, i64, i64)| ((c.3 - c.2 + 1) - target as i64).abs();
+        let (int_m, int_e, first, last) = candidates
+            .iter()
+            .filter(|c| c.3 > c.2 && miss(c) < miss(&first_up))
+            .min_by(|a, b| {
+                miss(a)
+                    .cmp(&miss(b))
+                    .then(step_of(b).total_cmp(&step_of(a)))
+            })
+            .copied()
+            .unwrap_or(first_up);
         let step = int_m as f64 * 10f64.powi(int_e);
-        let first = (lo / step - 1e-9).ceil() as i64;
-        let last = (hi / step + 1e-9).floor() as i64;
         let values: Vec<f64> = (first..=last).map(|i| i as f64 * step).collect();
         let biggest = values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let scientific = biggest >= 1e5 || step < 1e-4;
@@ -146,6 +170,9 @@ pub struct Frame<'s> {
     pub margin: u32,
     /// Ticks wanted per axis (about).
     pub ticks: (usize, usize),
+    /// The least width of the y tick labels \[px\]: charts stacked one above the other give
+    /// them all their widest, so that their x axes line up (0: this chart's own).
+    pub y_label_min: u32,
 }
 
 /// A chart's legend: its lines and where it goes.
@@ -184,6 +211,20 @@ pub(crate) fn corners(size: (i32, i32), dim: (u32, u32)) -> [(SeriesLabelPositio
     ]
 }
 
+/// The width of the widest of `ticks`' labels in `style` on `area` \[px\].
+pub fn label_width<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    ticks: &Ticks,
+    style: &TextStyle,
+) -> u32 {
+    ticks
+        .labels()
+        .iter()
+        .map(|l| area.estimate_text_size(l, style).map_or(0, |s| s.0))
+        .max()
+        .unwrap_or(0)
+}
+
 /// Builds the chart on `area` with round ticks and draws its axes, choosing the legend's corner
 /// so that the box covers no point of `curves` (each a polyline in data coordinates, sampled
 /// along every segment) and, when every corner is taken, raising the top of the y range until
@@ -200,12 +241,7 @@ pub fn frame<'a, DB: DrawingBackend + 'a>(
         let xt = Ticks::new(f.x.0, f.x.1, f.ticks.0);
         let yt = Ticks::new(f.y.0, y_hi, f.ticks.1);
         // The y label area holds the widest tick label, a gap and the rotated axis title.
-        let widest = yt
-            .labels()
-            .iter()
-            .map(|l| area.estimate_text_size(l, &label_style).map_or(0, |s| s.0))
-            .max()
-            .unwrap_or(0);
+        let widest = label_width(area, &yt, &label_style).max(f.y_label_min);
         let chart = ChartBuilder::on(area)
             .margin(f.margin)
             .x_label_area_size(f.label_font + f.desc_font + 18)
@@ -314,6 +350,18 @@ mod tests {
         );
         let t = Ticks::new(1e-6, 5e-6, 4);
         assert_eq!(t.labels(), ["1e-6", "2e-6", "3e-6", "4e-6", "5e-6"]);
+        // Issue 32 item 11: a C_L panel reaching ±0.018 gets 7 ticks, not 3 (0.01 apart).
+        let t = Ticks::new(-0.018, 0.018, 7);
+        assert_eq!(t.step, 0.005);
+        assert_eq!(t.values.len(), 7);
+        // Never fewer than half the ticks asked for, nor more than twice, on any span.
+        for k in 0..400 {
+            let hi = 10f64.powf(-4.0 + k as f64 / 50.0);
+            for target in [5, 7, 8, 10] {
+                let n = Ticks::new(-0.3 * hi, hi, target).values.len();
+                assert!(n * 2 >= target && n <= 2 * target, "{hi} {target}: {n}");
+            }
+        }
         // Degenerate ranges still give ticks.
         assert!(Ticks::new(2.0, 2.0, 5).values.len() >= 2);
         assert!(Ticks::new(f64::NAN, 1.0, 5).values.len() >= 2);

@@ -20,7 +20,12 @@ pub struct LinePlot<'a> {
     pub markers: bool,
     /// Vertical marker lines `(x, label)` (e.g. a neutral point).
     pub vlines: Vec<(f64, String)>,
+    /// Shaded x intervals `(from, to)` behind the lines (eclipses), with their legend name.
+    pub bands: Option<(String, Vec<(f64, f64)>)>,
 }
+
+/// The fill of [`LinePlot::bands`]: a grey that white-ish legends and the grid stand out from.
+const BAND: RGBColor = RGBColor(215, 215, 222);
 
 fn bounds(it: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
@@ -35,29 +40,57 @@ fn bounds(it: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-impl Drawing for LinePlot<'_> {
-    fn draw<DB: DrawingBackend>(
+/// The tick-label font of a [`LinePlot`] \[px\].
+const LINE_LABEL_FONT: u32 = 14;
+
+impl LinePlot<'_> {
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let pts = || self.series.iter().flat_map(|(_, p)| p.iter());
+        (bounds(pts().map(|p| p.0)), bounds(pts().map(|p| p.1)))
+    }
+
+    /// The width of its widest y tick label on `area` \[px\] (before any head-room for the
+    /// legend, which can only add a tick of the same width or less).
+    fn y_label_width<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> u32 {
+        let (_, (y0, y1)) = self.ranges();
+        let style: TextStyle = (FAMILY, LINE_LABEL_FONT).into_font().into();
+        super::axes::label_width(area, &super::axes::Ticks::new(y0, y1, 7), &style)
+    }
+
+    fn draw_aligned<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
+        y_label_min: u32,
     ) -> std::result::Result<(), String> {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
         root.fill(&WHITE).map_err(e)?;
         let root = root
             .titled(self.title, (FAMILY, 20).into_font())
             .map_err(e)?;
-        let pts = || self.series.iter().flat_map(|(_, p)| p.iter());
-        let (x0, x1) = bounds(pts().map(|p| p.0));
-        let (y0, y1) = bounds(pts().map(|p| p.1));
+        let ((x0, x1), (y0, y1)) = self.ranges();
         let vlines: Vec<&(f64, String)> = self
             .vlines
             .iter()
             .filter(|(x, _)| (x0..=x1).contains(x))
+            .collect();
+        let bands: Vec<(f64, f64)> = self
+            .bands
+            .iter()
+            .flat_map(|b| b.1.iter())
+            .map(|&(a, b)| (a.max(x0), b.min(x1)))
+            .filter(|(a, b)| b > a)
             .collect();
         let labels: Vec<String> = self
             .series
             .iter()
             .map(|s| s.0.clone())
             .chain(vlines.iter().map(|v| v.1.clone()))
+            .chain(
+                self.bands
+                    .iter()
+                    .filter(|_| !bands.is_empty())
+                    .map(|b| b.0.clone()),
+            )
             .collect();
         let mut avoid: Vec<Vec<(f64, f64)>> = self.series.iter().map(|s| s.1.clone()).collect();
         avoid.extend(vlines.iter().map(|v| vec![(v.0, y0), (v.0, y1)]));
@@ -68,10 +101,11 @@ impl Drawing for LinePlot<'_> {
                 y: (y0, y1),
                 x_desc: self.x_label,
                 y_desc: self.y_label,
-                label_font: 14,
+                label_font: LINE_LABEL_FONT,
                 desc_font: 16,
                 margin: 15,
                 ticks: (8, 7),
+                y_label_min,
             },
             &avoid,
             Some(&super::axes::Legend {
@@ -79,9 +113,21 @@ impl Drawing for LinePlot<'_> {
                 font: 13,
             }),
         )?;
-        let y_top = chart.y_range().end;
+        let y_range = chart.y_range();
+        if let (Some((name, _)), false) = (&self.bands, bands.is_empty()) {
+            chart
+                .draw_series(bands.iter().map(|&(a, b)| {
+                    Rectangle::new(
+                        [(a, y_range.start), (b, y_range.end)],
+                        BAND.mix(0.75).filled(),
+                    )
+                }))
+                .map_err(e)?
+                .label(name.clone())
+                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], BAND.filled()));
+        }
         for (k, (name, p)) in self.series.iter().enumerate() {
-            let color = Palette99::pick(k).to_rgba();
+            let color = super::series_colour(k);
             chart
                 .draw_series(LineSeries::new(p.iter().copied(), color.stroke_width(2)))
                 .map_err(e)?
@@ -98,7 +144,7 @@ impl Drawing for LinePlot<'_> {
         for (x, label) in vlines {
             chart
                 .draw_series(std::iter::once(PathElement::new(
-                    vec![(*x, y0), (*x, y_top)],
+                    vec![(*x, y0), (*x, y_range.end)],
                     BLACK.stroke_width(1),
                 )))
                 .map_err(e)?
@@ -110,7 +156,17 @@ impl Drawing for LinePlot<'_> {
     }
 }
 
-/// Charts one above the other, sharing the picture's height equally.
+impl Drawing for LinePlot<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String> {
+        self.draw_aligned(root, 0)
+    }
+}
+
+/// Charts one above the other, sharing the picture's height equally, their y label areas as
+/// wide as the widest so that their x axes line up.
 pub struct Stacked<'a>(pub Vec<LinePlot<'a>>);
 
 impl Drawing for Stacked<'_> {
@@ -118,15 +174,49 @@ impl Drawing for Stacked<'_> {
         &self,
         root: &DrawingArea<DB, Shift>,
     ) -> std::result::Result<(), String> {
-        for (chart, area) in self
+        let areas = root.split_evenly((self.0.len().max(1), 1));
+        let widest = self
             .0
             .iter()
-            .zip(root.split_evenly((self.0.len().max(1), 1)))
-        {
-            chart.draw(&area)?;
+            .zip(&areas)
+            .map(|(c, a)| c.y_label_width(a))
+            .max()
+            .unwrap_or(0);
+        for (chart, area) in self.0.iter().zip(&areas) {
+            chart.draw_aligned(area, widest)?;
         }
         Ok(())
     }
+}
+
+/// The x intervals where `flag` holds along `points` (`(x, flag)`, x increasing), each from
+/// half-way to the last point outside to half-way to the next (the data's own ends kept), for
+/// [`LinePlot::bands`].
+pub fn intervals_where(points: &[(f64, bool)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < points.len() {
+        if !points[i].1 {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < points.len() && points[i].1 {
+            i += 1;
+        }
+        let from = if start == 0 {
+            points[0].0
+        } else {
+            0.5 * (points[start - 1].0 + points[start].0)
+        };
+        let to = if i == points.len() {
+            points[i - 1].0
+        } else {
+            0.5 * (points[i - 1].0 + points[i].0)
+        };
+        out.push((from, to));
+    }
+    out
 }
 
 /// The σ_x–σ_z plane (`k1` across, `k3` up, both in (−1, 1)) coloured by [`Region`]: on the
@@ -145,20 +235,22 @@ pub struct StabilityMap<'a> {
     pub cells: usize,
 }
 
-/// Region colours and legend names.
+/// Region colours and legend names: Okabe & Ito's bluish green, sky blue and orange (told
+/// apart by colour-blind readers, and by lightness in grey), and a mid grey that stands out
+/// from the white page.
 pub const REGION_STYLE: [(Region, (u8, u8, u8), &str); 4] = [
     (
         Region::Lyapunov,
-        (46, 139, 87),
+        (0, 158, 115),
         "stable (sufficient Lyapunov conditions)",
     ),
     (
         Region::Linear,
-        (152, 223, 138),
+        (86, 180, 233),
         "linearly stable only (pitch, I, II, III)",
     ),
-    (Region::PitchUnstable, (255, 200, 90), "pitch unstable"),
-    (Region::Unstable, (235, 235, 235), "roll–yaw unstable"),
+    (Region::PitchUnstable, (230, 159, 0), "pitch unstable"),
+    (Region::Unstable, (185, 185, 185), "roll–yaw unstable"),
 ];
 
 impl Drawing for StabilityMap<'_> {
@@ -260,7 +352,10 @@ impl Drawing for StabilityMap<'_> {
                 .map_err(e)?
                 .label("this body")
                 .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y - 5), (x + 10, y + 5)], BLACK.stroke_width(2))
+                    // The × drawn on the map.
+                    EmptyElement::at((x + 7, y))
+                        + PathElement::new(vec![(-5, -5), (5, 5)], BLACK.stroke_width(2))
+                        + PathElement::new(vec![(-5, 5), (5, -5)], BLACK.stroke_width(2))
                 });
             // The legend covers part of the map: the corner whose box hides the fewest region
             // boundaries (cells unlike the box's most common region), never the body's mark.
@@ -387,10 +482,26 @@ impl Drawing for ResponsePlot<'_> {
                 .fold(f64::NEG_INFINITY, f64::max),
         );
         let areas = rest.split_evenly((self.series.len().max(1), 1));
+        let y_range = |pts: &[(f64, f64)]| {
+            let (shown, _) = clip_at(pts, self.bound_deg);
+            let (y0, y1) = bounds(shown.iter().map(|p| p.1));
+            (y0.max(-self.bound_deg), y1.min(self.bound_deg))
+        };
+        // One y label width for all panels, so that their x axes line up.
+        let label_style: TextStyle = (FAMILY, 13).into_font().into();
+        let widest = self
+            .series
+            .iter()
+            .zip(&areas)
+            .map(|((_, pts), area)| {
+                let (y0, y1) = y_range(pts);
+                super::axes::label_width(area, &super::axes::Ticks::new(y0, y1, 5), &label_style)
+            })
+            .max()
+            .unwrap_or(0);
         for (k, ((name, pts), area)) in self.series.iter().zip(&areas).enumerate() {
             let (shown, cross) = clip_at(pts, self.bound_deg);
-            let (y0, y1) = bounds(shown.iter().map(|p| p.1));
-            let (y0, y1) = (y0.max(-self.bound_deg), y1.min(self.bound_deg));
+            let (y0, y1) = y_range(pts);
             let mut labels = vec![name.clone()];
             if let Some(t) = cross {
                 labels.push(format!(
@@ -419,6 +530,7 @@ impl Drawing for ResponsePlot<'_> {
                     desc_font: 15,
                     margin: 8,
                     ticks: (10, 5),
+                    y_label_min: widest,
                 },
                 &avoid,
                 Some(&super::axes::Legend {
@@ -426,7 +538,7 @@ impl Drawing for ResponsePlot<'_> {
                     font: 12,
                 }),
             )?;
-            let color = Palette99::pick(k).to_rgba();
+            let color = super::series_colour(k);
             chart
                 .draw_series(LineSeries::new(
                     shown.iter().copied(),
@@ -462,6 +574,22 @@ impl Drawing for ResponsePlot<'_> {
 #[cfg(test)]
 mod tests {
     use super::clip_at;
+
+    #[test]
+    fn eclipses_are_shaded_between_the_points() {
+        use super::intervals_where;
+        let pts: Vec<(f64, bool)> = [0.0, 10.0, 20.0, 30.0, 40.0, 50.0]
+            .iter()
+            .zip([false, true, true, false, false, true])
+            .map(|(&x, f)| (x, f))
+            .collect();
+        assert_eq!(intervals_where(&pts), vec![(5.0, 25.0), (45.0, 50.0)]);
+        assert!(intervals_where(&[(0.0, false), (1.0, false)]).is_empty());
+        assert_eq!(
+            intervals_where(&[(0.0, true), (1.0, true)]),
+            vec![(0.0, 1.0)]
+        );
+    }
 
     #[test]
     fn responses_stop_at_the_bound() {

@@ -31,6 +31,25 @@ pub fn ensure_font() {
     });
 }
 
+/// The colours of a chart's lines, in order: Okabe & Ito's (2008) palette for colour-blind
+/// readers, less its yellow (unreadable on white): blue, vermillion, bluish green, reddish
+/// purple, orange, sky blue, black; then again.
+pub const SERIES_COLOURS: [(u8, u8, u8); 7] = [
+    (0, 114, 178),
+    (213, 94, 0),
+    (0, 158, 115),
+    (204, 121, 167),
+    (230, 159, 0),
+    (86, 180, 233),
+    (0, 0, 0),
+];
+
+/// The colour of a chart's `k`-th line ([`SERIES_COLOURS`]).
+pub fn series_colour(k: usize) -> RGBAColor {
+    let (r, g, b) = SERIES_COLOURS[k % SERIES_COLOURS.len()];
+    RGBColor(r, g, b).to_rgba()
+}
+
 /// An image file type, from the output path's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ImageFormat {
@@ -414,6 +433,7 @@ fn draw_database<DB: DrawingBackend>(
                 desc_font: 16,
                 margin: 12,
                 ticks: (6, 7),
+                y_label_min: 0,
             },
             &avoid,
             Some(&axes::Legend {
@@ -422,7 +442,7 @@ fn draw_database<DB: DrawingBackend>(
             }),
         )?;
         for (k, pts) in curves.iter().enumerate() {
-            let color = Palette99::pick(k).to_rgba();
+            let color = series_colour(k);
             chart
                 .draw_series(LineSeries::new(
                     pts.iter().map(|p| (p.0, p.1)),

@@ -106,6 +106,18 @@ impl std::str::FromStr for Viewpoint {
     }
 }
 
+impl Viewpoint {
+    /// Where the picture is seen from, in words: `along the flow`, `from +x`, `from azimuth
+    /// 30°, elevation 20°` (mesh frame).
+    pub fn seen(&self) -> String {
+        match self {
+            Self::Flow => "along the flow".into(),
+            Self::AzEl(az, el) => format!("from azimuth {az}°, elevation {el}°"),
+            axis => format!("from {axis}"),
+        }
+    }
+}
+
 impl std::fmt::Display for Viewpoint {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -171,7 +183,7 @@ pub fn scaled(c: [u8; 3], f: f64) -> [u8; 3] {
 }
 
 /// Renders `values[i]` on panel `i` seen by `camera`, `size` pixels along the longer side of
-/// the mesh's view, with `title` above, a colour bar labelled `label` on the right (round ticks,
+/// the mesh's view, with `title` above (two lines at most: the second smaller), a colour bar labelled `label` on the right (round ticks,
 /// `plot::axes::Ticks`) and an axis triad of the mesh frame (and the flow) below. `range` fixes
 /// the colour-bar range (default: the values' min and max).
 #[expect(clippy::too_many_arguments, reason = "one picture's inputs")]
@@ -273,9 +285,19 @@ pub fn render(
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         let err = |e: DrawingAreaErrorKind<_>| Error::Output(format!("drawing: {e}"));
         let font = (FAMILY, 18).into_font();
-        root.draw(&Text::new(title.to_string(), (10, 12), font.clone()))
-            .map_err(err)?;
+        // The title's first line large, a second (the flow, the shadows) smaller below it.
+        let mut lines = title.lines();
+        root.draw(&Text::new(
+            lines.next().unwrap_or_default().to_string(),
+            (10, 8),
+            font.clone(),
+        ))
+        .map_err(err)?;
         let small = (FAMILY, 14).into_font();
+        if let Some(second) = lines.next() {
+            root.draw(&Text::new(second.to_string(), (10, 30), small.clone()))
+                .map_err(err)?;
+        }
         root.draw(&Text::new(
             label.to_string(),
             (bx as i32 - 5, (by0 as i32) - 22),
