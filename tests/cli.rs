@@ -1541,7 +1541,7 @@ fn run_case_files() {
     let d = tempfile::tempdir().unwrap();
     let root = root();
     let case = format!(
-        "# test case\nmesh = \"{}\"\nmodel = \"sentman\"\naccommodation = 0.9\nmaterial = [\"array:accommodation=0.8\"]\naref = 1.5\n\n[sweep]\nalpha = [-10, 0, 10]\nbeta = \"0,5\"\nshadow = \"raycast\"\nbackend = \"cpu\"\nout = \"db.csv\"\n\n[panels]\nalpha = 10\nout = \"p.vtk\"\n",
+        "# test case\nmesh = \"{}\"\nmodel = \"sentman\"\naccommodation = 0.9\nmaterials = {{ array = {{ accommodation = 0.8 }} }}\naref = 1.5\n\n[sweep]\nalpha = [-10, 0, 10]\nbeta = \"0,5\"\nshadow = \"raycast\"\nbackend = \"cpu\"\nout = \"db.csv\"\n\n[panels]\nalpha = 10\nout = \"p.vtk\"\n",
         root.join("meshes/box_wing.obj").display()
     );
     let case_path = write(d.path(), "case.toml", &case);
@@ -1598,7 +1598,7 @@ fn run_case_files() {
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("db.json")).unwrap()).unwrap();
     assert_eq!(v["inputs"]["case"]["file"], json_path.as_str());
     assert_eq!(v["inputs"]["case"]["contents"]["sweep"]["beta"], "0,5");
-    // Every shipped mesh has a case, and every case expands to commands clap accepts.
+    // Every shipped mesh has a case, and every case builds (every key checked) without running.
     let cases = root.join("cases");
     for m in std::fs::read_dir(root.join("meshes")).unwrap() {
         let name = m.unwrap().path();
@@ -1610,7 +1610,7 @@ fn run_case_files() {
             assert!(c.exists(), "no example case for {}", name.display());
             let o = fmfray(&["run", c.to_str().unwrap(), "--dry-run"]);
             assert!(o.status.success(), "{}: {}", c.display(), stderr(&o));
-            assert!(stdout(&o).starts_with("fmfray sweep "));
+            assert!(stdout(&o).starts_with("[sweep]\n"), "{}", stdout(&o));
         }
     }
     let shipped = d.path().join("shipped");
@@ -1639,16 +1639,20 @@ fn run_case_files() {
     // shadow method.
     let dry = stdout(&fmfray(&["run", "cases/box_wing.toml", "--dry-run"]));
     let srp = dry
-        .lines()
-        .find(|l| l.starts_with("fmfray srp "))
-        .expect("an srp line");
+        .split("\n\n")
+        .find(|s| s.starts_with("[srp]\n"))
+        .expect("an [srp] section");
     for part in [
-        "--sun-beta 0,45",
-        "--shadow raycast",
-        "--material array:specular=0.05,diffuse=0.15",
+        "sun_beta = [0, 45]",
+        "shadow = \"raycast\"   # shared",
+        "materials = { array = { diffuse = 0.15, specular = 0.05 }, bus = { diffuse = 0.2, specular = 0.6 } }",
     ] {
         assert!(srp.contains(part), "{part} not in {srp}");
     }
+    assert!(
+        !srp.contains("\n  alpha = "),
+        "the sweep's angles stay in [sweep]: {srp}"
+    );
     assert!(
         stdout(&o).contains("| C_D panel | C_D TPMC |"),
         "the tpmc section compares"
@@ -1735,7 +1739,37 @@ fn visual_and_case_errors() {
     );
     fails(
         &["run", &unknown, "--out-dir", d.path().to_str().unwrap()],
-        &["unknown.toml", "[sweep]", "--speed-ration"],
+        &[
+            "unknown.toml",
+            "[sweep] takes no key 'speed_ration'",
+            "speed_ratio",
+        ],
+    );
+    // Typed values: a point is three numbers, a command line's mini-language is named.
+    let typed = write(
+        d.path(),
+        "typed.toml",
+        &format!(
+            "mesh = \"{}\"\n[sweep]\nref_point = \"0.1,0,0\"\nout = \"db.csv\"\n",
+            root().join("meshes/cube.obj").display()
+        ),
+    );
+    fails(
+        &["run", &typed],
+        &[
+            "typed.toml",
+            "[sweep]",
+            "invalid ref_point = \"0.1,0,0\": three finite numbers [x, y, z]",
+        ],
+    );
+    let renamed = write(
+        d.path(),
+        "renamed.toml",
+        "mesh = \"x.obj\"\nmaterial = [\"array:accommodation=0.8\"]\n[sweep]\n",
+    );
+    fails(
+        &["run", &renamed],
+        &["renamed.toml", "'material' is written materials = {NAME"],
     );
     let shared = write(
         d.path(),

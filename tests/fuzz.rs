@@ -188,7 +188,7 @@ proptest! {
         std::fs::write(&p, apply(s, &edits)).unwrap();
         match fmfray::cli::case::read_case(&p) {
             Ok(t) => {
-                if let Err(e) = fmfray::cli::case::expand(&p, &t, d.path()) {
+                if let Err(e) = fmfray::cli::case::plan(&p, &t, d.path()) {
                     prop_assert!(!e.to_string().is_empty());
                 }
             }

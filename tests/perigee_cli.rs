@@ -280,20 +280,23 @@ fn the_geo_case_expands_in_order() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8(o.stdout).unwrap();
-    let lines: Vec<&str> = text.lines().collect();
+    let sections: Vec<&str> = text.split("\n\n").collect();
     assert!(
-        lines[0].starts_with("fmfray sweep ") && lines[0].contains("--hinge-angles wing=-90:90:15")
+        sections[0].starts_with("[sweep]\n") && sections[0].contains("angles = \"-90:90:15\""),
+        "{}",
+        sections[0]
     );
-    let p = lines
+    let p = sections
         .iter()
-        .find(|l| l.starts_with("fmfray perigee "))
-        .expect("a perigee line");
+        .find(|l| l.starts_with("[perigee]\n"))
+        .expect("a [perigee] section");
     assert!(
-        p.contains("/tmp/x/box_wing_geo_db.csv") && p.contains("--inertia 9000,4000,9500"),
+        p.contains("database = \"/tmp/x/box_wing_geo_db.csv\"")
+            && p.contains("inertia = [9000, 4000, 9500]"),
         "{p}"
     );
     assert!(
-        !p.contains("--scale") && !p.contains("--shadow"),
+        !p.contains("scale") && !p.contains("shadow"),
         "shared mesh keys stay out: {p}"
     );
 }

@@ -200,12 +200,12 @@ impl PyMesh {
     #[staticmethod]
     #[pyo3(signature = (path, **kwargs))]
     fn load(py: Python<'_>, path: PathBuf, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut kw = kw::Kw::new("Mesh.load", kwargs)?;
+        let mut k = kw::keys("Mesh.load", kwargs)?;
         let input = engine::jobs::setup::MeshInput {
             path: path.clone(),
-            options: kw::load_options(&mut kw)?,
+            options: engine::jobs::keys::load_options(&mut k).map_err(err)?,
         };
-        kw.finish()?;
+        k.finish().map_err(err)?;
         let loaded = Arc::new(py.detach(|| input.load()).map_err(err)?);
         Ok(Self { loaded, path })
     }
@@ -293,9 +293,9 @@ impl PyMesh {
             material_names,
             source: PathBuf::from("<arrays>"),
         };
-        let mut kw = kw::Kw::new("Mesh.from_arrays", kwargs)?;
-        let options = kw::load_options(&mut kw)?;
-        kw.finish()?;
+        let mut k = kw::keys("Mesh.from_arrays", kwargs)?;
+        let options = engine::jobs::keys::load_options(&mut k).map_err(err)?;
+        k.finish().map_err(err)?;
         let loaded = py
             .detach(|| {
                 let (mesh, report) = engine::mesh::load::finish(mesh, None, &options)?;
@@ -557,46 +557,32 @@ fn tpmc_result(out: &engine::jobs::tpmc::TpmcOutput) -> PyResult<PyResult_> {
     Ok(r)
 }
 
-/// The typed sweep of a call ([`kw`]): `mesh` (a `Mesh` or a path), `alpha` × `beta` \[deg\]
-/// and the keywords; the `Mesh`'s data when one was given.
+/// The typed sweep of a call: `mesh` (a `Mesh` or a path), `alpha` × `beta` \[deg\] and the
+/// keywords, built by the case files' builder ([`engine::jobs::keys::sweep`]); the `Mesh`'s
+/// data when one was given.
 fn sweep_spec(
     mesh: &Bound<'_, PyAny>,
     alpha: Option<&Bound<'_, PyAny>>,
     beta: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(engine::jobs::sweep::SweepSpec, Option<Arc<LoadedMesh>>)> {
-    let mut kw = kw::Kw::new("sweep", kwargs)?;
-    refuse_outputs(&mut kw)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut kw)?;
-    let default_alpha =
-        engine::database::parse_angles("alpha", engine::jobs::sweep::DEFAULT_ALPHA).map_err(err)?;
-    let grid = kw::grid(alpha, beta, ("alpha", "beta"), default_alpha)?;
-    let spec = engine::jobs::sweep::SweepSpec {
-        mesh,
-        flow: kw::flow_inputs(&mut kw)?,
-        reference: kw::reference_inputs(&mut kw)?,
-        atmosphere: kw::atmosphere(&mut kw, true)?,
-        grid,
-        hinges: kw::hinges(&mut kw)?,
-        shadow: kw.parsed("shadow", engine::shadow::ShadowKind::None)?,
-        shadow_options: engine::shadow::ShadowOptions {
-            samples: kw.usize("shadow_samples")?,
-            map_res: kw.u32("map_res")?,
-        },
-        backend: kw.parsed("backend", engine::jobs::backend::BackendChoice::Auto)?,
-        shard: kw::shard(&mut kw)?,
-        case_file: None,
-    };
-    kw.finish()?;
+    let mut k = kw::keys("sweep", kwargs)?;
+    kw::insert(&mut k, "alpha", alpha)?;
+    kw::insert(&mut k, "beta", beta)?;
+    refuse_outputs(&mut k)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
+    let spec = engine::jobs::keys::sweep(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     Ok((spec, loaded))
 }
 
 /// Options of the command line that a call does not take: its result holds the database.
-fn refuse_outputs(kw: &mut kw::Kw<'_>) -> PyResult<()> {
-    kw.refuse(
+fn refuse_outputs(k: &mut engine::jobs::keys::Keys) -> PyResult<()> {
+    k.refuse(
         &["out", "plot", "format", "panel_out", "compare"],
         "the result holds the database (to_csv(), to_json(), to_pandas(), panel_method)",
     )
+    .map_err(err)
 }
 
 thread_local! {
@@ -646,32 +632,20 @@ fn sweep(
 }
 
 /// The typed TPMC run of a call: the sweep's keywords (default α 0, shadow raycast) and
-/// `particles`, `seed`, `max_bounces`, `batches`, `injection`.
+/// `particles`, `seed`, `max_bounces`, `batches`, `injection` ([`engine::jobs::keys::tpmc`]).
 fn tpmc_spec(
     mesh: &Bound<'_, PyAny>,
     alpha: Option<&Bound<'_, PyAny>>,
     beta: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(engine::jobs::tpmc::TpmcSpec, Option<Arc<LoadedMesh>>)> {
-    let mut kw = kw::Kw::new("tpmc", kwargs)?;
-    refuse_outputs(&mut kw)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut kw)?;
-    let grid = kw::grid(alpha, beta, ("alpha", "beta"), vec![0.0])?;
-    let mut spec = engine::jobs::tpmc::TpmcSpec::new(mesh, grid);
-    spec.flow = kw::flow_inputs(&mut kw)?;
-    spec.reference = kw::reference_inputs(&mut kw)?;
-    spec.atmosphere = kw::atmosphere(&mut kw, true)?;
-    spec.hinges = kw::hinges(&mut kw)?;
-    let o = &mut spec.options;
-    o.particles = kw.usize("particles")?.unwrap_or(o.particles);
-    o.seed = kw.typed_u64("seed")?.unwrap_or(o.seed);
-    o.max_bounces = kw.u32("max_bounces")?.unwrap_or(o.max_bounces);
-    o.batches = kw.usize("batches")?.unwrap_or(o.batches);
-    o.injection = kw.parsed("injection", o.injection)?;
-    spec.backend = kw.parsed("backend", spec.backend)?;
-    spec.shadow = kw.parsed("shadow", spec.shadow)?;
-    spec.shard = kw::shard(&mut kw)?;
-    kw.finish()?;
+    let mut k = kw::keys("tpmc", kwargs)?;
+    kw::insert(&mut k, "alpha", alpha)?;
+    kw::insert(&mut k, "beta", beta)?;
+    refuse_outputs(&mut k)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
+    let spec = engine::jobs::keys::tpmc(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     Ok((spec, loaded))
 }
 
@@ -780,25 +754,21 @@ fn merge(py: Python<'_>, parts: Vec<String>) -> PyResult<PyResult_> {
     }
 }
 
-/// The typed attitude of `panels` and `render`: `alpha`, `beta` \[deg\] (numbers), the flow
-/// and atmosphere keywords, `shadow`, `shadow_samples`, `map_res`, `backend`.
-fn fields_spec(
-    mesh: &Bound<'_, PyAny>,
+/// The keys of a call with the attitude `alpha`, `beta` \[deg\] (numbers) among them.
+fn attitude_keys(
+    command: &str,
     alpha: Option<f64>,
     beta: Option<f64>,
-    kw: &mut kw::Kw<'_>,
-) -> PyResult<(engine::jobs::fields::FieldsSpec, Option<Arc<LoadedMesh>>)> {
-    let (mesh, loaded) = kw::mesh_input(mesh, kw)?;
-    let mut spec = engine::jobs::fields::FieldsSpec::new(mesh);
-    spec.flow = kw::flow_inputs(kw)?;
-    spec.atmosphere = kw::atmosphere(kw, true)?;
-    spec.alpha = alpha.unwrap_or(0.0);
-    spec.beta = beta.unwrap_or(0.0);
-    spec.shadow = kw.parsed("shadow", spec.shadow)?;
-    spec.shadow_options.samples = kw.usize("shadow_samples")?;
-    spec.shadow_options.map_res = kw.u32("map_res")?;
-    spec.backend = kw.parsed("backend", spec.backend)?;
-    Ok((spec, loaded))
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<engine::jobs::keys::Keys> {
+    use engine::jobs::keys::Value;
+    let mut k = kw::keys(command, kwargs)?;
+    for (name, v) in [("alpha", alpha), ("beta", beta)] {
+        if let Some(x) = v {
+            k.insert(name, Value::Float(x), None, false);
+        }
+    }
+    Ok(k)
 }
 
 /// `fmfray panels`: per-panel fields of one attitude (`alpha`, `beta` \[deg\], numbers), as
@@ -818,10 +788,11 @@ fn panels<'py>(
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let _ = progress; // one attitude: nothing to show
-    let mut kw = kw::Kw::new("panels", kwargs)?;
-    refuse_outputs(&mut kw)?;
-    let (spec, loaded) = fields_spec(mesh, alpha, beta, &mut kw)?;
-    kw.finish()?;
+    let mut k = attitude_keys("panels", alpha, beta, kwargs)?;
+    refuse_outputs(&mut k)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
+    let spec = engine::jobs::keys::fields(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let (r, loaded_mesh) = run_job(py, move || {
         let mesh = match loaded {
             Some(l) => l,
@@ -909,21 +880,13 @@ fn srp(
     progress: bool,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyResult_> {
-    let mut kw = kw::Kw::new("srp", kwargs)?;
-    refuse_outputs(&mut kw)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut kw)?;
-    let grid = kw::grid(sun_alpha, sun_beta, ("sun_alpha", "sun_beta"), vec![0.0])?;
-    let mut spec = engine::jobs::srp::SrpSpec::new(mesh, grid);
-    spec.reference = kw::reference_inputs(&mut kw)?;
-    spec.specular = kw.f64_or("specular", 0.0)?;
-    spec.diffuse = kw.f64_or("diffuse", 0.0)?;
-    spec.materials = kw::optical_edits(&mut kw)?;
-    spec.shadow = kw.parsed("shadow", spec.shadow)?;
-    spec.shadow_options.samples = kw.usize("shadow_samples")?;
-    spec.shadow_options.map_res = kw.u32("map_res")?;
-    spec.solar_flux = kw.f64_or("solar_flux", spec.solar_flux)?;
-    spec.distance_au = kw.f64_or("distance_au", spec.distance_au)?;
-    kw.finish()?;
+    let mut k = kw::keys("srp", kwargs)?;
+    kw::insert(&mut k, "sun_alpha", sun_alpha)?;
+    kw::insert(&mut k, "sun_beta", sun_beta)?;
+    refuse_outputs(&mut k)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
+    let spec = engine::jobs::keys::srp(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let out = run_job(py, move || {
         engine::jobs::srp::SrpJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
     })?;
@@ -939,21 +902,14 @@ fn srp(
 #[pyfunction]
 #[pyo3(signature = (**kwargs))]
 fn env(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PyResult_> {
-    let mut kw = kw::Kw::new("env", kwargs)?;
-    kw.refuse(
+    let mut k = kw::keys("env", kwargs)?;
+    k.refuse(
         &["format"],
         "the result holds the table (to_csv(), to_pandas(), inputs)",
-    )?;
-    let profile = kw.take("profile")?;
-    let mut atmosphere = kw::atmosphere(&mut kw, false)?;
-    if let Some(p) = profile {
-        atmosphere.altitudes_km = kw::altitudes("profile", &p)?;
-    }
-    let spec = engine::jobs::env::EnvSpec {
-        atmosphere,
-        lref: kw.f64_or("lref", 1.0)?,
-    };
-    kw.finish()?;
+    )
+    .map_err(err)?;
+    let spec = engine::jobs::keys::env(&mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let out = run_job(py, move || engine::jobs::env::EnvJob::new(spec)?.run())?;
     let json = out.json().map_err(err)?;
     let list: serde_json::Value = serde_json::from_str(&json).map_err(err)?;
@@ -996,31 +952,15 @@ fn stability<'py>(
     mesh: &Bound<'py, PyAny>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut kw = kw::Kw::new("stability", kwargs)?;
-    kw.refuse(
+    let mut k = kw::keys("stability", kwargs)?;
+    k.refuse(
         &["map", "cog_scan_plot", "response_plot", "format"],
         "the result is the document; plot it from its values",
-    )?;
-    let (body, loaded) = kw::body_spec(mesh, &mut kw)?;
-    let inertia = kw::required(
-        "inertia",
-        kw.vec3("inertia")?,
-        "the principal moments (Ix, Iy, Iz) in kg·m²",
-    )?
-    .to_array();
-    let cog_scan = kw
-        .take("cog_scan")?
-        .map(|v| kw::numbers("cog_scan", &v, "m"))
-        .transpose()?;
-    let response = kw.flag("response")?;
-    let settings = kw::response_settings(&mut kw)?;
-    kw.finish()?;
-    let spec = engine::jobs::stability::StabilitySpec {
-        body,
-        inertia,
-        cog_scan,
-        response: response.then_some(settings),
-    };
+    )
+    .map_err(err)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
+    let spec = engine::jobs::keys::stability(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let out = run_job(py, move || {
         engine::jobs::stability::StabilityJob::new(spec, loaded.as_deref())?.run()
     })?;
@@ -1040,20 +980,11 @@ fn stability<'py>(
 #[pyfunction]
 #[pyo3(signature = (**kwargs))]
 fn response(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PyResult_> {
-    let mut kw = kw::Kw::new("response", kwargs)?;
-    kw.refuse(&["plot"], "the result holds the angles")?;
-    let spec = engine::jobs::stability::ResponseSpec {
-        inertia: kw::required(
-            "inertia",
-            kw.vec3("inertia")?,
-            "the principal moments (Ix, Iy, Iz) in kg·m²",
-        )?
-        .to_array(),
-        a_p: kw.f64_or("a_p", 0.0)?,
-        a_y: kw.f64_or("a_y", 0.0)?,
-        settings: kw::response_settings(&mut kw)?,
-    };
-    kw.finish()?;
+    let mut k = kw::keys("response", kwargs)?;
+    k.refuse(&["plot"], "the result holds the angles")
+        .map_err(err)?;
+    let spec = engine::jobs::keys::response(&mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let r = run_job(py, move || {
         engine::jobs::stability::ResponseJob::new(spec)?.run()
     })?;
@@ -1075,16 +1006,12 @@ fn dumping<'py>(
     progress: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut kw = kw::Kw::new("dumping", kwargs)?;
-    kw.refuse(&["format"], "the result is the document")?;
-    let (body, loaded) = kw::body_spec(mesh, &mut kw)?;
-    let mut spec = engine::jobs::stability::DumpingSpec::new(body);
-    spec.offset_limit = kw.f64_or("offset_limit", spec.offset_limit)?;
-    spec.steps = kw.usize("steps")?.unwrap_or(spec.steps);
-    spec.mass = kw.f64("mass")?;
-    spec.arrays = kw::drives(&mut kw, "arrays")?;
-    spec.array_limit = kw.f64_or("array_limit", spec.array_limit)?;
-    kw.finish()?;
+    let mut k = kw::keys("dumping", kwargs)?;
+    k.refuse(&["format"], "the result is the document")
+        .map_err(err)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
+    let spec = engine::jobs::keys::dumping(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let out = run_job(py, move || {
         engine::jobs::stability::DumpingJob::new(spec, loaded.as_deref())?
             .run(&progress_of(progress))
@@ -1108,33 +1035,12 @@ fn orbit<'py>(
     progress: bool,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    use engine::jobs::orbit::{Node, OrbitJob, OrbitSpec};
-    let mut kw = kw::Kw::new("orbit", kwargs)?;
-    refuse_outputs(&mut kw)?;
-    let (body, loaded) = kw::body_spec(mesh, &mut kw)?;
-    let node = match (kw.f64("ltan")?, kw.f64("raan")?) {
-        (Some(_), Some(_)) => {
-            return Err(Error::new_err(
-                "ltan and raan: give one (the local time of the node, or its right ascension)",
-            ))
-        }
-        (Some(l), None) => Some(Node::Ltan(l)),
-        (None, Some(r)) => Some(Node::Raan(r)),
-        (None, None) => None,
-    };
-    let mut spec = OrbitSpec {
-        node,
-        ..OrbitSpec::new(body, Node::Ltan(0.0))
-    };
-    spec.track = kw::drives(&mut kw, "track")?;
-    spec.sun_face = kw.vec3("sun_face")?;
-    spec.track_offset = kw.f64_or("track_offset", 0.0)?;
-    spec.roll_offset = kw.f64_or("roll_offset", 0.0)?;
-    spec.pitch_offset = kw.f64_or("pitch_offset", 0.0)?;
-    spec.yaw_offset = kw.f64_or("yaw_offset", 0.0)?;
-    spec.night = kw.parsed("night", spec.night)?;
-    spec.positions = kw.usize("positions")?.unwrap_or(spec.positions);
-    kw.finish()?;
+    use engine::jobs::orbit::OrbitJob;
+    let mut k = kw::keys("orbit", kwargs)?;
+    refuse_outputs(&mut k)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
+    let spec = engine::jobs::keys::orbit(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let out = run_job(py, move || {
         OrbitJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
     })?;
@@ -1162,56 +1068,13 @@ fn perigee(
     progress: bool,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyResult_> {
-    use engine::jobs::perigee::{PerigeeJob, PerigeeSpec};
-    let mut kw = kw::Kw::new("perigee", kwargs)?;
-    refuse_outputs(&mut kw)?;
-    kw.refuse(&["summary"], "the result's JSON holds the summary")?;
-    let inertia = kw::required(
-        "inertia",
-        kw.take("inertia")?,
-        "(Ixx, Iyy, Izz[, Ixy, Ixz, Iyz]) in kg·m²",
-    )?;
-    let inertia: Vec<f64> = inertia.extract().map_err(|_| {
-        Error::new_err(
-            "invalid inertia: three or six numbers (Ixx, Iyy, Izz[, Ixy, Ixz, Iyz]) in kg·m²",
-        )
-    })?;
-    let mut s = PerigeeSpec::new(database, inertia);
-    s.perigee_km = kw.f64_or("perigee_km", s.perigee_km)?;
-    s.apogee_km = kw.f64_or("apogee_km", s.apogee_km)?;
-    s.inclination = kw.f64_or("inclination", s.inclination)?;
-    s.raan = kw.f64_or("raan", s.raan)?;
-    s.arg_perigee = kw.f64_or("arg_perigee", s.arg_perigee)?;
-    s.ceiling_km = kw.f64_or("ceiling_km", s.ceiling_km)?;
-    s.date = kw.string("date")?.unwrap_or(s.date);
-    s.f107 = kw.f64("f107")?;
-    s.f107a = kw.f64("f107a")?;
-    s.ap = kw.f64("ap")?;
-    s.wheels = kw.parsed("wheels", s.wheels)?;
-    s.pyramid_deg = kw.f64_or("pyramid_deg", s.pyramid_deg)?;
-    s.wheel_momentum = kw.f64_or("wheel_momentum", s.wheel_momentum)?;
-    s.wheel_torque = kw.f64_or("wheel_torque", s.wheel_torque)?;
-    s.wheel_h0 = kw
-        .take("wheel_h0")?
-        .map(|v| kw::numbers("wheel_h0", &v, "N·m·s"))
-        .transpose()?;
-    s.cost = kw.parsed("cost", s.cost)?;
-    s.effort_weight = kw.f64_or("effort_weight", s.effort_weight)?;
-    s.rate_max = kw.f64_or("rate_max", s.rate_max)?;
-    s.array = kw.parsed("array", s.array)?;
-    s.array_angle = kw.f64_or("array_angle", s.array_angle)?;
-    s.array_range = kw.pair("array_range", "(lo, hi) in degrees")?;
-    s.array_rate = kw.f64_or("array_rate", s.array_rate)?;
-    s.array_axis = kw.vec3("array_axis")?;
-    s.sun_face = kw.vec3("sun_face")?;
-    s.sun_max_deg = kw.f64_or("sun_max_deg", s.sun_max_deg)?;
-    s.aero = kw.flag_or("aero", s.aero)?;
-    s.gravity_gradient = kw.flag_or("gravity_gradient", s.gravity_gradient)?;
-    s.intervals = kw.usize("intervals")?.unwrap_or(s.intervals);
-    s.nodes = kw.usize("nodes")?.unwrap_or(s.nodes);
-    s.tol = kw.f64_or("tol", s.tol)?;
-    s.max_iter = kw.usize("max_iter")?.unwrap_or(s.max_iter);
-    kw.finish()?;
+    use engine::jobs::perigee::PerigeeJob;
+    let mut k = kw::keys("perigee", kwargs)?;
+    refuse_outputs(&mut k)?;
+    k.refuse(&["summary"], "the result's JSON holds the summary")
+        .map_err(err)?;
+    let s = engine::jobs::keys::perigee(database, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let run = run_job(py, move || PerigeeJob::new(s)?.run(&progress_of(progress)))?;
     let doc = run.doc();
     result_of(run.csv(), doc.to_string(), &run.inputs)
@@ -1231,31 +1094,15 @@ fn render<'py>(
     beta: Option<f64>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyBytes>> {
-    use engine::plot::render::Viewpoint;
-    let mut kw = kw::Kw::new("render", kwargs)?;
-    kw.refuse(
+    let mut k = attitude_keys("render", alpha, beta, kwargs)?;
+    k.refuse(
         &["out", "flat"],
         "the result is the PNG's bytes; shade=False draws flat colours",
-    )?;
-    let (at, loaded) = fields_spec(mesh, alpha, beta, &mut kw)?;
-    let mut spec = engine::jobs::fields::RenderSpec::new(at);
-    spec.field = kw.parsed("field", spec.field)?;
-    if let Some(v) = kw.take("view")? {
-        spec.view = match v.extract::<String>() {
-            Ok(s) => s.parse().map_err(err)?,
-            Err(_) => {
-                let (az, el) = v.extract::<(f64, f64)>().map_err(|_| {
-                    Error::new_err("invalid view: \"flow\", \"+x\" … \"-z\", or (azimuth, elevation) in degrees")
-                })?;
-                Viewpoint::AzEl(az, el)
-            }
-        };
-    }
-    spec.size = kw.u32("size")?.unwrap_or(spec.size);
-    spec.range = kw.pair("range", "(lo, hi) of the colour bar")?;
-    spec.shade = kw.flag_or("shade", spec.shade)?;
-    spec.edges = kw.flag("edges")?;
-    kw.finish()?;
+    )
+    .map_err(err)?;
+    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
+    let spec = engine::jobs::keys::render(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
     let pic = run_job(py, move || {
         let job = engine::jobs::fields::RenderJob::new(spec, loaded.as_deref())?;
         warn(&job.fields().echo("render"));

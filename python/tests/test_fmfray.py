@@ -458,3 +458,40 @@ def test_table_equals_the_command_line(tmp_path):
 def _write(path, text):
     path.write_text(text)
     return str(path)
+
+
+def test_a_case_file_takes_python_s_keywords(tmp_path):
+    """A case file's keys are Python's keywords, typed the same (one builder makes both jobs):
+    the same sweep from keywords and from a case section gives the same bytes, and the same
+    bad value the same error."""
+    path = MESHES / "box_wing.obj"
+    kw = dict(model="cll", alpha_n=0.5, sigma_t=0.8, ref_point=(0.1, 0, 0), altitude_km=300,
+              species="each", materials={"array": {"alpha_n": 0.9}},
+              hinges=[{"name": "w", "material": "array", "side": "y>0", "axis": (0, 1, 0),
+                       "point": (0, 0, 0), "angles": [0, 30]}])
+    r = fmfray.sweep(str(path), alpha=[0, 10], beta=[0, 5], backend="cpu", **kw)
+    case = tmp_path / "case.toml"
+    case.write_text(f'''mesh = "{path}"
+model = "cll"
+alpha_n = 0.5
+sigma_t = 0.8
+ref_point = [0.1, 0, 0]
+altitude_km = 300
+species = "each"
+materials = {{ array = {{ alpha_n = 0.9 }} }}
+
+[sweep]
+alpha = [0, 10]
+beta = [0, 5]
+backend = "cpu"
+hinges = [{{ name = "w", material = "array", side = "y>0", axis = [0, 1, 0], point = [0, 0, 0], angles = [0, 30] }}]
+out = "db.csv"
+''')
+    cli("run", str(case), "--out-dir", str(tmp_path), "-q")
+    assert (tmp_path / "db.csv").read_text() == r.to_csv()
+    case.write_text(case.read_text().replace("ref_point = [0.1, 0, 0]", "ref_point = [0.1, 0]"))
+    out = subprocess.run([str(BIN), "run", str(case), "--out-dir", str(tmp_path)], capture_output=True,
+                         text=True, cwd=ROOT)
+    assert out.returncode != 0 and "invalid ref_point = [0.1, 0]: three finite numbers [x, y, z]" in out.stderr
+    with pytest.raises(fmfray.Error, match=re.escape("invalid ref_point = (0.1, 0): three finite numbers [x, y, z]")):
+        fmfray.sweep(str(path), **{**kw, "ref_point": (0.1, 0)})

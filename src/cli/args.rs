@@ -676,9 +676,6 @@ pub struct SweepArgs {
     /// Also plot the database (.png or .svg), as `fmfray plot` does.
     #[arg(long)]
     pub plot: Option<std::path::PathBuf>,
-    /// The case file this run came from (set by `fmfray run`; recorded in JSON output).
-    #[arg(long, hide = true)]
-    pub case_file: Option<std::path::PathBuf>,
     /// Compute backend: cpu (f64 reference), gpu (WGSL kernels via wgpu, any adapter including
     /// software ones; fails without one), auto (a hardware GPU adapter when one exists, else the
     /// CPU, saying which on stderr).
@@ -811,9 +808,6 @@ pub struct TpmcArgs {
     /// Also plot the database with error bars (.png or .svg).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// The case file this run came from (set by `fmfray run`; recorded in JSON output).
-    #[arg(long, hide = true)]
-    pub case_file: Option<PathBuf>,
     /// Output format: csv or json.
     #[arg(long, default_value = "csv")]
     pub format: String,
@@ -825,11 +819,6 @@ pub struct TpmcArgs {
     /// parts gives the whole run's CSV bit for bit.
     #[arg(long)]
     pub shard: Option<String>,
-    /// Every batch's sums, traced already (`fmfray.distributed.tpmc` splits particles over
-    /// workers with [`crate::cli::tpmc::tpmc_batches`]): the run joins them instead of tracing.
-    /// Not a flag.
-    #[arg(skip)]
-    pub batch_sums: Option<Vec<crate::tpmc::BatchSums>>,
     /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].
     #[arg(skip)]
     pub quiet: bool,
@@ -891,9 +880,6 @@ pub struct PanelsArgs {
     /// Output file: .vtu (XML unstructured grid) or .vtk (legacy ASCII).
     #[arg(long)]
     pub out: PathBuf,
-    /// The case file this run came from (set by `fmfray run`).
-    #[arg(long, hide = true)]
-    pub case_file: Option<PathBuf>,
 }
 
 /// `fmfray table build|eval`.
@@ -1008,7 +994,8 @@ pub struct RunArgs {
     /// missing (its parent must exist).
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
-    /// Print the commands the case expands to, without running them.
+    /// Build every section (every key checked) and print what each job is given, without
+    /// running them.
     #[arg(long)]
     pub dry_run: bool,
     /// The global `-q/--quiet` ([`Cli::quiet`]), set by [`crate::cli::run`].

@@ -5,7 +5,7 @@ use super::flags::rename;
 use super::{args, config, emit};
 use crate::error::{Error, Result};
 use crate::jobs::body::BodySpec;
-use crate::jobs::orbit::{Node, OrbitJob, OrbitOutput, OrbitSpec};
+use crate::jobs::orbit::{Node, OrbitJob, OrbitSpec};
 use crate::jobs::perigee::{PerigeeJob, PerigeeRun, PerigeeSpec};
 use crate::jobs::stability::{
     verdict, DumpingJob, DumpingSpec, ResponseJob, ResponseOutput, ResponseSettings, ResponseSpec,
@@ -106,6 +106,21 @@ pub fn stability_spec(a: &args::StabilityArgs) -> Result<StabilitySpec> {
 /// `fmfray stability`: the report (text or JSON) on stdout; the map, the scan's plot, the
 /// response's CSV and plot where their flags say.
 pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
+    let o = super::Outputs {
+        format: a.format.clone(),
+        map: a.map.clone(),
+        cog_scan_plot: a.cog_scan_plot.clone(),
+        response: a.response.clone(),
+        response_plot: a.response_plot.clone(),
+        ..super::Outputs::default()
+    };
+    check_stability_outputs(&o, a.cog_scan.is_some())?;
+    let spec = stability_spec(&a).map_err(rename)?;
+    run_stability(spec, &o)
+}
+
+/// The outputs of `stability`, checked before any work (`scan`: a centre-of-mass scan asked).
+fn check_stability_outputs(a: &super::Outputs, scan: bool) -> Result<()> {
     if !matches!(a.format.as_str(), "text" | "json") {
         return Err(Error::parameter("--format", &a.format, "text or json"));
     }
@@ -118,7 +133,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
         ],
         None,
     )?;
-    if a.cog_scan_plot.is_some() && a.cog_scan.is_none() {
+    if a.cog_scan_plot.is_some() && !scan {
         return Err(Error::parameter(
             "--cog-scan-plot",
             "given",
@@ -132,11 +147,17 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
             "--response FILE.csv as well",
         ));
     }
-    let out = stability_spec(&a)
-        .and_then(|spec| StabilityJob::new(spec, None)?.run())
+    Ok(())
+}
+
+/// Runs a stability analysis; prints its report and writes the files `a` names.
+pub(super) fn run_stability(spec: StabilitySpec, a: &super::Outputs) -> Result<()> {
+    check_stability_outputs(a, spec.cog_scan.is_some())?;
+    let mesh_name = spec.body.mesh.label();
+    let out = StabilityJob::new(spec, None)
+        .and_then(|job| job.run())
         .map_err(rename)?;
-    let mesh_name = a.body.mesh.label();
-    stability_files(&a, &out, &mesh_name)?;
+    stability_files(a, &out, &mesh_name)?;
     if a.format == "json" {
         let text =
             serde_json::to_string_pretty(&out.doc()).map_err(|e| Error::Output(e.to_string()))?;
@@ -147,7 +168,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
 }
 
 /// The files of `stability`'s flags: the scan's plot, the map, the response's CSV and plot.
-fn stability_files(a: &args::StabilityArgs, out: &StabilityOutput, mesh_name: &str) -> Result<()> {
+fn stability_files(a: &super::Outputs, out: &StabilityOutput, mesh_name: &str) -> Result<()> {
     if let (Some(scan), Some(p)) = (&out.scan, &a.cog_scan_plot) {
         let title = format!("{mesh_name}: static stability against centre-of-mass position");
         let chart = LinePlot {
@@ -245,8 +266,24 @@ pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
     if !matches!(a.format.as_str(), "text" | "json") {
         return Err(Error::parameter("--format", &a.format, "text or json"));
     }
-    let out = dumping_spec(&a)
-        .and_then(|spec| DumpingJob::new(spec, None)?.run(&super::progress(a.quiet)))
+    let spec = dumping_spec(&a).map_err(rename)?;
+    run_dumping(
+        spec,
+        &super::Outputs {
+            format: a.format.clone(),
+            quiet: a.quiet,
+            ..super::Outputs::default()
+        },
+    )
+}
+
+/// Runs a dumping analysis and prints it.
+pub(super) fn run_dumping(spec: DumpingSpec, a: &super::Outputs) -> Result<()> {
+    if !matches!(a.format.as_str(), "text" | "json") {
+        return Err(Error::parameter("--format", &a.format, "text or json"));
+    }
+    let out = DumpingJob::new(spec, None)
+        .and_then(|job| job.run(&super::progress(a.quiet)))
         .map_err(rename)?;
     let text = if a.format == "json" {
         serde_json::to_string_pretty(&out.doc()).map_err(|e| Error::Output(e.to_string()))? + "\n"
@@ -286,18 +323,31 @@ pub fn orbit_spec(a: &args::OrbitArgs) -> Result<OrbitSpec> {
     })
 }
 
-/// Flies `orbit` ([`OrbitJob`]) without writing anything, in the command line's words.
-pub fn orbit_output(a: &args::OrbitArgs) -> Result<OrbitOutput> {
-    orbit_spec(a)
-        .and_then(|spec| OrbitJob::new(spec, None)?.run(&super::progress(a.quiet)))
-        .map_err(rename)
-}
-
 /// `fmfray orbit`: the table (CSV) or document (JSON) to `--out` or stdout, the plot, the summary
 /// on stderr.
 pub(super) fn orbit(a: args::OrbitArgs) -> Result<()> {
+    let o = super::Outputs {
+        format: a.format.clone(),
+        out: a.out.clone(),
+        plot: a.plot.clone(),
+        quiet: a.quiet,
+        ..super::Outputs::default()
+    };
+    super::check_database_outputs(&o.format, o.out.as_deref(), o.plot.as_deref(), None)?;
+    let spec = orbit_spec(&a).map_err(rename)?;
+    run_orbit(spec, &o)
+}
+
+/// Flies one orbit and writes its table, plot and summary.
+pub(super) fn run_orbit(spec: OrbitSpec, a: &super::Outputs) -> Result<()> {
     super::check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
-    let out = orbit_output(&a)?;
+    let mesh_label = spec.body.mesh.label();
+    let altitude = spec.body.atmosphere.altitude().map_err(rename)?;
+    let inclination = spec.body.atmosphere.inclination;
+    let night = spec.night.name();
+    let out = OrbitJob::new(spec, None)
+        .and_then(|job| job.run(&super::progress(a.quiet)))
+        .map_err(rename)?;
     let text = if a.format == "json" {
         serde_json::to_string_pretty(&out.doc()).map_err(|e| Error::Output(e.to_string()))? + "\n"
     } else {
@@ -321,11 +371,11 @@ pub(super) fn orbit(a: args::OrbitArgs) -> Result<()> {
             };
             let title = format!(
                 "{} — {} km, i = {}°, Sun {:.1}° above the plane, night: {}",
-                a.body.mesh.label(),
-                a.body.env.altitude()?.unwrap_or_default(),
-                a.body.env.inclination.unwrap_or(0.0),
+                mesh_label,
+                altitude.unwrap_or_default(),
+                inclination.unwrap_or(0.0),
                 out.run.sun_beta_deg,
-                a.night
+                night
             );
             // The eclipse: the torque is the night attitude's there (feathered: near zero).
             let shade = crate::plot::charts::intervals_where(
@@ -454,12 +504,33 @@ pub fn perigee_spec(a: &args::PerigeeArgs) -> Result<PerigeeSpec> {
 /// `fmfray perigee`: the history (CSV) or document (JSON) to `--out` or stdout, the summary, the
 /// plot, the report on stderr.
 pub(super) fn perigee(a: args::PerigeeArgs) -> Result<()> {
+    let o = super::Outputs {
+        format: a.format.clone(),
+        out: a.out.clone(),
+        plot: a.plot.clone(),
+        summary: a.summary.clone(),
+        quiet: a.quiet,
+        ..super::Outputs::default()
+    };
+    check_perigee_outputs(&o)?;
+    let spec = perigee_spec(&a).map_err(rename)?;
+    run_perigee(spec, &o)
+}
+
+fn check_perigee_outputs(a: &super::Outputs) -> Result<()> {
     super::check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
     if let Some(s) = &a.summary {
         crate::output::check_outputs(&[("--summary", Some(s))], None)?;
     }
-    let run = perigee_spec(&a)
-        .and_then(PerigeeJob::new)
+    Ok(())
+}
+
+/// Flies one perigee pass and writes its history, summary and plot.
+pub(super) fn run_perigee(spec: PerigeeSpec, a: &super::Outputs) -> Result<()> {
+    check_perigee_outputs(a)?;
+    let database = spec.database.clone();
+    let (perigee_km, cost, array) = (spec.perigee_km, spec.cost.name(), spec.array.name());
+    let run = PerigeeJob::new(spec)
         .and_then(|job| job.run(&super::progress(a.quiet)))
         .map_err(rename)?;
     let text = if a.format == "json" {
@@ -477,14 +548,14 @@ pub(super) fn perigee(a: args::PerigeeArgs) -> Result<()> {
             )?;
             let title = format!(
                 "{} — perigee {} km, cost {}, arrays {}",
-                a.database
+                database
                     .file_name()
-                    .map_or(a.database.display().to_string(), |f| f
+                    .map_or(database.display().to_string(), |f| f
                         .to_string_lossy()
                         .into_owned()),
-                a.perigee_km,
-                a.cost,
-                a.array
+                perigee_km,
+                cost,
+                array
             );
             Some((
                 p,

@@ -182,25 +182,53 @@ pub fn sweep_spec(a: &SweepArgs) -> Result<crate::jobs::sweep::SweepSpec> {
         },
         backend: a.backend.parse()?,
         shard: a.shard.as_deref().map(str::parse).transpose()?,
-        case_file: a.case_file.clone(),
+        case_file: None,
     })
 }
 
+/// What a command writes and prints: the command line's output flags, or a case section's
+/// output keys (`out`, `plot`, `format`, …; [`case`]). Each command reads the ones it has.
+#[derive(Clone, Debug, Default)]
+pub struct Outputs {
+    /// `--format` (each command's default when built from its flags).
+    pub format: String,
+    /// `--out`.
+    pub out: Option<std::path::PathBuf>,
+    /// `--plot`.
+    pub plot: Option<std::path::PathBuf>,
+    /// `--panel-out`.
+    pub panel_out: Option<std::path::PathBuf>,
+    /// `--summary` (perigee).
+    pub summary: Option<std::path::PathBuf>,
+    /// `--map` (stability).
+    pub map: Option<std::path::PathBuf>,
+    /// `--cog-scan-plot` (stability).
+    pub cog_scan_plot: Option<std::path::PathBuf>,
+    /// `--response FILE.csv` (stability).
+    pub response: Option<std::path::PathBuf>,
+    /// `--response-plot` (stability).
+    pub response_plot: Option<std::path::PathBuf>,
+    /// `--compare` (tpmc).
+    pub compare: bool,
+    /// `--timing` (sweep).
+    pub timing: bool,
+    /// `-q/--quiet`.
+    pub quiet: bool,
+}
+
 /// Sets up and runs `sweep` ([`crate::jobs::sweep::SweepJob`]) without writing anything, with
-/// the input echo and progress on stderr unless `a.quiet`; `preloaded` replaces loading
-/// `a.mesh.mesh` (a mesh made from arrays in Python). Output paths are checked up front.
+/// the input echo and progress on stderr unless `o.quiet`. Output paths are checked up front.
 /// Errors in the command line's words.
-pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Result<SweepOutput> {
+pub fn sweep_output(spec: crate::jobs::sweep::SweepSpec, o: &Outputs) -> Result<SweepOutput> {
     let run = || -> Result<SweepOutput> {
-        let spec = sweep_spec(a)?;
-        check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
-        if let (Some(_), true) = (&a.shard, a.plot.is_some()) {
+        check_database_outputs(&o.format, o.out.as_deref(), o.plot.as_deref(), None)?;
+        if let (Some(_), true) = (&spec.shard, o.plot.is_some()) {
             return Err(per_part("--plot"));
         }
-        let job = crate::jobs::sweep::SweepJob::new(spec, preloaded)?;
-        print_notices(&job.setup().notices, a.quiet);
-        echo_inputs(&job.echo(), a.quiet);
-        if !a.quiet {
+        let job = crate::jobs::sweep::SweepJob::new(spec, None)?;
+        print_notices(&job.setup().notices, o.quiet);
+        echo_inputs(&job.echo(), o.quiet);
+        if !o.quiet {
             if let Some(hs) = job.spec().atmosphere.several_altitudes() {
                 eprintln!(
                     "  altitudes [km]: {} (the environment above is the first's; each is computed the same way)",
@@ -222,7 +250,7 @@ pub fn sweep_output(a: &SweepArgs, preloaded: Option<&config::LoadedMesh>) -> Re
                 );
             }
         }
-        job.run(&progress(a.quiet))
+        job.run(&progress(o.quiet))
     };
     run().map_err(flags::rename)
 }
@@ -308,7 +336,24 @@ pub use crate::jobs::merge::{merge_output, Merged};
 
 fn sweep(a: SweepArgs) -> Result<()> {
     let t0 = Instant::now();
-    let out = sweep_output(&a, None)?;
+    let spec = sweep_spec(&a).map_err(flags::rename)?;
+    run_sweep(
+        spec,
+        &Outputs {
+            format: a.format.clone(),
+            out: a.out.clone(),
+            plot: a.plot.clone(),
+            timing: a.timing,
+            quiet: a.quiet,
+            ..Outputs::default()
+        },
+        t0,
+    )
+}
+
+/// Runs a sweep and writes its outputs; `t0` is when the command began (its timing line).
+fn run_sweep(spec: crate::jobs::sweep::SweepSpec, a: &Outputs, t0: Instant) -> Result<()> {
+    let out = sweep_output(spec, a)?;
     let t_sweep = t0.elapsed();
     let (text, csv) =
         visual::database_texts(&a.format, a.plot.is_some(), || out.csv(), || out.json())?;

@@ -46,7 +46,7 @@ pub fn srp_spec(a: &SrpArgs) -> Result<SrpSpec> {
     Ok(SrpSpec {
         mesh: a.mesh.input(),
         reference: a.reference.inputs()?,
-        grid: checked(a)?,
+        grid: AngleGrid::parse(&a.sun_alpha, &a.sun_beta).map_err(crate::jobs::srp::sun_names)?,
         specular: a.specular,
         diffuse: a.diffuse,
         materials,
@@ -61,21 +61,21 @@ pub fn srp_spec(a: &SrpArgs) -> Result<SrpSpec> {
     })
 }
 
-/// Sets up and runs `srp` ([`crate::jobs::srp::SrpJob`]) without writing anything; `preloaded`
-/// replaces loading the mesh. Errors in the command line's words.
-pub fn srp_output(a: &SrpArgs, preloaded: Option<&LoadedMesh>) -> Result<SrpOutput> {
+/// Sets up and runs `srp` ([`crate::jobs::srp::SrpJob`]) on `loaded` without writing anything.
+/// Errors in the command line's words.
+pub fn srp_output(spec: SrpSpec, o: &super::Outputs, loaded: &LoadedMesh) -> Result<SrpOutput> {
     let run = || -> Result<SrpOutput> {
-        let spec = srp_spec(a)?;
-        let job = SrpJob::new(spec, preloaded)?;
-        if !a.quiet {
+        let (path, flux, au) = (spec.mesh.path.clone(), spec.solar_flux, spec.distance_au);
+        let job = SrpJob::new(spec, Some(loaded))?;
+        if !o.quiet {
             let (loaded, choice, laws) = (job.mesh(), job.reference(), job.laws());
             eprintln!(
                 "srp {}: {} triangles; P = Φ/c = {:.5e} Pa ({} W/m² at {} AU); shadow {}; A_ref = {} m² ({}), L_ref = {} m ({})",
-                a.mesh.mesh.display(),
+                path.display(),
                 loaded.mesh.triangles.len(),
                 job.pressure(),
-                a.solar_flux,
-                a.distance_au,
+                flux,
+                au,
                 job.spec().shadow.name(),
                 choice.reference.area,
                 choice.area_note,
@@ -91,32 +91,51 @@ pub fn srp_output(a: &SrpArgs, preloaded: Option<&LoadedMesh>) -> Result<SrpOutp
                 );
             }
         }
-        job.run(&super::progress(a.quiet))
+        job.run(&super::progress(o.quiet))
     };
     run().map_err(super::flags::rename)
 }
 
-/// The grid and the outputs, checked before the mesh loads.
-fn checked(a: &SrpArgs) -> Result<AngleGrid> {
-    // The grid's own checks, under this command's option names.
-    let grid = AngleGrid::parse(&a.sun_alpha, &a.sun_beta).map_err(crate::jobs::srp::sun_names)?;
+/// The outputs, checked before the mesh loads.
+fn checked(o: &super::Outputs) -> Result<()> {
     super::check_database_outputs(
-        &a.format,
-        a.out.as_deref(),
-        a.plot.as_deref(),
-        a.panel_out.as_deref(),
+        &o.format,
+        o.out.as_deref(),
+        o.plot.as_deref(),
+        o.panel_out.as_deref(),
     )?;
-    if let Some(p) = &a.panel_out {
+    if let Some(p) = &o.panel_out {
         VtkFormat::of(p)?;
     }
-    Ok(grid)
+    Ok(())
 }
 
 /// `fmfray srp`: the database (stdout or `--out`), its plot, and the per-panel fields.
 pub(super) fn srp(a: SrpArgs) -> Result<()> {
-    checked(&a).map_err(super::flags::rename)?;
-    let loaded = a.mesh.load()?;
-    let out = srp_output(&a, Some(&loaded))?;
+    // The grid's own checks first, under this command's option names.
+    AngleGrid::parse(&a.sun_alpha, &a.sun_beta)
+        .map_err(crate::jobs::srp::sun_names)
+        .map_err(super::flags::rename)?;
+    let o = super::Outputs {
+        format: a.format.clone(),
+        out: a.out.clone(),
+        plot: a.plot.clone(),
+        panel_out: a.panel_out.clone(),
+        quiet: a.quiet,
+        ..super::Outputs::default()
+    };
+    checked(&o).map_err(super::flags::rename)?;
+    let spec = srp_spec(&a).map_err(super::flags::rename)?;
+    run_srp(spec, &o)
+}
+
+/// Runs an SRP job and writes its database, plot and per-panel fields.
+pub(super) fn run_srp(mut spec: SrpSpec, a: &super::Outputs) -> Result<()> {
+    checked(a).map_err(super::flags::rename)?;
+    spec.panel_fields = a.panel_out.is_some();
+    let loaded = spec.mesh.load()?;
+    let mesh_path = spec.mesh.path.clone();
+    let out = srp_output(spec, a, &loaded)?;
     let (text, csv) =
         visual::database_texts(&a.format, a.plot.is_some(), || out.csv(), || out.json())?;
     visual::write_database(
@@ -129,7 +148,7 @@ pub(super) fn srp(a: SrpArgs) -> Result<()> {
         let r = &out.rows[0];
         let title = format!(
             "fmfray srp {} sun_alpha_deg={} sun_beta_deg={} pressure_pa={}",
-            a.mesh.mesh.display(),
+            mesh_path.display(),
             r.alpha_deg,
             r.beta_deg,
             out.pressure

@@ -13,17 +13,15 @@ use std::time::Instant;
 
 pub use crate::jobs::tpmc::TpmcOutput;
 
-/// The grid, and every output path and extension, checked before any work (the mesh is not
-/// loaded yet).
-fn checked(a: &TpmcArgs) -> Result<AngleGrid> {
-    let grid = AngleGrid::parse(&a.alpha, &a.beta)?;
+/// Every output path and extension, checked before any work (the mesh is not loaded yet).
+fn checked(o: &super::Outputs) -> Result<()> {
     super::check_database_outputs(
-        &a.format,
-        a.out.as_deref(),
-        a.plot.as_deref(),
-        a.panel_out.as_deref(),
+        &o.format,
+        o.out.as_deref(),
+        o.plot.as_deref(),
+        o.panel_out.as_deref(),
     )?;
-    if let Some(p) = &a.panel_out {
+    if let Some(p) = &o.panel_out {
         if !matches!(
             p.extension().and_then(|e| e.to_str()),
             Some("csv" | "vtu" | "vtk")
@@ -35,7 +33,7 @@ fn checked(a: &TpmcArgs) -> Result<AngleGrid> {
             ));
         }
     }
-    Ok(grid)
+    Ok(())
 }
 
 /// The typed TPMC run these flags give (texts parsed; the job checks the rest).
@@ -59,23 +57,26 @@ pub fn tpmc_spec(a: &TpmcArgs) -> Result<TpmcSpec> {
         shadow: a.shadow.parse()?,
         panel_loads: a.panel_out.is_some(),
         shard: a.shard.as_deref().map(str::parse).transpose()?,
-        case_file: a.case_file.clone(),
-        batch_sums: a.batch_sums.clone(),
+        case_file: None,
+        batch_sums: None,
     })
 }
 
 /// Sets up and runs `tpmc` on `loaded` ([`crate::jobs::tpmc::TpmcJob`]) without writing
 /// anything. Output paths are checked up front; the input echo, the estimate and progress go
-/// to stderr unless `a.quiet`. Errors in the command line's words.
-pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<TpmcOutput> {
+/// to stderr unless `o.quiet`. Errors in the command line's words.
+pub fn tpmc_output(
+    spec: TpmcSpec,
+    o: &super::Outputs,
+    loaded: &super::config::LoadedMesh,
+) -> Result<TpmcOutput> {
     let run = || -> Result<TpmcOutput> {
-        checked(a)?;
-        let spec = tpmc_spec(a)?;
-        if a.shard.is_some() {
+        checked(o)?;
+        if spec.shard.is_some() {
             for (flag, given) in [
-                ("--panel-out", a.panel_out.is_some()),
-                ("--plot", a.plot.is_some()),
-                ("--compare", a.compare),
+                ("--panel-out", o.panel_out.is_some()),
+                ("--plot", o.plot.is_some()),
+                ("--compare", o.compare),
             ] {
                 if given {
                     return Err(super::per_part(flag));
@@ -83,40 +84,44 @@ pub fn tpmc_output(a: &TpmcArgs, loaded: &super::config::LoadedMesh) -> Result<T
             }
         }
         let job = TpmcJob::new(spec, Some(loaded))?;
-        echo_inputs(&job.echo(), a.quiet);
+        echo_inputs(&job.echo(), o.quiet);
         let (geometries, altitudes) = job.blocks();
-        if !a.quiet && geometries * altitudes > 1 {
+        if !o.quiet && geometries * altitudes > 1 {
             eprintln!(
                 "  tpmc: {geometries} geometries × {altitudes} altitudes, each with the same random streams (attitude-keyed)",
             );
         }
-        super::print_notices(&job.setup().notices, a.quiet);
-        job.run(&super::progress(a.quiet))
-    };
-    run().map_err(super::flags::rename)
-}
-
-/// Traces batches `batches` (of `--batches`) of every attitude of the run (or of its part
-/// `--shard K/N`) on the CPU engine ([`TpmcJob::trace_batches`]): one task of a run whose
-/// particles are spread over machines, joined by [`tpmc_output`] with
-/// [`TpmcArgs::batch_sums`] into the rows of the whole run, bit for bit.
-pub fn tpmc_batches(
-    a: &TpmcArgs,
-    loaded: &super::config::LoadedMesh,
-    batches: std::ops::Range<usize>,
-) -> Result<Vec<crate::tpmc::BatchSums>> {
-    let run = || -> Result<Vec<crate::tpmc::BatchSums>> {
-        checked(a)?;
-        TpmcJob::for_batches(tpmc_spec(a)?, Some(loaded))?.trace_batches(batches)
+        super::print_notices(&job.setup().notices, o.quiet);
+        job.run(&super::progress(o.quiet))
     };
     run().map_err(super::flags::rename)
 }
 
 pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let t0 = Instant::now();
-    checked(&a)?;
-    let loaded = a.mesh.load()?;
-    let out = tpmc_output(&a, &loaded)?;
+    // The grid is parsed first: a bad angle fails before anything else.
+    AngleGrid::parse(&a.alpha, &a.beta)?;
+    let o = super::Outputs {
+        format: a.format.clone(),
+        out: a.out.clone(),
+        plot: a.plot.clone(),
+        panel_out: a.panel_out.clone(),
+        compare: a.compare,
+        quiet: a.quiet,
+        ..super::Outputs::default()
+    };
+    checked(&o)?;
+    let spec = tpmc_spec(&a).map_err(super::flags::rename)?;
+    run_tpmc(spec, &o, t0)
+}
+
+/// Runs a TPMC job and writes its outputs; `t0` is when the command began.
+pub(super) fn run_tpmc(mut spec: TpmcSpec, a: &super::Outputs, t0: Instant) -> Result<()> {
+    checked(a)?;
+    spec.panel_loads = a.panel_out.is_some();
+    let loaded = spec.mesh.load()?;
+    let mesh_path = spec.mesh.path.clone();
+    let out = tpmc_output(spec, a, &loaded)?;
     if !a.quiet {
         eprintln!("{}", out.summary());
     }
@@ -145,7 +150,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         let (al, be) = (rows[0].row.alpha_deg, rows[0].row.beta_deg);
         let title = format!(
             "fmfray tpmc {} alpha_deg={al} beta_deg={be} particles={}",
-            a.mesh.mesh.display(),
+            mesh_path.display(),
             out.opts.particles
         );
         write_panel_out(path, &loaded, fields, hits, out.q, &title)?;

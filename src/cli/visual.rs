@@ -36,32 +36,44 @@ fn echo(job: &FieldsJob<'_>, command: &str, quiet: bool) {
 }
 
 pub(super) fn panels(a: PanelsArgs) -> Result<()> {
-    let format = VtkFormat::of(&a.out)?;
+    VtkFormat::of(&a.out)?;
     crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
+    let spec = a.at.spec().map_err(rename)?;
+    run_panels(spec, None, &a.out, a.at.quiet)
+}
+
+/// Evaluates one attitude's per-panel fields and writes them to `out` (VTK); `case` is the case
+/// file it came from, named in the file's title.
+pub(super) fn run_panels(
+    spec: FieldsSpec,
+    case: Option<&Path>,
+    out: &Path,
+    quiet: bool,
+) -> Result<()> {
+    let format = VtkFormat::of(out)?;
+    crate::output::check_outputs(&[("--out", Some(out))], None)?;
+    let title = format!(
+        "fmfray panels {} alpha_deg={} beta_deg={} model={}{}",
+        spec.mesh.path.display(),
+        spec.alpha,
+        spec.beta,
+        spec.flow.model.name(),
+        case.map_or(String::new(), |c| format!(" case={}", c.display()))
+    );
     let (job, r) = (|| {
-        let job = FieldsJob::new(a.at.spec()?, None)?;
-        echo(&job, "panels", a.at.quiet);
+        let job = FieldsJob::new(spec, None)?;
+        echo(&job, "panels", quiet);
         let r = job.run()?;
         Ok((job, r))
     })()
     .map_err(rename)?;
-    let title = format!(
-        "fmfray panels {} alpha_deg={} beta_deg={} model={}{}",
-        a.at.mesh.mesh.display(),
-        a.at.alpha,
-        a.at.beta,
-        a.at.flow.model,
-        a.case_file
-            .as_ref()
-            .map_or(String::new(), |c| format!(" case={}", c.display()))
-    );
     let bytes = panel_vtk(&job.mesh().mesh, &r.fields, r.q, &[], format, &title)?;
-    write_atomic(&a.out, &bytes)?;
-    if !a.at.quiet {
+    write_atomic(out, &bytes)?;
+    if !quiet {
         eprintln!(
             "panels: {} cells written to {}",
             r.fields.len(),
-            a.out.display()
+            out.display()
         );
     }
     Ok(())
@@ -211,19 +223,26 @@ pub(super) fn render(a: RenderArgs) -> Result<()> {
             edges: a.edges,
         })
     };
+    run_render(spec().map_err(rename)?, &a.out, a.at.quiet)
+}
+
+/// Draws one field's picture and writes it to `out` (PNG).
+pub(super) fn run_render(spec: RenderSpec, out: &Path, quiet: bool) -> Result<()> {
+    ImageFormat::of(out, "--out", &[ImageFormat::Png])?;
+    crate::output::check_outputs(&[("--out", Some(out))], None)?;
     let pic = (|| {
-        let job = RenderJob::new(spec()?, None)?;
-        echo(job.fields(), "render", a.at.quiet);
+        let job = RenderJob::new(spec, None)?;
+        echo(job.fields(), "render", quiet);
         job.run()
     })()
     .map_err(rename)?;
-    write_atomic(&a.out, &pic.png)?;
-    if !a.at.quiet {
+    write_atomic(out, &pic.png)?;
+    if !quiet {
         eprintln!(
             "render: {}×{} px written to {}",
             pic.size.0,
             pic.size.1,
-            a.out.display()
+            out.display()
         );
     }
     Ok(())

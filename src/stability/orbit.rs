@@ -75,6 +75,17 @@ pub enum Night {
     Hold,
 }
 
+impl Night {
+    /// The name, as the command line and case files spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Track => "track",
+            Self::Feather => "feather",
+            Self::Hold => "hold",
+        }
+    }
+}
+
 impl std::str::FromStr for Night {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {

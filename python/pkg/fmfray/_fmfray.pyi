@@ -5,7 +5,7 @@ Units are SI; angles are degrees at this interface (as at the command line); for
 coefficients are in the body frame (x forward, y right, z down) unless a column says otherwise.
 """
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from os import PathLike
 from typing import Any, TypedDict
 
@@ -98,7 +98,7 @@ def sweep(mesh: Mesh | str | PathLike[str], alpha: Angles | None = None,
           date: str | None = None, lat: float = 0.0, lon: float = 0.0, f107: float | None = None,
           f107a: float | None = None, ap: float | None = None, inclination: float | None = None,
           arg_latitude: float = 0.0, species: str = "mean", accommodation_model: str = "constant",
-          surface_mass: float = 65.0, ks: float = 2.4, hinges: Sequence[Hinge] | None = None,
+          surface_mass: float = 65.0, ks: float = 2.4, hinges: Sequence[Hinge | Mapping[str, Any]] | None = None,
           shadow: str = "none", shadow_samples: int | None = None, map_res: int | None = None,
           backend: str = "auto", shard: str | tuple[int, int] | None = None,
           scale: float = 1.0, flip_normals: bool = False, drop_degenerate: bool = False,

@@ -37,6 +37,18 @@ pub enum Cost {
     Effort,
 }
 
+impl Cost {
+    /// The name, as the command line and case files spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Final => "final",
+            Self::Integral => "integral",
+            Self::Peak => "peak",
+            Self::Effort => "effort",
+        }
+    }
+}
+
 impl std::str::FromStr for Cost {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
