@@ -1762,6 +1762,25 @@ fn visual_and_case_errors() {
             "invalid ref_point = \"0.1,0,0\": three finite numbers [x, y, z]",
         ],
     );
+    // A job's own check, run from a case, names the case's key, not the flag.
+    let cold = write(
+        d.path(),
+        "cold.toml",
+        &format!(
+            "mesh = \"{}\"\nt_wall = -5\n[sweep]\nalpha = 0\nout = \"db.csv\"\n",
+            root().join("meshes/cube.obj").display()
+        ),
+    );
+    let e = stderr(&fmfray(&[
+        "run",
+        &cold,
+        "--out-dir",
+        d.path().to_str().unwrap(),
+    ]));
+    assert!(
+        e.contains("cold.toml: [sweep]: invalid t_wall = -5") && !e.contains("--t-wall"),
+        "{e}"
+    );
     let renamed = write(
         d.path(),
         "renamed.toml",

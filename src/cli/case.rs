@@ -67,7 +67,7 @@ pub(super) fn run_case(a: RunArgs) -> Result<()> {
         let o = outputs(&s, a.quiet).map_err(|e| {
             Error::Output(format!("case file {}: [{}]: {e}", a.case.display(), s.name))
         })?;
-        runs.push((s.job, o));
+        runs.push((s.name, s.job, o));
     }
     // The output folder named by `--out-dir` is made when missing (its parent must exist).
     if let Some(dir) = &a.out_dir {
@@ -78,28 +78,40 @@ pub(super) fn run_case(a: RunArgs) -> Result<()> {
             })?;
         }
     }
-    let none = Path::new("");
-    for (job, o) in runs {
-        let t0 = std::time::Instant::now();
-        let out = o.out.as_deref().unwrap_or(none);
-        match job {
-            CaseJob::Sweep(spec) => super::run_sweep(spec, &o, t0)?,
-            CaseJob::Tpmc(spec) => super::tpmc::run_tpmc(spec, &o, t0)?,
-            CaseJob::Panels(spec) => super::visual::run_panels(spec, Some(&a.case), out, o.quiet)?,
-            CaseJob::Render(spec) => super::visual::run_render(spec, out, o.quiet)?,
-            CaseJob::Stability(spec) => super::attitude::run_stability(spec, &o)?,
-            CaseJob::Dumping(spec) => super::attitude::run_dumping(spec, &o)?,
-            CaseJob::Orbit(spec) => super::attitude::run_orbit(spec, &o)?,
-            CaseJob::Srp(spec) => super::srp::run_srp(spec, &o)?,
-            CaseJob::Plot(p) => super::visual::plot(PlotArgs {
-                database: p.database,
-                out: out.to_path_buf(),
-                title: p.title,
-                size: p.size.unwrap_or_else(|| "1200x900".into()),
-                x: p.x.unwrap_or_else(|| "alpha_deg".into()),
-            })?,
-            CaseJob::Perigee(spec) => super::attitude::run_perigee(spec, &o)?,
-        }
+    for (name, job, o) in runs {
+        // The runners speak the command line's words; a case's errors name its keys.
+        run(job, &o, &a.case).map_err(|e| {
+            Error::Input(format!(
+                "case file {}: [{name}]: {}",
+                a.case.display(),
+                super::flags::fields_text(&e.to_string())
+            ))
+        })?;
+    }
+    Ok(())
+}
+
+/// Runs one section's job with its outputs, as its command does.
+fn run(job: CaseJob, o: &Outputs, case: &Path) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let out = o.out.as_deref().unwrap_or(Path::new(""));
+    match job {
+        CaseJob::Sweep(spec) => super::run_sweep(spec, o, t0)?,
+        CaseJob::Tpmc(spec) => super::tpmc::run_tpmc(spec, o, t0)?,
+        CaseJob::Panels(spec) => super::visual::run_panels(spec, Some(case), out, o.quiet)?,
+        CaseJob::Render(spec) => super::visual::run_render(spec, out, o.quiet)?,
+        CaseJob::Stability(spec) => super::attitude::run_stability(spec, o)?,
+        CaseJob::Dumping(spec) => super::attitude::run_dumping(spec, o)?,
+        CaseJob::Orbit(spec) => super::attitude::run_orbit(spec, o)?,
+        CaseJob::Srp(spec) => super::srp::run_srp(spec, o)?,
+        CaseJob::Plot(p) => super::visual::plot(PlotArgs {
+            database: p.database,
+            out: out.to_path_buf(),
+            title: p.title,
+            size: p.size.unwrap_or_else(|| "1200x900".into()),
+            x: p.x.unwrap_or_else(|| "alpha_deg".into()),
+        })?,
+        CaseJob::Perigee(spec) => super::attitude::run_perigee(spec, o)?,
     }
     Ok(())
 }

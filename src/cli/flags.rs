@@ -188,6 +188,28 @@ pub fn rename_text(text: &str) -> String {
     out
 }
 
+/// A message in a case file's words: each flag that is a field's (`--t-wall`) becomes the
+/// field (`t_wall`), the key a case writes; other text is kept.
+pub fn fields_text(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find("--") {
+        out.push_str(&rest[..at]);
+        let after = &rest[at + 2..];
+        let end = after
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+            .unwrap_or(after.len());
+        let token = &rest[at..at + 2 + end];
+        match FLAGS.iter().find(|(_, f)| *f == token) {
+            Some((field, _)) => out.push_str(field),
+            None => out.push_str(token),
+        }
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// A library error in the command line's words.
 pub fn rename(e: Error) -> Error {
     match e {
@@ -214,6 +236,23 @@ pub fn rename(e: Error) -> Error {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn flags_become_fields_again_for_case_files() {
+        assert_eq!(
+            fields_text("invalid --t-wall = -5: give --cog-scan x0:x1:dx as well"),
+            "invalid t_wall = -5: give cog_scan x0:x1:dx as well"
+        );
+        // Not a flag of a field, or no flag at all: kept.
+        assert_eq!(fields_text("a -- b --no-such"), "a -- b --no-such");
+        // Every flag of one field reads as that field (`--array` is both `array` and
+        // `arrays`: the first is taken).
+        for (field, flag) in FLAGS {
+            if FLAGS.iter().filter(|(_, f)| f == flag).count() == 1 {
+                assert_eq!(fields_text(flag), *field);
+            }
+        }
+    }
 
     #[test]
     fn fields_become_flags() {
