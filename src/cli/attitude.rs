@@ -6,9 +6,9 @@ use super::{args, config, emit};
 use crate::error::{Error, Result};
 use crate::jobs::body::BodySpec;
 use crate::jobs::orbit::{Node, OrbitJob, OrbitSpec};
-use crate::jobs::perigee::{PerigeeJob, PerigeeRun, PerigeeSpec};
+use crate::jobs::perigee::{PerigeeJob, PerigeeSpec};
 use crate::jobs::stability::{
-    verdict, DumpingJob, DumpingSpec, ResponseJob, ResponseOutput, ResponseSettings, ResponseSpec,
+    DumpingJob, DumpingSpec, ResponseJob, ResponseOutput, ResponseSettings, ResponseSpec,
     StabilityJob, StabilityOutput, StabilitySpec,
 };
 use crate::plot::charts::{LinePlot, StabilityMap};
@@ -63,27 +63,7 @@ const MAP: (u32, u32) = (1400, 700);
 
 /// The response's three angles over time, with the Floquet growth under the title.
 fn response_plot(r: &ResponseOutput, path: &std::path::Path, title: &str) -> Result<()> {
-    let growth = |what: &str, x: f64| {
-        format!(
-            "{what}: largest Floquet multiplier |λ| = {} per orbit ({})",
-            crate::output::format_short(x),
-            verdict(x)
-        )
-    };
-    let chart = crate::plot::charts::ResponsePlot {
-        title,
-        notes: vec![
-            growth("pitch", r.pitch_max_abs),
-            growth("roll–yaw", r.roll_yaw_max_abs),
-        ],
-        series: vec![
-            ("pitch θ".into(), r.series(0)),
-            ("roll φ".into(), r.series(2)),
-            ("yaw ψ".into(), r.series(4)),
-        ],
-        bound_deg: crate::plot::charts::SMALL_ANGLE_BOUND_DEG,
-    };
-    crate::plot::write_image(path, "plot", &chart, RESPONSE)
+    crate::plot::write_image(path, "plot", &r.chart(title), RESPONSE)
 }
 
 /// The typed stability analysis these flags give.
@@ -356,19 +336,6 @@ pub(super) fn run_orbit(spec: OrbitSpec, a: &super::Outputs) -> Result<()> {
     let image = match &a.plot {
         None => None,
         Some(p) => {
-            let pts = &out.run.points;
-            let series = |f: &dyn Fn(&crate::stability::orbit::OrbitPoint, usize) -> f64| {
-                ["roll (x)", "pitch (y)", "yaw (z)"]
-                    .iter()
-                    .enumerate()
-                    .map(|(i, n)| {
-                        (
-                            n.to_string(),
-                            pts.iter().map(|p| (p.u_deg, f(p, i))).collect(),
-                        )
-                    })
-                    .collect::<Vec<_>>()
-            };
             let title = format!(
                 "{} — {} km, i = {}°, Sun {:.1}° above the plane, night: {}",
                 mesh_label,
@@ -377,31 +344,7 @@ pub(super) fn run_orbit(spec: OrbitSpec, a: &super::Outputs) -> Result<()> {
                 out.run.sun_beta_deg,
                 night
             );
-            // The eclipse: the torque is the night attitude's there (feathered: near zero).
-            let shade = crate::plot::charts::intervals_where(
-                &pts.iter().map(|p| (p.u_deg, !p.sunlit)).collect::<Vec<_>>(),
-            );
-            let eclipse = (!shade.is_empty()).then(|| ("eclipse".to_string(), shade));
-            let chart = crate::plot::charts::Stacked(vec![
-                LinePlot {
-                    title: &title,
-                    x_label: "argument of latitude u [deg]",
-                    y_label: "aerodynamic torque [N·m]",
-                    series: series(&|p, i| p.torque_nm[i]),
-                    markers: false,
-                    vlines: Vec::new(),
-                    bands: eclipse.clone(),
-                },
-                LinePlot {
-                    title: "accumulated momentum from the node",
-                    x_label: "argument of latitude u [deg]",
-                    y_label: "momentum [N·m·s]",
-                    series: series(&|p, i| p.momentum_nms[i]),
-                    markers: false,
-                    vlines: Vec::new(),
-                    bands: eclipse,
-                },
-            ]);
+            let chart = out.chart(&title);
             let format = crate::plot::ImageFormat::of(
                 p,
                 "--plot",
@@ -559,7 +502,7 @@ pub(super) fn run_perigee(spec: PerigeeSpec, a: &super::Outputs) -> Result<()> {
             );
             Some((
                 p,
-                crate::plot::draw_image(format, 1200, 1300, &perigee_chart(&run, &title))?,
+                crate::plot::draw_image(format, 1200, 1300, &run.chart(&title))?,
             ))
         }
     };
@@ -580,82 +523,4 @@ pub(super) fn run_perigee(spec: PerigeeSpec, a: &super::Outputs) -> Result<()> {
         eprint!("{}", run.text());
     }
     Ok(())
-}
-
-/// Wheel momentum (optimal, nominal dashed by name), attitude from the orbital frame, flow angles
-/// and array angle, stacked.
-fn perigee_chart<'a>(run: &PerigeeRun, title: &'a str) -> crate::plot::charts::Stacked<'a> {
-    let o = &run.optimal.rows;
-    let n = run.axes.len();
-    let mut h: Vec<(String, Vec<(f64, f64)>)> = (0..n)
-        .map(|k| {
-            (
-                format!("wheel {} optimal", k + 1),
-                o.iter().map(|r| (r.t_s, r.h_nms[k])).collect(),
-            )
-        })
-        .collect();
-    h.extend((0..n).map(|k| {
-        (
-            format!("wheel {} nominal attitude", k + 1),
-            run.nominal
-                .iter()
-                .step_by(10)
-                .map(|r| (r.t_s, r.h_nms[k]))
-                .collect(),
-        )
-    }));
-    let euler = ["roll", "pitch", "yaw"]
-        .iter()
-        .enumerate()
-        .map(|(i, nm)| {
-            (
-                nm.to_string(),
-                o.iter().map(|r| (r.t_s, r.euler_deg[i])).collect(),
-            )
-        })
-        .collect();
-    let angles = vec![
-        (
-            "α".to_string(),
-            o.iter().map(|r| (r.t_s, r.alpha_deg)).collect(),
-        ),
-        (
-            "β".to_string(),
-            o.iter().map(|r| (r.t_s, r.beta_deg)).collect(),
-        ),
-        (
-            "array".to_string(),
-            o.iter().map(|r| (r.t_s, r.array_deg)).collect(),
-        ),
-    ];
-    crate::plot::charts::Stacked(vec![
-        LinePlot {
-            title,
-            x_label: "time from perigee [s]",
-            y_label: "wheel momentum [N·m·s]",
-            series: h,
-            markers: false,
-            vlines: Vec::new(),
-            bands: None,
-        },
-        LinePlot {
-            title: "optimal attitude from the orbital frame (3-2-1)",
-            x_label: "time from perigee [s]",
-            y_label: "angle [deg]",
-            series: euler,
-            markers: false,
-            vlines: Vec::new(),
-            bands: None,
-        },
-        LinePlot {
-            title: "flow angles and array angle",
-            x_label: "time from perigee [s]",
-            y_label: "angle [deg]",
-            series: angles,
-            markers: false,
-            vlines: Vec::new(),
-            bands: None,
-        },
-    ])
 }

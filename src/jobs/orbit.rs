@@ -286,6 +286,50 @@ pub struct OrbitOutput {
 }
 
 impl OrbitOutput {
+    /// The picture of the orbit: the torque and the accumulated momentum per body axis over
+    /// the argument of latitude, the eclipse shaded, under `title`.
+    pub fn chart<'a>(&self, title: &'a str) -> crate::plot::charts::Stacked<'a> {
+        use crate::plot::charts::LinePlot;
+        let pts = &self.run.points;
+        let series = |f: &dyn Fn(&crate::stability::orbit::OrbitPoint, usize) -> f64| {
+            ["roll (x)", "pitch (y)", "yaw (z)"]
+                .iter()
+                .enumerate()
+                .map(|(i, n)| {
+                    (
+                        n.to_string(),
+                        pts.iter().map(|p| (p.u_deg, f(p, i))).collect(),
+                    )
+                })
+                .collect::<Vec<_>>()
+        };
+        // The eclipse: the torque is the night attitude's there (feathered: near zero).
+        let shade = crate::plot::charts::intervals_where(
+            &pts.iter().map(|p| (p.u_deg, !p.sunlit)).collect::<Vec<_>>(),
+        );
+        let eclipse = (!shade.is_empty()).then(|| ("eclipse".to_string(), shade));
+        crate::plot::charts::Stacked(vec![
+            LinePlot {
+                title,
+                x_label: "argument of latitude u [deg]",
+                y_label: "aerodynamic torque [N·m]",
+                series: series(&|p, i| p.torque_nm[i]),
+                markers: false,
+                vlines: Vec::new(),
+                bands: eclipse.clone(),
+            },
+            LinePlot {
+                title: "accumulated momentum from the node",
+                x_label: "argument of latitude u [deg]",
+                y_label: "momentum [N·m·s]",
+                series: series(&|p, i| p.momentum_nms[i]),
+                markers: false,
+                vlines: Vec::new(),
+                bands: eclipse,
+            },
+        ])
+    }
+
     /// The table per position as CSV.
     pub fn csv(&self) -> String {
         let mut head = vec!["u_deg", "t_s", "lat_deg", "lon_deg", "sunlit"];

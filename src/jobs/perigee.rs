@@ -524,6 +524,86 @@ fn body(axes: &[[f64; 3]], h: &[f64]) -> [f64; 3] {
 }
 
 impl PerigeeRun {
+    /// The picture of the pass: wheel momentum (optimal, and nominal by name), the attitude from
+    /// the orbital frame, the flow angles and the array angle, stacked, under `title`.
+    pub fn chart<'a>(&self, title: &'a str) -> crate::plot::charts::Stacked<'a> {
+        use crate::plot::charts::LinePlot;
+        let run = self;
+        let o = &run.optimal.rows;
+        let n = run.axes.len();
+        let mut h: Vec<(String, Vec<(f64, f64)>)> = (0..n)
+            .map(|k| {
+                (
+                    format!("wheel {} optimal", k + 1),
+                    o.iter().map(|r| (r.t_s, r.h_nms[k])).collect(),
+                )
+            })
+            .collect();
+        h.extend((0..n).map(|k| {
+            (
+                format!("wheel {} nominal attitude", k + 1),
+                run.nominal
+                    .iter()
+                    .step_by(10)
+                    .map(|r| (r.t_s, r.h_nms[k]))
+                    .collect(),
+            )
+        }));
+        let euler = ["roll", "pitch", "yaw"]
+            .iter()
+            .enumerate()
+            .map(|(i, nm)| {
+                (
+                    nm.to_string(),
+                    o.iter().map(|r| (r.t_s, r.euler_deg[i])).collect(),
+                )
+            })
+            .collect();
+        let angles = vec![
+            (
+                "α".to_string(),
+                o.iter().map(|r| (r.t_s, r.alpha_deg)).collect(),
+            ),
+            (
+                "β".to_string(),
+                o.iter().map(|r| (r.t_s, r.beta_deg)).collect(),
+            ),
+            (
+                "array".to_string(),
+                o.iter().map(|r| (r.t_s, r.array_deg)).collect(),
+            ),
+        ];
+        crate::plot::charts::Stacked(vec![
+            LinePlot {
+                title,
+                x_label: "time from perigee [s]",
+                y_label: "wheel momentum [N·m·s]",
+                series: h,
+                markers: false,
+                vlines: Vec::new(),
+                bands: None,
+            },
+            LinePlot {
+                title: "optimal attitude from the orbital frame (3-2-1)",
+                x_label: "time from perigee [s]",
+                y_label: "angle [deg]",
+                series: euler,
+                markers: false,
+                vlines: Vec::new(),
+                bands: None,
+            },
+            LinePlot {
+                title: "flow angles and array angle",
+                x_label: "time from perigee [s]",
+                y_label: "angle [deg]",
+                series: angles,
+                markers: false,
+                vlines: Vec::new(),
+                bands: None,
+            },
+        ])
+    }
+
     /// The optimal history as CSV (one row per collocation state point).
     pub fn csv(&self) -> String {
         let n = self.axes.len();

@@ -233,6 +233,31 @@ pub fn verdict(r: f64) -> &'static str {
 }
 
 impl ResponseOutput {
+    /// The picture of the response: θ, φ, ψ over time, clipped at the small-angle bound, the
+    /// Floquet growth of pitch and roll–yaw under `title`.
+    pub fn chart<'a>(&self, title: &'a str) -> crate::plot::charts::ResponsePlot<'a> {
+        let growth = |what: &str, x: f64| {
+            format!(
+                "{what}: largest Floquet multiplier |λ| = {} per orbit ({})",
+                crate::output::format_short(x),
+                verdict(x)
+            )
+        };
+        crate::plot::charts::ResponsePlot {
+            title,
+            notes: vec![
+                growth("pitch", self.pitch_max_abs),
+                growth("roll–yaw", self.roll_yaw_max_abs),
+            ],
+            series: vec![
+                ("pitch θ".into(), self.series(0)),
+                ("roll φ".into(), self.series(2)),
+                ("yaw ψ".into(), self.series(4)),
+            ],
+            bound_deg: crate::plot::charts::SMALL_ANGLE_BOUND_DEG,
+        }
+    }
+
     /// One angle over time: `(orbit, degrees)`; `i` = 0 pitch θ, 2 roll φ, 4 yaw ψ.
     pub fn series(&self, i: usize) -> Vec<(f64, f64)> {
         let two_pi = 2.0 * std::f64::consts::PI;
