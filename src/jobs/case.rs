@@ -35,7 +35,7 @@ pub const SECTIONS: [&str; 10] = [
     "perigee",
 ];
 
-/// Keys that say what a section writes or prints, not what its job is.
+/// Keys that say what a section writes or prints, not what its job is: the files first.
 pub const OUTPUT_KEYS: [&str; 12] = [
     "out",
     "plot",
@@ -51,17 +51,11 @@ pub const OUTPUT_KEYS: [&str; 12] = [
     "quiet",
 ];
 
-/// Of those, the files (relative to the output folder).
-const FILE_KEYS: [&str; 8] = [
-    "out",
-    "plot",
-    "panel_out",
-    "summary",
-    "map",
-    "cog_scan_plot",
-    "response",
-    "response_plot",
-];
+/// Whether output key `key` names a file (relative to the output folder): the first eight of
+/// [`OUTPUT_KEYS`].
+fn is_file(key: &str) -> bool {
+    OUTPUT_KEYS[..8].contains(&key)
+}
 
 /// Keys of the command line that a case writes another way.
 const RENAMED: [(&str, &str); 8] = [
@@ -175,7 +169,7 @@ fn resolve_outputs(
     let mut out = Vec::with_capacity(given.len());
     let mut response = None;
     for (key, v) in given {
-        if !FILE_KEYS.contains(&key.as_str()) {
+        if !is_file(key) {
             out.push((key.clone(), v.clone()));
             continue;
         }
@@ -344,7 +338,7 @@ fn section(
     }
     for (key, v) in &given_outputs {
         let v = match (key.as_str(), v) {
-            (f, Value::Str(p)) if FILE_KEYS.contains(&f) => {
+            (f, Value::Str(p)) if is_file(f) => {
                 format!("{:?}", resolve(out_dir, Path::new(p)).display().to_string())
             }
             _ => shown(v),

@@ -316,36 +316,43 @@ fn vec3(v: &Value) -> Option<DVec3> {
 /// Numbers: a number, a non-empty list, or a `"start:end:step"` (or `"a,b,c"`) string; `unit`
 /// for errors.
 pub fn numbers(name: &str, v: &Value, shown: &str, unit: &str) -> Result<Vec<f64>> {
-    if let Value::Str(s) = v {
-        return crate::database::parse_range(name, s);
-    }
-    if let Some(x) = v.as_f64() {
-        return Ok(vec![x]);
-    }
-    v.numbers().filter(|xs| !xs.is_empty()).ok_or_else(|| {
-        Error::parameter(
-            name,
-            shown,
-            &format!("a number, a non-empty list of numbers, or 'start:end:step' [{unit}]"),
-        )
-    })
+    list_of(
+        name,
+        v,
+        shown,
+        crate::database::parse_range,
+        &format!("a number, a non-empty list of numbers, or 'start:end:step' [{unit}]"),
+    )
 }
 
 /// Angles \[deg\]: a number, a non-empty list, or a `"start:end:step"` string.
 pub fn angles(name: &str, v: &Value, shown: &str) -> Result<Vec<f64>> {
+    list_of(
+        name,
+        v,
+        shown,
+        crate::database::parse_angles,
+        "angles in degrees, a number, a non-empty list of numbers, or a 'start:end:step' string",
+    )
+}
+
+/// A number, a non-empty list of numbers, or a string read by `parse`; `what` for errors.
+fn list_of(
+    name: &str,
+    v: &Value,
+    shown: &str,
+    parse: fn(&str, &str) -> Result<Vec<f64>>,
+    what: &str,
+) -> Result<Vec<f64>> {
     if let Value::Str(s) = v {
-        return crate::database::parse_angles(name, s);
+        return parse(name, s);
     }
     if let Some(x) = v.as_f64() {
         return Ok(vec![x]);
     }
-    v.numbers().filter(|xs| !xs.is_empty()).ok_or_else(|| {
-        Error::parameter(
-            name,
-            shown,
-            "angles in degrees, a number, a non-empty list of numbers, or a 'start:end:step' string",
-        )
-    })
+    v.numbers()
+        .filter(|xs| !xs.is_empty())
+        .ok_or_else(|| Error::parameter(name, shown, what))
 }
 
 /// The table of a value, or an error naming `name` with `example`.
