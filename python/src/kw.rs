@@ -187,3 +187,17 @@ pub fn mesh_input(
     })?;
     Ok((engine::jobs::keys::mesh(path, k).map_err(err)?, None))
 }
+
+/// The job of a call on `mesh` from its keywords `k`: the mesh ([`mesh_input`]), then
+/// `builder` (one of `engine::jobs::keys`'s, as a case file's section uses), every keyword
+/// taken; the `Mesh`'s data when one was given.
+pub fn build<S>(
+    mesh: &Bound<'_, PyAny>,
+    mut k: Keys,
+    builder: fn(MeshInput, &mut Keys) -> engine::error::Result<S>,
+) -> PyResult<(S, Option<Arc<LoadedMesh>>)> {
+    let (mesh, loaded) = mesh_input(mesh, &mut k)?;
+    let spec = builder(mesh, &mut k).map_err(err)?;
+    k.finish().map_err(err)?;
+    Ok((spec, loaded))
+}

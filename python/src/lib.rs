@@ -570,10 +570,7 @@ fn sweep_spec(
     kw::insert(&mut k, "alpha", alpha)?;
     kw::insert(&mut k, "beta", beta)?;
     refuse_outputs(&mut k)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
-    let spec = engine::jobs::keys::sweep(mesh, &mut k).map_err(err)?;
-    k.finish().map_err(err)?;
-    Ok((spec, loaded))
+    kw::build(mesh, k, engine::jobs::keys::sweep)
 }
 
 /// Options of the command line that a call does not take: its result holds the database.
@@ -643,10 +640,7 @@ fn tpmc_spec(
     kw::insert(&mut k, "alpha", alpha)?;
     kw::insert(&mut k, "beta", beta)?;
     refuse_outputs(&mut k)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
-    let spec = engine::jobs::keys::tpmc(mesh, &mut k).map_err(err)?;
-    k.finish().map_err(err)?;
-    Ok((spec, loaded))
+    kw::build(mesh, k, engine::jobs::keys::tpmc)
 }
 
 /// `fmfray tpmc`: test-particle Monte Carlo (multiple reflections) with the same keywords as
@@ -790,9 +784,7 @@ fn panels<'py>(
     let _ = progress; // one attitude: nothing to show
     let mut k = attitude_keys("panels", alpha, beta, kwargs)?;
     refuse_outputs(&mut k)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
-    let spec = engine::jobs::keys::fields(mesh, &mut k).map_err(err)?;
-    k.finish().map_err(err)?;
+    let (spec, loaded) = kw::build(mesh, k, engine::jobs::keys::fields)?;
     let (r, loaded_mesh) = run_job(py, move || {
         let mesh = match loaded {
             Some(l) => l,
@@ -884,9 +876,7 @@ fn srp(
     kw::insert(&mut k, "sun_alpha", sun_alpha)?;
     kw::insert(&mut k, "sun_beta", sun_beta)?;
     refuse_outputs(&mut k)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
-    let spec = engine::jobs::keys::srp(mesh, &mut k).map_err(err)?;
-    k.finish().map_err(err)?;
+    let (spec, loaded) = kw::build(mesh, k, engine::jobs::keys::srp)?;
     let out = run_job(py, move || {
         engine::jobs::srp::SrpJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
     })?;
@@ -958,9 +948,7 @@ fn stability<'py>(
         "the result is the document; plot it from its values",
     )
     .map_err(err)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
-    let spec = engine::jobs::keys::stability(mesh, &mut k).map_err(err)?;
-    k.finish().map_err(err)?;
+    let (spec, loaded) = kw::build(mesh, k, engine::jobs::keys::stability)?;
     let out = run_job(py, move || {
         engine::jobs::stability::StabilityJob::new(spec, loaded.as_deref())?.run()
     })?;
@@ -1009,9 +997,7 @@ fn dumping<'py>(
     let mut k = kw::keys("dumping", kwargs)?;
     k.refuse(&["format"], "the result is the document")
         .map_err(err)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
-    let spec = engine::jobs::keys::dumping(mesh, &mut k).map_err(err)?;
-    k.finish().map_err(err)?;
+    let (spec, loaded) = kw::build(mesh, k, engine::jobs::keys::dumping)?;
     let out = run_job(py, move || {
         engine::jobs::stability::DumpingJob::new(spec, loaded.as_deref())?
             .run(&progress_of(progress))
@@ -1038,9 +1024,7 @@ fn orbit<'py>(
     use engine::jobs::orbit::OrbitJob;
     let mut k = kw::keys("orbit", kwargs)?;
     refuse_outputs(&mut k)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
-    let spec = engine::jobs::keys::orbit(mesh, &mut k).map_err(err)?;
-    k.finish().map_err(err)?;
+    let (spec, loaded) = kw::build(mesh, k, engine::jobs::keys::orbit)?;
     let out = run_job(py, move || {
         OrbitJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
     })?;
@@ -1100,9 +1084,7 @@ fn render<'py>(
         "the result is the PNG's bytes; shade=False draws flat colours",
     )
     .map_err(err)?;
-    let (mesh, loaded) = kw::mesh_input(mesh, &mut k)?;
-    let spec = engine::jobs::keys::render(mesh, &mut k).map_err(err)?;
-    k.finish().map_err(err)?;
+    let (spec, loaded) = kw::build(mesh, k, engine::jobs::keys::render)?;
     let pic = run_job(py, move || {
         let job = engine::jobs::fields::RenderJob::new(spec, loaded.as_deref())?;
         warn(&job.fields().echo("render"));

@@ -944,11 +944,11 @@ pub struct PlotArgs {
     #[arg(long)]
     pub title: Option<String>,
     /// Image size WIDTHxHEIGHT [px].
-    #[arg(long, default_value = "1200x900")]
+    #[arg(long, default_value = super::visual::PLOT_SIZE)]
     pub size: String,
     /// The dimension along the x axis: alpha_deg, beta_deg, altitude_km (a sweep over
     /// altitude) or a hinge's NAME_deg; the other dimensions make one curve each.
-    #[arg(long, default_value = "alpha_deg")]
+    #[arg(long, default_value = super::visual::PLOT_X)]
     pub x: String,
 }
 

@@ -94,7 +94,6 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
         response_plot: a.response_plot.clone(),
         ..super::Outputs::default()
     };
-    check_stability_outputs(&o, a.cog_scan.is_some())?;
     let spec = stability_spec(&a).map_err(rename)?;
     run_stability(spec, &o)
 }
@@ -243,9 +242,6 @@ pub fn dumping_spec(a: &args::DumpingArgs) -> Result<DumpingSpec> {
 
 /// `fmfray dumping`: the capacity per axis (text or JSON) on stdout.
 pub(super) fn dumping(a: args::DumpingArgs) -> Result<()> {
-    if !matches!(a.format.as_str(), "text" | "json") {
-        return Err(Error::parameter("--format", &a.format, "text or json"));
-    }
     let spec = dumping_spec(&a).map_err(rename)?;
     run_dumping(
         spec,
@@ -313,7 +309,6 @@ pub(super) fn orbit(a: args::OrbitArgs) -> Result<()> {
         quiet: a.quiet,
         ..super::Outputs::default()
     };
-    super::check_database_outputs(&o.format, o.out.as_deref(), o.plot.as_deref(), None)?;
     let spec = orbit_spec(&a).map_err(rename)?;
     run_orbit(spec, &o)
 }
@@ -455,7 +450,6 @@ pub(super) fn perigee(a: args::PerigeeArgs) -> Result<()> {
         quiet: a.quiet,
         ..super::Outputs::default()
     };
-    check_perigee_outputs(&o)?;
     let spec = perigee_spec(&a).map_err(rename)?;
     run_perigee(spec, &o)
 }

@@ -108,8 +108,8 @@ fn run(job: CaseJob, o: &Outputs, case: &Path) -> Result<()> {
             database: p.database,
             out: out.to_path_buf(),
             title: p.title,
-            size: p.size.unwrap_or_else(|| "1200x900".into()),
-            x: p.x.unwrap_or_else(|| "alpha_deg".into()),
+            size: p.size.unwrap_or_else(|| super::visual::PLOT_SIZE.into()),
+            x: p.x.unwrap_or_else(|| super::visual::PLOT_X.into()),
         })?,
         CaseJob::Perigee(spec) => super::attitude::run_perigee(spec, o)?,
     }

@@ -57,7 +57,8 @@ pub fn srp_spec(a: &SrpArgs) -> Result<SrpSpec> {
         },
         solar_flux: a.solar_flux,
         distance_au: a.distance_au,
-        panel_fields: a.panel_out.is_some(),
+        // Set by the run from its outputs (`--panel-out`).
+        panel_fields: false,
     })
 }
 
@@ -112,10 +113,6 @@ fn checked(o: &super::Outputs) -> Result<()> {
 
 /// `fmfray srp`: the database (stdout or `--out`), its plot, and the per-panel fields.
 pub(super) fn srp(a: SrpArgs) -> Result<()> {
-    // The grid's own checks first, under this command's option names.
-    AngleGrid::parse(&a.sun_alpha, &a.sun_beta)
-        .map_err(crate::jobs::srp::sun_names)
-        .map_err(super::flags::rename)?;
     let o = super::Outputs {
         format: a.format.clone(),
         out: a.out.clone(),
@@ -124,7 +121,6 @@ pub(super) fn srp(a: SrpArgs) -> Result<()> {
         quiet: a.quiet,
         ..super::Outputs::default()
     };
-    checked(&o).map_err(super::flags::rename)?;
     let spec = srp_spec(&a).map_err(super::flags::rename)?;
     run_srp(spec, &o)
 }

@@ -55,7 +55,8 @@ pub fn tpmc_spec(a: &TpmcArgs) -> Result<TpmcSpec> {
         },
         backend: a.backend.parse()?,
         shadow: a.shadow.parse()?,
-        panel_loads: a.panel_out.is_some(),
+        // Set by the run from its outputs (`--panel-out`).
+        panel_loads: false,
         shard: a.shard.as_deref().map(str::parse).transpose()?,
         case_file: None,
         batch_sums: None,
@@ -63,7 +64,7 @@ pub fn tpmc_spec(a: &TpmcArgs) -> Result<TpmcSpec> {
 }
 
 /// Sets up and runs `tpmc` on `loaded` ([`crate::jobs::tpmc::TpmcJob`]) without writing
-/// anything. Output paths are checked up front; the input echo, the estimate and progress go
+/// anything (its outputs checked by the caller, [`run_tpmc`]); the input echo, the estimate and progress go
 /// to stderr unless `o.quiet`. Errors in the command line's words.
 pub fn tpmc_output(
     spec: TpmcSpec,
@@ -71,7 +72,6 @@ pub fn tpmc_output(
     loaded: &super::config::LoadedMesh,
 ) -> Result<TpmcOutput> {
     let run = || -> Result<TpmcOutput> {
-        checked(o)?;
         if spec.shard.is_some() {
             for (flag, given) in [
                 ("--panel-out", o.panel_out.is_some()),
@@ -99,8 +99,6 @@ pub fn tpmc_output(
 
 pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
     let t0 = Instant::now();
-    // The grid is parsed first: a bad angle fails before anything else.
-    AngleGrid::parse(&a.alpha, &a.beta)?;
     let o = super::Outputs {
         format: a.format.clone(),
         out: a.out.clone(),
@@ -110,7 +108,6 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
         quiet: a.quiet,
         ..super::Outputs::default()
     };
-    checked(&o)?;
     let spec = tpmc_spec(&a).map_err(super::flags::rename)?;
     run_tpmc(spec, &o, t0)
 }

@@ -36,8 +36,6 @@ fn echo(job: &FieldsJob<'_>, command: &str, quiet: bool) {
 }
 
 pub(super) fn panels(a: PanelsArgs) -> Result<()> {
-    VtkFormat::of(&a.out)?;
-    crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
     let spec = a.at.spec().map_err(rename)?;
     run_panels(spec, None, &a.out, a.at.quiet)
 }
@@ -78,6 +76,11 @@ pub(super) fn run_panels(
     }
     Ok(())
 }
+
+/// `plot`'s defaults: the picture's size and the dimension along the x axis.
+pub const PLOT_SIZE: &str = "1200x900";
+/// See [`PLOT_SIZE`].
+pub const PLOT_X: &str = "alpha_deg";
 
 /// Parses `WIDTHxHEIGHT`.
 fn parse_size(s: &str) -> Result<(u32, u32)> {
@@ -200,8 +203,6 @@ pub(super) fn plot(a: PlotArgs) -> Result<()> {
 }
 
 pub(super) fn render(a: RenderArgs) -> Result<()> {
-    ImageFormat::of(&a.out, "--out", &[ImageFormat::Png])?;
-    crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
     let spec = || -> Result<RenderSpec> {
         let range = match &a.range {
             None => None,

@@ -134,21 +134,6 @@ pub struct CaseSection {
     listing: Vec<String>,
 }
 
-/// A key's value as a case writes it, for the listing.
-fn shown(v: &Value) -> String {
-    match v {
-        Value::Table(t) => format!(
-            "{{ {} }}",
-            t.iter()
-                .map(|(k, v)| format!("{k} = {}", shown(v)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        Value::List(l) => format!("[{}]", l.iter().map(shown).collect::<Vec<_>>().join(", ")),
-        v => v.to_string(),
-    }
-}
-
 fn resolve(base: &Path, p: &Path) -> PathBuf {
     if p.is_absolute() {
         p.to_path_buf()
@@ -185,7 +170,7 @@ fn resolve_outputs(
                 let p = resolve(out_dir, Path::new(p));
                 out.push((key.clone(), Value::Str(p.display().to_string())));
             }
-            v => return Err(format!("invalid {key} = {}: a file name", shown(v))),
+            v => return Err(format!("invalid {key} = {}: a file name", v)),
         }
     }
     Ok((out, response))
@@ -249,32 +234,32 @@ fn section(
     out_dir: &Path,
 ) -> Result<CaseSection> {
     let err = |what: String| case_error(case_path, format!("[{name}]: {what}"));
-    let case_dir = case_path.parent().unwrap_or(Path::new("."));
     let reads_database = matches!(name, "plot" | "perigee");
+    // The shared keys offered: none to the sections that read a database; `srp`'s `materials`
+    // hold optical properties, so a shared `materials` (the gas's) is not offered to it.
+    let offered: Vec<&(String, Value)> = shared
+        .iter()
+        .filter(|(key, _)| !(reads_database || name == "srp" && key == "materials"))
+        .collect();
+    let own: Vec<(String, Value)> = own
+        .iter()
+        .map(|(k, v)| (k.replace('-', "_"), Value::from_toml(v)))
+        .collect();
     let mut k = Keys::new(format!("[{name}]"), "key");
-    let mut listing = Vec::new();
-    if !reads_database {
-        // `srp`'s `materials` hold optical properties: a shared `materials` is the gas's.
-        for (key, v) in shared
-            .iter()
-            .filter(|(key, _)| !(name == "srp" && key == "materials"))
-        {
-            k.insert(key, v.clone(), None, true);
-        }
+    for (key, v) in &offered {
+        k.insert(key, v.clone(), None, true);
     }
     let mut given_outputs = Vec::new();
-    for (key, v) in own {
-        let key = key.replace('-', "_");
-        let v = Value::from_toml(v);
-        if let Some((_, how)) = RENAMED.iter().find(|(old, _)| *old == key) {
+    for (key, v) in &own {
+        if let Some((_, how)) = RENAMED.iter().find(|(old, _)| old == key) {
             if !(name == "perigee" && key == "array") {
                 return Err(err(format!("'{key}' is written {how} in a case file")));
             }
         }
         if OUTPUT_KEYS.contains(&key.as_str()) {
-            given_outputs.push((key, v));
+            given_outputs.push((key.clone(), v.clone()));
         } else {
-            k.insert(&key, v, None, false);
+            k.insert(key, v.clone(), None, false);
         }
     }
     let (outputs, response) = resolve_outputs(&given_outputs, out_dir).map_err(err)?;
@@ -282,17 +267,16 @@ fn section(
         k.insert("response", Value::Bool(r), None, false);
     }
     let positional = if reads_database { "database" } else { "mesh" };
-    let path = match k.take(if reads_database { "database" } else { "mesh" }) {
+    let path = match k.take(positional) {
         Some(Value::Str(p)) => resolve(
-            if reads_database { out_dir } else { case_dir },
+            if reads_database {
+                out_dir
+            } else {
+                case_path.parent().unwrap_or(Path::new("."))
+            },
             Path::new(&p),
         ),
-        Some(v) => {
-            return Err(err(format!(
-                "invalid {positional} = {}: a file name",
-                shown(&v)
-            )))
-        }
+        Some(v) => return Err(err(format!("invalid {positional} = {v}: a file name"))),
         None => {
             return Err(err(format!(
                 "needs '{positional}' (in the section{})",
@@ -317,34 +301,19 @@ fn section(
     }
     let taken = k.taken().to_vec();
     k.finish().map_err(|e| err(e.to_string()))?;
-    // What the job was given: the shared keys it took, its own, then the outputs.
-    listing.push(format!("  {positional} = {:?}", path.display().to_string()));
-    let own_keys: Vec<String> = own.keys().map(|o| o.replace('-', "_")).collect();
-    for (key, v) in shared {
-        if key != "mesh"
-            && taken.contains(&key.as_str())
-            && !own_keys.contains(key)
-            && !reads_database
-            && !(name == "srp" && key == "materials")
-        {
-            listing.push(format!("  {key} = {}   # shared", shown(v)));
+    // What the job was given: the shared keys it took, its own, then the outputs (resolved).
+    let mut listing = vec![format!("  {positional} = {:?}", path.display().to_string())];
+    for (key, v) in offered {
+        if key != "mesh" && taken.contains(&key.as_str()) && !own.iter().any(|(o, _)| o == key) {
+            listing.push(format!("  {key} = {v}   # shared"));
         }
     }
-    for (key, v) in own {
-        let key = key.replace('-', "_");
-        if key != positional && !given_outputs.iter().any(|(o, _)| *o == key) {
-            listing.push(format!("  {key} = {}", shown(&Value::from_toml(v))));
+    for (key, v) in &own {
+        if key != positional && !outputs.iter().any(|(o, _)| o == key) {
+            listing.push(format!("  {key} = {v}"));
         }
     }
-    for (key, v) in &given_outputs {
-        let v = match (key.as_str(), v) {
-            (f, Value::Str(p)) if is_file(f) => {
-                format!("{:?}", resolve(out_dir, Path::new(p)).display().to_string())
-            }
-            _ => shown(v),
-        };
-        listing.push(format!("  {key} = {v}"));
-    }
+    listing.extend(outputs.iter().map(|(key, v)| format!("  {key} = {v}")));
     Ok(CaseSection {
         name,
         job,
@@ -388,19 +357,19 @@ pub fn build(case_path: &Path, table: &toml::Table, out_dir: &Path) -> Result<Ve
                     format!("'{key}' says what a section writes: put it in the section"),
                 ));
             }
+            // A top-level key no job has is a mistake; one only absent sections take is not.
+            if !known.contains(&key.as_str()) {
+                return Err(case_error(
+                    case_path,
+                    format!(
+                        "unknown key '{key}': no job takes it (the keys are the jobs' fields: docs/guide.md, \"Case files\")"
+                    ),
+                ));
+            }
             shared.push((key, Value::from_toml(v)));
         }
     }
     let mut sections = Vec::new();
-    // A top-level key no job has is a mistake; one that only absent sections take is not.
-    if let Some((k, _)) = shared.iter().find(|(k, _)| !known.contains(&k.as_str())) {
-        return Err(case_error(
-            case_path,
-            format!(
-                "unknown key '{k}': no job takes it (the keys are the jobs' fields: docs/guide.md, \"Case files\")"
-            ),
-        ));
-    }
     for name in SECTIONS {
         let Some(toml::Value::Table(own)) = table.get(name) else {
             continue;

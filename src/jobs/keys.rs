@@ -98,12 +98,13 @@ impl std::fmt::Display for Value {
                 }
                 write!(f, "]")
             }
+            // As a TOML inline table.
             Value::Table(items) => {
-                write!(f, "{{")?;
+                write!(f, "{{ ")?;
                 for (k, (name, x)) in items.iter().enumerate() {
                     write!(f, "{}{name} = {x}", if k > 0 { ", " } else { "" })?;
                 }
-                write!(f, "}}")
+                write!(f, " }}")
             }
         }
     }
@@ -150,16 +151,6 @@ impl Keys {
             shown,
             shared,
         });
-    }
-
-    /// Whether `name` is given (without taking it).
-    pub fn has(&self, name: &str) -> bool {
-        self.entries.iter().any(|e| e.name == name)
-    }
-
-    /// The names given and not taken yet.
-    pub fn left(&self) -> Vec<&str> {
-        self.entries.iter().map(|e| e.name.as_str()).collect()
     }
 
     /// The names the builder took (whether given or not).
@@ -268,12 +259,7 @@ impl Keys {
 
     /// Three finite numbers `[x, y, z]`.
     pub fn vec3(&mut self, name: &'static str) -> Result<Option<DVec3>> {
-        match self.take_shown(name) {
-            None => Ok(None),
-            Some((v, shown)) => vec3(&v)
-                .map(Some)
-                .ok_or_else(|| Error::parameter(name, shown, "three finite numbers [x, y, z]")),
-        }
+        self.typed(name, "three finite numbers [x, y, z]", vec3)
     }
 
     /// Refuses `names` with `why` (options of another front end that this one does not take).

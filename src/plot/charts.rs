@@ -43,6 +43,9 @@ fn bounds(it: impl Iterator<Item = f64>) -> (f64, f64) {
 /// The tick-label font of a [`LinePlot`] \[px\].
 const LINE_LABEL_FONT: u32 = 14;
 
+/// The ticks a [`LinePlot`] asks for on its x and y axes (about).
+const LINE_TICKS: (usize, usize) = (8, 7);
+
 impl LinePlot<'_> {
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
         let pts = || self.series.iter().flat_map(|(_, p)| p.iter());
@@ -54,7 +57,7 @@ impl LinePlot<'_> {
     fn y_label_width<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> u32 {
         let (_, (y0, y1)) = self.ranges();
         let style: TextStyle = (FAMILY, LINE_LABEL_FONT).into_font().into();
-        super::axes::label_width(area, &super::axes::Ticks::new(y0, y1, 7), &style)
+        super::axes::label_width(area, &super::axes::Ticks::new(y0, y1, LINE_TICKS.1), &style)
     }
 
     fn draw_aligned<DB: DrawingBackend>(
@@ -104,7 +107,7 @@ impl LinePlot<'_> {
                 label_font: LINE_LABEL_FONT,
                 desc_font: 16,
                 margin: 15,
-                ticks: (8, 7),
+                ticks: LINE_TICKS,
                 y_label_min,
             },
             &avoid,
@@ -482,26 +485,37 @@ impl Drawing for ResponsePlot<'_> {
                 .fold(f64::NEG_INFINITY, f64::max),
         );
         let areas = rest.split_evenly((self.series.len().max(1), 1));
-        let y_range = |pts: &[(f64, f64)]| {
-            let (shown, _) = clip_at(pts, self.bound_deg);
-            let (y0, y1) = bounds(shown.iter().map(|p| p.1));
-            (y0.max(-self.bound_deg), y1.min(self.bound_deg))
-        };
-        // One y label width for all panels, so that their x axes line up.
-        let label_style: TextStyle = (FAMILY, 13).into_font().into();
-        let widest = self
+        // Each angle clipped at the bound, with its y range.
+        let clipped: Vec<_> = self
             .series
             .iter()
+            .map(|(_, pts)| {
+                let (shown, cross) = clip_at(pts, self.bound_deg);
+                let (y0, y1) = bounds(shown.iter().map(|p| p.1));
+                (
+                    shown,
+                    cross,
+                    y0.max(-self.bound_deg),
+                    y1.min(self.bound_deg),
+                )
+            })
+            .collect();
+        // One y label width for all panels, so that their x axes line up.
+        let label_style: TextStyle = (FAMILY, 13).into_font().into();
+        let widest = clipped
+            .iter()
             .zip(&areas)
-            .map(|((_, pts), area)| {
-                let (y0, y1) = y_range(pts);
-                super::axes::label_width(area, &super::axes::Ticks::new(y0, y1, 5), &label_style)
+            .map(|((_, _, y0, y1), area)| {
+                super::axes::label_width(area, &super::axes::Ticks::new(*y0, *y1, 5), &label_style)
             })
             .max()
             .unwrap_or(0);
-        for (k, ((name, pts), area)) in self.series.iter().zip(&areas).enumerate() {
-            let (shown, cross) = clip_at(pts, self.bound_deg);
-            let (y0, y1) = y_range(pts);
+        for (k, ((name, _), ((shown, cross, y0, y1), area))) in self
+            .series
+            .iter()
+            .zip(clipped.into_iter().zip(&areas))
+            .enumerate()
+        {
             let mut labels = vec![name.clone()];
             if let Some(t) = cross {
                 labels.push(format!(
