@@ -102,7 +102,7 @@ fn thesis_test_grid_equals_brute_force() {
             for b in (-60..=60).step_by(20) {
                 let u = FlowAngles::from_degrees(a as f64, b as f64).flow_dir_body();
                 for t in [panel::PanelTest::ADBSAT, panel::PanelTest::STRICT] {
-                    let slow = panel::brute_force(&p, u, t.rule);
+                    let slow = panel::brute_force(&p, u, t);
                     // `None`: nothing can shadow (ADBSat's pre-filters may leave no candidate).
                     let fast = t.lit(&p, u).unwrap().unwrap_or_else(|| {
                         p.panels
@@ -508,11 +508,14 @@ fn map_default_resolution_is_accurate() {
     }
 }
 
-/// `shadowAnaly.m` transcribed from its description, in wind axes (x_w against the flow): the
-/// 90.0001° split, the two pre-filters on the upstream extents (1e-4), the sign pre-filter,
-/// `insidetri` (u ≥ 0, v ≥ 0, u + v < 1) and the centroid comparison (1e-5). Independent of the
-/// library's grid and projection; returns the shadowed panels.
-fn shadow_analy(p: &Panels, u: DVec3) -> Vec<bool> {
+/// `shadowAnaly.m` as ADBSat has it since its commit 3228f08 (PR #5, March 2025), transcribed
+/// from its description, in wind axes (x_w against the flow): the 90.0001° split, the two
+/// pre-filters on the upstream extents (1e-4 file units), the sign pre-filter, `insidetri`
+/// (u ≥ 0, v ≥ 0, u + v < 1) and the plane side: the candidate's centroid `c` shadowed when
+/// `n·(c − A) > 1e-5` file units, `n` the shadower's unit normal and `A` its first corner.
+/// `unit` is the file unit in metres (the mesh's `--scale`). Independent of the library's grid
+/// and projection; returns the shadowed panels.
+fn shadow_analy(p: &Panels, u: DVec3, unit: f64) -> Vec<bool> {
     let xw = -u;
     let yw = if xw.x.abs() < 0.9 { DVec3::X } else { DVec3::Y }
         .cross(xw)
@@ -553,11 +556,11 @@ fn shadow_analy(p: &Panels, u: DVec3) -> Vec<bool> {
         .fold(f64::NEG_INFINITY, f64::max);
     let f_pot: Vec<usize> = front
         .into_iter()
-        .filter(|&i| xmin(i) - max_b < 1e-4)
+        .filter(|&i| xmin(i) - max_b < 1e-4 * unit)
         .collect();
     let b_pot: Vec<usize> = back
         .into_iter()
-        .filter(|&j| xmax(j) - min_f > 1e-4)
+        .filter(|&j| xmax(j) - min_f > 1e-4 * unit)
         .collect();
     for &i in &f_pot {
         let c = w(p.panels[i].centroid);
@@ -584,7 +587,8 @@ fn shadow_analy(p: &Panels, u: DVec3) -> Vec<bool> {
             let inv = 1.0 / (d(v0, v0) * d(v1, v1) - d(v0, v1) * d(v0, v1));
             let uu = (d(v1, v1) * d(v0, v2) - d(v0, v1) * d(v1, v2)) * inv;
             let vv = (d(v0, v0) * d(v1, v2) - d(v0, v1) * d(v0, v2)) * inv;
-            uu >= 0.0 && vv >= 0.0 && uu + vv < 1.0 && w(p.panels[j].centroid)[0] - c[0] > 1e-5
+            let (n, a) = (p.panels[j].normal, p.corners[j][0]);
+            uu >= 0.0 && vv >= 0.0 && uu + vv < 1.0 && n.dot(p.panels[i].centroid - a) > 1e-5 * unit
         });
     }
     shad
@@ -593,8 +597,9 @@ fn shadow_analy(p: &Panels, u: DVec3) -> Vec<bool> {
 /// `--shadow panel` is ADBSat's rule, decision for decision (against the transcription above),
 /// and it differs from the strict rule where ADBSat's does: a box behind a shield, whose faces
 /// parallel to the flow ADBSat shadows — equal for Newton (they carry no Newton load), lower
-/// Sentman drag (they lose their thermal shear); and long triangles of a convex cylinder, whose
-/// upstream centroids shadow front panels they do not hide.
+/// Sentman drag (they lose their thermal shear). On a convex cylinder, whose long triangles'
+/// upstream centroids shadowed front panels they do not hide under ADBSat's rule before
+/// 3228f08, the plane-side rule shadows nothing, as the strict one.
 #[test]
 fn adbsat_rule_differs_where_adbsat_does() {
     let m = common::shielded_box();
@@ -606,12 +611,15 @@ fn adbsat_rule_differs_where_adbsat_does() {
         let p = mesh.panels();
         for (a, bb) in attitudes {
             let u = FlowAngles::from_degrees(a, bb).flow_dir_body();
-            let want = shadow_analy(&p, u);
+            let want = shadow_analy(&p, u, 1.0);
             let got: Vec<bool> = match panel::PanelTest::ADBSAT.lit(&p, u).unwrap() {
                 Some(l) => l.iter().map(|x| x.fraction == 0.0).collect(),
                 None => vec![false; p.panels.len()],
             };
             assert_eq!(got, want, "{:?} α={a} β={bb}", mesh.source);
+            if std::ptr::eq(mesh, &cyl) {
+                assert!(got.iter().all(|&s| !s), "convex: nothing shadowed");
+            }
         }
     }
     // The shielded box at α = β = 0: the four side faces (γ = 0) are shadowed by ADBSat's rule
@@ -703,6 +711,7 @@ fn stacked_copies_take_their_firsts_lit_part() {
     let opts = ShadowOptions {
         samples: Some(16),
         map_res: None,
+        file_unit: None,
     };
     for kind in [
         ShadowKind::Panel,
@@ -737,5 +746,124 @@ fn stacked_copies_take_their_firsts_lit_part() {
         assert!(on_stack
             .lit(&plain, FlowAngles::from_degrees(0.0, 0.0).flow_dir_body())
             .is_err());
+    }
+}
+
+/// Panels from triangles given in the body frame (corners counter-clockwise seen from outside).
+fn panels_of(triangles: &[[DVec3; 3]]) -> Panels {
+    let panels = triangles
+        .iter()
+        .map(|t| {
+            let av = 0.5 * (t[1] - t[0]).cross(t[2] - t[0]);
+            fmfray::mesh::Panel {
+                centroid: (t[0] + t[1] + t[2]) / 3.0,
+                normal: av.normalize(),
+                area: av.length(),
+                material: 0,
+            }
+        })
+        .collect();
+    Panels {
+        panels,
+        corners: triangles.to_vec(),
+    }
+}
+
+/// The front plate of the two-triangle cases (body frame, flow along −x at α = β = 0): its
+/// centroid at the origin, its normal (0.6, 0, 0.8), reaching 4 m downstream.
+fn front_plate() -> [DVec3; 3] {
+    [
+        DVec3::new(-4.0, 0.0, 3.0),
+        DVec3::new(2.0, -2.0, -1.5),
+        DVec3::new(2.0, 2.0, -1.5),
+    ]
+}
+
+/// Is each panel shadowed (lit fraction 0) by `t` at α = β = 0?
+fn shadowed_by(t: &dyn ShadowMethod, p: &Panels) -> Vec<bool> {
+    let u = FlowAngles::from_degrees(0.0, 0.0).flow_dir_body();
+    match t.lit(p, u).unwrap() {
+        Some(l) => l.iter().map(|x| x.fraction == 0.0).collect(),
+        None => vec![false; p.panels.len()],
+    }
+}
+
+/// ADBSat's rule since 3228f08 (issue 29): a long back-facing plate whose centroid is 1.15 m
+/// upstream of the front plate's, and whose projection covers it, but whose plane meets the
+/// front plate's upstream ray 0.1 m *behind* it (`n·(c − A) = −0.08 m`), does not shadow it.
+/// The rule before 3228f08 (centroids compared) shadowed it; the strict rule and ray casting
+/// light it too, as the geometry says.
+#[test]
+fn adbsat_plane_side_rule_lights_a_plate_behind_a_long_upstream_one() {
+    let front = front_plate();
+    // The plane x = −0.1 + 0.75 z, normal (−0.8, 0, 0.6); first corner (−0.475, −1, −0.5).
+    let back = [
+        DVec3::new(-0.475, -1.0, -0.5),
+        DVec3::new(4.4, 0.0, 6.0),
+        DVec3::new(-0.475, 1.0, -0.5),
+    ];
+    let p = panels_of(&[front, back]);
+    assert!((p.panels[0].normal - DVec3::new(0.6, 0.0, 0.8)).length() < 1e-15);
+    assert!((p.panels[1].normal - DVec3::new(-0.8, 0.0, 0.6)).length() < 1e-15);
+    assert!(p.panels[0].centroid.length() < 1e-15);
+    // The old rule's reason to shadow: the back plate's centroid 1.15 m upstream.
+    assert!((p.panels[1].centroid.x - 1.15).abs() < 1e-12);
+    let side = p.panels[1].normal.dot(p.panels[0].centroid - back[0]);
+    assert!((side + 0.08).abs() < 1e-12, "n·(c − A) = {side}");
+    let u = FlowAngles::from_degrees(0.0, 0.0).flow_dir_body();
+    assert_eq!(shadow_analy(&p, u, 1.0), vec![false, false]);
+    assert_eq!(
+        shadowed_by(&panel::PanelTest::ADBSAT, &p),
+        vec![false, false]
+    );
+    assert_eq!(
+        shadowed_by(&panel::PanelTest::STRICT, &p),
+        vec![false, false]
+    );
+    let rays = RayCastShadow::new(&p, 64).unwrap();
+    let lit = rays.lit(&p, u).unwrap();
+    assert!(lit.is_none_or(|l| l[0].fraction > 0.0));
+}
+
+/// ADBSat's tolerances are in the file's units (issue 29): a back-facing plate 2e-5 file units
+/// ahead of the front plate shadows it (2e-5 > 1e-5), in metres and in a mesh read in mm
+/// (`--scale 0.001`, where it is 2e-8 m ahead and the tolerance 1e-8 m). Unscaled, the mm mesh
+/// would see the plate within 1e-5 m and light the front one.
+#[test]
+fn adbsat_tolerances_scale_with_the_file_unit() {
+    use fmfray::shadow::{ShadowKind, ShadowOptions};
+    let d = 2e-5;
+    let back = [
+        DVec3::new(d, -1.0, -1.0),
+        DVec3::new(d, 0.0, 1.0),
+        DVec3::new(d, 1.0, -1.0),
+    ];
+    let u = FlowAngles::from_degrees(0.0, 0.0).flow_dir_body();
+    for unit in [1.0, 1e-3, 0.0254] {
+        let scaled = |t: [DVec3; 3]| t.map(|v| v * unit);
+        let p = panels_of(&[scaled(front_plate()), scaled(back)]);
+        let want = vec![true, false];
+        assert_eq!(shadow_analy(&p, u, unit), want, "unit {unit}");
+        let test = panel::PanelTest::ADBSAT.in_file_units(unit);
+        assert_eq!(shadowed_by(&test, &p), want, "unit {unit}");
+        assert_eq!(panel::brute_force(&p, u, test)[0].fraction, 0.0);
+        let built = ShadowKind::Panel
+            .build(
+                &p,
+                &ShadowOptions {
+                    file_unit: Some(unit),
+                    ..Default::default()
+                },
+                Default::default(),
+            )
+            .unwrap();
+        assert_eq!(shadowed_by(built.as_ref(), &p), want, "unit {unit}");
+        if unit < 1e-2 {
+            // Metres' tolerances on the mm mesh: 2e-8 m is within 1e-5 m, so lit.
+            assert_eq!(
+                shadowed_by(&panel::PanelTest::ADBSAT, &p),
+                vec![false, false]
+            );
+        }
     }
 }

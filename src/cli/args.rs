@@ -841,6 +841,17 @@ pub struct ShadowOpts {
     pub map_res: Option<u32>,
 }
 
+impl ShadowOpts {
+    /// The shadow methods' options (the file unit comes from the mesh, in the job).
+    pub fn options(&self) -> crate::shadow::ShadowOptions {
+        crate::shadow::ShadowOptions {
+            samples: self.shadow_samples,
+            map_res: self.map_res,
+            file_unit: None,
+        }
+    }
+}
+
 /// One attitude of one body (shared by `panels` and `render`).
 #[derive(Args, Debug, Clone)]
 pub struct AttitudeOpts {

@@ -176,10 +176,7 @@ pub fn sweep_spec(a: &SweepArgs) -> Result<crate::jobs::sweep::SweepSpec> {
         grid: AngleGrid::parse(&a.alpha, &a.beta)?,
         hinges: config::hinge_inputs(&a.hinges.hinge, &a.hinges.hinge_angles)?,
         shadow: a.shadows.shadow.parse()?,
-        shadow_options: crate::shadow::ShadowOptions {
-            samples: a.shadows.shadow_samples,
-            map_res: a.shadows.map_res,
-        },
+        shadow_options: a.shadows.options(),
         backend: a.backend.parse()?,
         shard: a.shard.as_deref().map(str::parse).transpose()?,
         case_file: None,

@@ -8,7 +8,6 @@ use crate::database::AngleGrid;
 use crate::error::{Error, Result};
 use crate::jobs::srp::{OpticalEdit, SrpJob, SrpSpec};
 use crate::output::vtk::{panel_vtk, VtkFormat};
-use crate::shadow::ShadowOptions;
 
 pub use crate::jobs::srp::SrpOutput;
 
@@ -51,10 +50,7 @@ pub fn srp_spec(a: &SrpArgs) -> Result<SrpSpec> {
         diffuse: a.diffuse,
         materials,
         shadow: a.shadows.shadow.parse()?,
-        shadow_options: ShadowOptions {
-            samples: a.shadows.shadow_samples,
-            map_res: a.shadows.map_res,
-        },
+        shadow_options: a.shadows.options(),
         solar_flux: a.solar_flux,
         distance_au: a.distance_au,
         // Set by the run from its outputs (`--panel-out`).

@@ -20,10 +20,7 @@ impl AttitudeOpts {
             alpha: self.alpha,
             beta: self.beta,
             shadow: self.shadows.shadow.parse()?,
-            shadow_options: crate::shadow::ShadowOptions {
-                samples: self.shadows.shadow_samples,
-                map_res: self.shadows.map_res,
-            },
+            shadow_options: self.shadows.options(),
             backend: self.backend.parse()?,
         })
     }

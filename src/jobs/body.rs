@@ -106,7 +106,7 @@ impl<'m> Body<'m> {
         let backend = super::backend::choose(spec.backend)?.backend;
         let shadow = spec.shadow.build(
             &loaded.panels,
-            &Default::default(),
+            &crate::shadow::ShadowOptions::default().for_mesh(&loaded.options),
             accel(&backend, spec.shadow)?,
         )?;
         let laws = flows.remove(0).1.laws;

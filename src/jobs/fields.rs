@@ -85,7 +85,7 @@ impl<'m> FieldsJob<'m> {
         let chosen = super::backend::choose(spec.backend)?;
         let shadow = spec.shadow.build(
             &loaded.panels,
-            &spec.shadow_options,
+            &spec.shadow_options.for_mesh(&loaded.options),
             accel(&chosen.backend, spec.shadow)?,
         )?;
         let choice =

@@ -824,6 +824,7 @@ pub fn sweep(mesh: MeshInput, k: &mut Keys) -> Result<super::sweep::SweepSpec> {
         shadow_options: crate::shadow::ShadowOptions {
             samples: k.usize("shadow_samples")?,
             map_res: k.u32("map_res")?,
+            file_unit: None,
         },
         backend: k.parsed("backend", super::backend::BackendChoice::Auto)?,
         shard: shard(k)?,

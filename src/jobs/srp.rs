@@ -182,7 +182,10 @@ impl<'m> SrpJob<'m> {
     pub fn run(&self, progress: &dyn Progress) -> Result<SrpOutput> {
         let loaded = &*self.loaded;
         let grid = &self.spec.grid;
-        let (kind, opts) = (self.spec.shadow, self.spec.shadow_options);
+        let (kind, opts) = (
+            self.spec.shadow,
+            self.spec.shadow_options.for_mesh(&loaded.options),
+        );
         progress.start(grid.attitudes().len(), "attitudes");
         let pieces = Pieces::of(grid, None)?;
         let mut rows = Vec::new();

@@ -142,7 +142,7 @@ impl<'m> SweepJob<'m> {
         let mut backend_name = "cpu-f64".to_string();
         let mut done = 0;
         let mut rows = Vec::new();
-        let shadow_opts = self.spec.shadow_options;
+        let shadow_opts = self.spec.shadow_options.for_mesh(&loaded.options);
         let kind = self.spec.shadow;
         let runs = for_each_block(
             &setup.hinges,

@@ -238,7 +238,10 @@ impl<'m> TpmcJob<'m> {
             &setup.hinges,
             &loaded.panels,
             &setup.heights,
-            |panels| kind.build(panels, &Default::default(), Default::default()),
+            |panels| {
+                let opts = crate::shadow::ShadowOptions::default().for_mesh(&loaded.options);
+                kind.build(panels, &opts, Default::default())
+            },
             |panels, shadow, (flows, _)| {
                 let laws = &flows[0].1.laws;
                 let engine = Tpmc::new(panels, laws)?;

@@ -88,6 +88,21 @@ pub struct ShadowOptions {
     pub samples: Option<usize>,
     /// Shadow-map resolution (`map`); `None` is adaptive.
     pub map_res: Option<u32>,
+    /// The mesh file's unit \[m\] (its `--scale`; `None`: 1 m), which scales the `panel`
+    /// test's tolerances as ADBSat's are in file units ([`panel::PanelTest::file_unit`]). Set by
+    /// the jobs from the mesh's load options ([`ShadowOptions::for_mesh`]); not an input of its own.
+    #[serde(skip)]
+    pub file_unit: Option<f64>,
+}
+
+impl ShadowOptions {
+    /// These options for a mesh read with `load` (its scale is the file unit).
+    pub fn for_mesh(self, load: &crate::mesh::LoadOptions) -> Self {
+        Self {
+            file_unit: Some(load.scale),
+            ..self
+        }
+    }
 }
 
 /// Opens a [`crate::rays::RayDevice`] on a BVH (the GPU's, for `--backend gpu`).
@@ -148,7 +163,9 @@ impl ShadowKind {
         };
         Ok(match self {
             ShadowKind::None => Box::new(BackFaceOnly),
-            ShadowKind::Panel => Box::new(panel::PanelTest::ADBSAT),
+            ShadowKind::Panel => {
+                Box::new(panel::PanelTest::ADBSAT.in_file_units(opts.file_unit.unwrap_or(1.0)))
+            }
             ShadowKind::PanelStrict => Box::new(panel::PanelTest::STRICT),
             ShadowKind::Raycast => match accel.rays {
                 Some(open) => {

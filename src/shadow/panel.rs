@@ -5,11 +5,14 @@
 //! **ADBSat's rule** ([`PanelRule::Adbsat`]). With δ the angle between the panel normal and the
 //! direction the body moves (cos δ = γ): panels with δ ≤ 90.0001° are *forward-facing* and can be
 //! shadowed, those with δ > 90.0001° are *backward-facing* and shadow. A forward panel is
-//! shadowed (lit fraction 0: it loses every load, thermal ones included) when its centroid,
+//! shadowed (lit fraction 0: it loses every load, thermal ones included) when its centroid `c`,
 //! projected along the flow, falls inside a backward triangle — barycentric `u ≥ 0, v ≥ 0,
-//! u + v < 1` — whose centroid lies more than 1e-5 (file units, metres here) upstream of its
-//! own; ADBSat's two pre-filters on the upstream extents (1e-4) are kept, so the decisions are
-//! the same, panel for panel. The 90.0001° split makes panels parallel to the flow (δ = 90°)
+//! u + v < 1` — on whose outer side it lies: `n·(c − A) > 1e-5` with `n` the triangle's unit
+//! normal and `A` its first corner (ADBSat since its commit 3228f08, PR #5, March 2025; before
+//! it compared the two centroids' upstream distances). ADBSat's two pre-filters on the upstream
+//! extents (1e-4) are kept, so the decisions are the same, panel for panel. ADBSat works in the
+//! file's units, so both tolerances are scaled by [`PanelTest::file_unit`] (the mesh's
+//! `--scale`): a mesh in mm gets 1e-8 m and 1e-7 m. The 90.0001° split makes panels parallel to the flow (δ = 90°)
 //! forward-facing, so such a panel behind an upstream body is shadowed and loses the thermal
 //! pressure and shear that a gas at rest relative to it would still exert: not physical, but
 //! what ADBSat's databases contain (for Sentman on a box behind a shield it moves C_D by about 1 %).
@@ -40,21 +43,47 @@ pub enum PanelRule {
 }
 
 /// The thesis's panel test.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct PanelTest {
     /// The rule.
     pub rule: PanelRule,
+    /// The mesh file's unit \[m\] (its `--scale`): ADBSat's tolerances (1e-5 for the plane
+    /// side, 1e-4 for the pre-filters) are in file units, so they are this many metres each.
+    pub file_unit: f64,
+}
+
+impl Default for PanelTest {
+    fn default() -> Self {
+        Self::ADBSAT
+    }
 }
 
 impl PanelTest {
-    /// ADBSat's rule (`--shadow panel`).
+    /// ADBSat's rule (`--shadow panel`) on a mesh in metres.
     pub const ADBSAT: PanelTest = PanelTest {
         rule: PanelRule::Adbsat,
+        file_unit: 1.0,
     };
     /// The strict rule (`--shadow panel-strict`).
     pub const STRICT: PanelTest = PanelTest {
         rule: PanelRule::Strict,
+        file_unit: 1.0,
     };
+
+    /// `self` for a mesh read in units of `file_unit` metres (its `--scale`).
+    pub fn in_file_units(self, file_unit: f64) -> Self {
+        Self { file_unit, ..self }
+    }
+
+    /// ADBSat's plane-side tolerance \[m\]: 1e-5 file units.
+    fn side_tol(&self) -> f64 {
+        1e-5 * self.file_unit
+    }
+
+    /// ADBSat's pre-filter tolerance \[m\]: 1e-4 file units (`10e-5` in `shadowAnaly.m`).
+    fn prefilter_tol(&self) -> f64 {
+        1e-4 * self.file_unit
+    }
 }
 
 /// `cos 90.0001°`: ADBSat's forward/backward split on γ = cos δ.
@@ -65,11 +94,9 @@ fn adbsat_split() -> f64 {
 struct Projected {
     /// 2-D corners.
     p: [[f64; 2]; 3],
-    /// 3-D corner and normal, for the depth test.
+    /// First corner `A` and unit normal `n`, for the depth and plane-side tests.
     v0: DVec3,
     n: DVec3,
-    /// Upstream coordinate `−u·c` of the centroid (ADBSat's x_w).
-    upstream: f64,
 }
 
 /// Is the 2-D point inside (or on the boundary of) the triangle?
@@ -124,7 +151,8 @@ fn upstream_of(t: &Projected, c: DVec3, view: &View, eps: f64) -> bool {
 
 /// The view, the panels that may be shadowed, the triangles that may shadow, and the strict
 /// rule's depth tolerance.
-fn setup(panels: &Panels, u: DVec3, rule: PanelRule) -> (View, Vec<usize>, Vec<Projected>, f64) {
+fn setup(panels: &Panels, u: DVec3, test: PanelTest) -> (View, Vec<usize>, Vec<Projected>, f64) {
+    let rule = test.rule;
     let view = View::new(u);
     let split = match rule {
         PanelRule::Adbsat => adbsat_split(),
@@ -153,7 +181,6 @@ fn setup(panels: &Panels, u: DVec3, rule: PanelRule) -> (View, Vec<usize>, Vec<P
                 p: c.map(|v| view.project(v)),
                 v0: c[0],
                 n: p.normal,
-                upstream: -u.dot(p.centroid),
             });
             back_extent.push(extent);
         }
@@ -164,7 +191,8 @@ fn setup(panels: &Panels, u: DVec3, rule: PanelRule) -> (View, Vec<usize>, Vec<P
     }
     if rule == PanelRule::Adbsat && !front.is_empty() && !back.is_empty() {
         // shadowAnaly.m: candidates that reach below the most upstream back-triangle minimum,
-        // back triangles that reach above the lowest candidate minimum (tolerance 1e-4).
+        // back triangles that reach above the lowest candidate minimum (tolerance 1e-4 file
+        // units).
         let min_front = front_extent
             .iter()
             .map(|e| e.0)
@@ -173,22 +201,24 @@ fn setup(panels: &Panels, u: DVec3, rule: PanelRule) -> (View, Vec<usize>, Vec<P
             .iter()
             .map(|e| e.0)
             .fold(f64::NEG_INFINITY, f64::max);
+        let tol = test.prefilter_tol();
         let mut k = 0;
-        front.retain(|_| (front_extent[k].0 - max_back < 1e-4, k += 1).0);
+        front.retain(|_| (front_extent[k].0 - max_back < tol, k += 1).0);
         k = 0;
-        back.retain(|_| (back_extent[k].1 - min_front > 1e-4, k += 1).0);
+        back.retain(|_| (back_extent[k].1 - min_front > tol, k += 1).0);
     }
     let eps = 1e-9 * (hi - lo).length();
     (view, front, back, eps)
 }
 
 /// Does back triangle `t` shadow the panel with centroid `c` (projected: `q`)?
-fn shadows(rule: PanelRule, t: &Projected, c: DVec3, q: [f64; 2], view: &View, eps: f64) -> bool {
-    match rule {
+fn shadows(test: PanelTest, t: &Projected, c: DVec3, q: [f64; 2], view: &View, eps: f64) -> bool {
+    match test.rule {
         PanelRule::Strict => inside(&t.p, q) && upstream_of(t, c, view, eps),
         PanelRule::Adbsat => {
             let moved = t.p.map(|v| [v[0] - q[0], v[1] - q[1]]);
-            inside_adbsat(&moved) && t.upstream - (-view.u.dot(c)) > 1e-5
+            // shadowAnaly.m since 3228f08: c on the outer side of the shadower's plane.
+            inside_adbsat(&moved) && t.n.dot(c - t.v0) > test.side_tol()
         }
     }
 }
@@ -206,13 +236,13 @@ fn result(panels: &Panels, shadowed: &[bool]) -> Vec<LitPanel> {
 }
 
 /// The O(N²) reference version of the test (same answers as [`PanelTest`]).
-pub fn brute_force(panels: &Panels, u: DVec3, rule: PanelRule) -> Vec<LitPanel> {
-    let (view, front, back, eps) = setup(panels, u, rule);
+pub fn brute_force(panels: &Panels, u: DVec3, test: PanelTest) -> Vec<LitPanel> {
+    let (view, front, back, eps) = setup(panels, u, test);
     let mut shadowed = vec![false; panels.panels.len()];
     for &i in &front {
         let c = panels.panels[i].centroid;
         let q = view.project(c);
-        shadowed[i] = back.iter().any(|t| shadows(rule, t, c, q, &view, eps));
+        shadowed[i] = back.iter().any(|t| shadows(test, t, c, q, &view, eps));
     }
     result(panels, &shadowed)
 }
@@ -226,8 +256,8 @@ impl ShadowMethod for PanelTest {
     }
 
     fn lit(&self, panels: &Panels, u: DVec3) -> Result<Option<Vec<LitPanel>>> {
-        let rule = self.rule;
-        let (view, front, back, eps) = setup(panels, u, rule);
+        let test = *self;
+        let (view, front, back, eps) = setup(panels, u, test);
         if back.is_empty() || front.is_empty() {
             return Ok(None);
         }
@@ -273,7 +303,7 @@ impl ShadowMethod for PanelTest {
                 }
                 cells[cell(q[0], 0) * side + cell(q[1], 1)]
                     .iter()
-                    .any(|&j| shadows(rule, &back[j as usize], c, q, &view, eps))
+                    .any(|&j| shadows(test, &back[j as usize], c, q, &view, eps))
             })
             .collect();
         let mut shadowed = vec![false; panels.panels.len()];
