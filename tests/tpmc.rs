@@ -933,3 +933,71 @@ fn batch_ranges_traced_apart_join_into_the_whole_run_bit_for_bit() {
     assert!(t.rows_from_batches(&grid, &r, &opts, &sums[1..]).is_err());
     assert!(t.trace_batches(&grid, &r, &opts, 3..9, &|_| {}).is_err());
 }
+
+/// The CPU reference path is exact wherever the mesh sits (issue 29): the box-wing moved
+/// 1e6 m and 1e7 m (x and y) gives, for the same seed, the TPMC coefficients it gives at the
+/// origin (moments about the moved reference point) to 1e-3 of their 1σ, and the ray-cast
+/// shadows' panel-method C_D to 1e-9. Before the BVH was held about the mesh's centre, f32
+/// rounding of the absolute positions gave TPMC C_D 7.39 against 7.49 at 1e6 m (25σ) and 1.60
+/// at 1e7 m.
+#[test]
+fn far_from_the_origin_equals_at_the_origin() {
+    let (m, _) = generate::box_wing().unwrap();
+    let law = common::sentman_full(8.0, 0.3);
+    let grid = AngleGrid {
+        alpha_deg: vec![10.0],
+        beta_deg: vec![30.0],
+    };
+    let opts = TpmcOptions {
+        particles: 40_000,
+        ..TpmcOptions::default()
+    };
+    let at = |d: DVec3| {
+        let mut p = m.panels();
+        for q in &mut p.panels {
+            q.centroid += d;
+        }
+        for c in &mut p.corners {
+            *c = c.map(|v| v + d);
+        }
+        let r = Reference {
+            point_body: d.to_array(),
+            ..reference(1.0, 1.2)
+        };
+        let t = Tpmc::new(&p, &[law, law]).unwrap();
+        let row = t.run(&grid, &r, &opts, &|_| {}).unwrap().remove(0);
+        let shadow = fmfray::shadow::raycast::RayCastShadow::new(&p, 16).unwrap();
+        let case = fmfray::database::Case {
+            panels: &p,
+            laws: vec![law; 2],
+            shadow: &shadow,
+            reference: r,
+        };
+        let panel = case.sweep(&grid, &|_| {}).unwrap().remove(0).coefficients;
+        (row, panel)
+    };
+    let (t0, p0) = at(DVec3::ZERO);
+    for d in [DVec3::new(1e6, 1e6, 0.0), DVec3::new(1e7, 1e7, 0.0)] {
+        let (t, p) = at(d);
+        let (a, b, e) = (
+            to_array(&t0.row.coefficients),
+            to_array(&t.row.coefficients),
+            to_array(&t0.error),
+        );
+        for k in 0..a.len() {
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-3 * e[k] + 1e-12,
+                "TPMC at {d}: coefficient {k} {} vs {} at the origin (σ {})",
+                b[k],
+                a[k],
+                e[k]
+            );
+        }
+        assert!(
+            rel(p.cd, p0.cd) < 1e-9,
+            "ray-cast C_D at {d}: {} vs {}",
+            p.cd,
+            p0.cd
+        );
+    }
+}

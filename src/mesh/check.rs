@@ -15,6 +15,10 @@ pub const LARGEST_M: f64 = 100.0;
 /// A mesh shorter than this \[m\] on its longest side gets a units warning.
 pub const SMALLEST_M: f64 = 0.01;
 
+/// A mesh whose bounding-box centre is more than this many times its longest side from the
+/// file's origin gets a warning (moments about a far origin).
+pub const FAR_SIZES: f64 = 100.0;
+
 /// What `fmfray info` prints, and the warnings a load produced.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct MeshReport {
@@ -478,6 +482,19 @@ fn report(
         warnings.push(format!(
             "the mesh is {extent:.4e} m across (its bounding box's longest side), smaller than any \
              spacecraft ({SMALLEST_M} m): check `scale` (the factor from the file's units to metres)"
+        ));
+    }
+    // Far from its own origin (a part placed in a vehicle's or a site's frame): every trace runs
+    // about the mesh's centre (`BodyBvh`, `crate::bvh`), so the results are those at the origin,
+    // but moments are still about the file's origin unless a reference point is given.
+    let centre = 0.5 * (lo + hi);
+    if centre.length() > FAR_SIZES * extent.max(f64::MIN_POSITIVE) {
+        warnings.push(format!(
+            "the mesh's centre lies {:.4e} m from the file's origin, {:.3e} times the mesh's size: \
+             forces are unaffected (rays are traced about the mesh's centre), but moments are \
+             about the origin (0, 0, 0) unless `ref_point` is given",
+            centre.length(),
+            centre.length() / extent
         ));
     }
     Ok(MeshReport {

@@ -7,8 +7,9 @@
 //!
 //! Rays start `1e-5` of the mesh size off the surface along the panel's outward normal (and
 //! `1e-6` upstream), so a panel never hits itself, a convex neighbour at grazing incidence, or
-//! the coincident back face of a two-sided plate; the BVH is f32, whose rounding is ~1e-7 of
-//! the mesh size. Back-facing panels (γ ≤ 0) keep fraction 1:
+//! the coincident back face of a two-sided plate; the BVH is f32 in a frame centred on the
+//! mesh's bounding box ([`BodyBvh`]), so its rounding is ~1e-7 of the mesh size wherever the
+//! mesh sits (a mesh 1e6 m from its file's origin traces as one at the origin). Back-facing panels (γ ≤ 0) keep fraction 1:
 //! their thermal loads are not shadowed by this method.
 
 use super::{LitPanel, ShadowMethod};
@@ -43,30 +44,60 @@ fn sample_side(samples: usize) -> Result<usize> {
     Ok(m)
 }
 
-/// The parry3d BVH of the panels (body frame, f32; triangle `k` is panel `co.unique[k]`: a stack
-/// of exact copies is one triangle, [`crate::bvh::Coincident`]) and the panels' bounding box
-/// `[lo, hi]` \[m\], body frame. Shared by this shadow method and TPMC.
-pub fn body_bvh(panels: &Panels, co: &crate::bvh::Coincident) -> Result<(TriMesh, [DVec3; 2])> {
-    let mut vertices = Vec::with_capacity(co.unique.len() * 3);
-    let mut indices = Vec::with_capacity(co.unique.len());
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for (k, &i) in co.unique.iter().enumerate() {
-        for v in &panels.corners[i as usize] {
-            vertices.push(v.as_vec3());
-            lo = lo.min(*v);
-            hi = hi.max(*v);
+/// The parry3d BVH of the panels (f32; triangle `k` is panel `co.unique[k]`: a stack of exact
+/// copies is one triangle, [`crate::bvh::Coincident`]), held in the body frame shifted by
+/// `origin`, the centre of the panels' bounding box, so that f32 rounds relative to the mesh's
+/// size and not to its distance from the file's origin. Shared by this shadow method and TPMC.
+pub struct BodyBvh {
+    /// The triangles, corner `v` stored as `v − origin`.
+    pub mesh: TriMesh,
+    /// The panels' bounding box `[lo, hi]` \[m\], body frame.
+    pub bounds: [DVec3; 2],
+    /// The centre of `bounds` \[m\], body frame: the BVH's own origin.
+    pub origin: DVec3,
+}
+
+impl BodyBvh {
+    /// Builds the BVH of `panels` (`co`: their coincidences).
+    pub fn build(panels: &Panels, co: &crate::bvh::Coincident) -> Result<Self> {
+        let (lo, hi) = co
+            .unique
+            .iter()
+            .flat_map(|&i| panels.corners[i as usize])
+            .fold(
+                (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+                |(lo, hi), v| (lo.min(v), hi.max(v)),
+            );
+        let origin = 0.5 * (lo + hi);
+        let mut vertices = Vec::with_capacity(co.unique.len() * 3);
+        let mut indices = Vec::with_capacity(co.unique.len());
+        for (k, &i) in co.unique.iter().enumerate() {
+            for v in &panels.corners[i as usize] {
+                vertices.push((*v - origin).as_vec3());
+            }
+            let b = 3 * k as u32;
+            indices.push([b, b + 1, b + 2]);
         }
-        let b = 3 * k as u32;
-        indices.push([b, b + 1, b + 2]);
+        let mesh = TriMesh::new(vertices, indices)
+            .map_err(|e| Error::Output(format!("building the ray-cast BVH: {e:?}")))?;
+        Ok(Self {
+            mesh,
+            bounds: [lo, hi],
+            origin,
+        })
     }
-    let bvh = TriMesh::new(vertices, indices)
-        .map_err(|e| Error::Output(format!("building the ray-cast BVH: {e:?}")))?;
-    Ok((bvh, [lo, hi]))
+
+    /// The ray from `from` \[m\] along `dir` (unit), both body frame, in the BVH's frame. A hit
+    /// at time of impact `t` is at `from + t·dir` in the body frame.
+    #[inline]
+    pub fn ray(&self, from: DVec3, dir: DVec3) -> Ray {
+        Ray::new((from - self.origin).as_vec3(), dir.as_vec3())
+    }
 }
 
 /// BVH ray casting.
 pub struct RayCastShadow {
-    bvh: TriMesh,
+    bvh: BodyBvh,
     /// Barycentric `(b1, b2)` of the samples.
     samples: Vec<[f64; 2]>,
     offset: f64,
@@ -102,7 +133,8 @@ impl RayCastShadow {
         }
         debug_assert_eq!(pattern.len(), samples);
         // A copy in a stack blocks exactly the rays its first blocks: one of them is enough.
-        let (bvh, [lo, hi]) = body_bvh(panels, co)?;
+        let bvh = BodyBvh::build(panels, co)?;
+        let [lo, hi] = bvh.bounds;
         let diag = (hi - lo).length();
         Ok(Self {
             bvh,
@@ -126,7 +158,6 @@ impl ShadowMethod for RayCastShadow {
     }
 
     fn lit(&self, panels: &Panels, u: DVec3) -> Result<Option<Vec<LitPanel>>> {
-        let dir = (-u).as_vec3();
         let k = self.samples.len() as f64;
         let out: Vec<LitPanel> = panels
             .panels
@@ -144,11 +175,15 @@ impl ShadowMethod for RayCastShadow {
                 let mut sum = DVec3::ZERO;
                 for b in &self.samples {
                     let q = c[0] + b[0] * e1 + b[1] * e2;
-                    let ray = Ray::new(
-                        (q + p.normal * self.offset_normal - u * self.offset).as_vec3(),
-                        dir,
-                    );
-                    if self.bvh.cast_local_ray(&ray, self.max_toi, false).is_none() {
+                    let ray = self
+                        .bvh
+                        .ray(q + p.normal * self.offset_normal - u * self.offset, -u);
+                    if self
+                        .bvh
+                        .mesh
+                        .cast_local_ray(&ray, self.max_toi, false)
+                        .is_none()
+                    {
                         lit += 1;
                         sum += q;
                     }

@@ -47,9 +47,9 @@ use crate::frames::FlowAngles;
 use crate::gsi::flux::FaceFlux;
 use crate::gsi::PanelLaw;
 use crate::mesh::Panels;
+use crate::shadow::raycast::BodyBvh;
 use glam::DVec3;
-use parry3d::query::Ray;
-use parry3d::shape::{CompositeShapeRef, TriMesh};
+use parry3d::shape::CompositeShapeRef;
 use rayon::prelude::*;
 use sample::Rng;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -195,7 +195,7 @@ pub struct PanelLoads {
 pub struct Tpmc<'a> {
     panels: &'a Panels,
     /// parry3d's BVH, built on first use by the CPU engine (the ray engine has its own).
-    bvh: std::sync::OnceLock<std::result::Result<TriMesh, String>>,
+    bvh: std::sync::OnceLock<std::result::Result<BodyBvh, String>>,
     /// Coincident panels: reversed twins, and stacks of copies (one triangle in the BVHs).
     co: crate::bvh::Coincident,
     kernels: Vec<Kernel>,

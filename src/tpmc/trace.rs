@@ -6,13 +6,9 @@ use super::*;
 
 impl Tpmc<'_> {
     /// parry3d's BVH of the panels (built on first call).
-    pub(super) fn parry(&self) -> Result<&TriMesh> {
+    pub(super) fn parry(&self) -> Result<&BodyBvh> {
         self.bvh
-            .get_or_init(|| {
-                crate::shadow::raycast::body_bvh(self.panels, &self.co)
-                    .map(|b| b.0)
-                    .map_err(|e| e.to_string())
-            })
+            .get_or_init(|| BodyBvh::build(self.panels, &self.co).map_err(|e| e.to_string()))
             .as_ref()
             .map_err(|e| Error::Output(e.clone()))
     }
@@ -37,7 +33,7 @@ impl Tpmc<'_> {
         let Ok(tree) = self.parry() else {
             return acc;
         };
-        let shape = CompositeShapeRef(tree);
+        let shape = CompositeShapeRef(&tree.mesh);
         let stratified = opts.injection == Injection::Tight;
         let (first, count) = (range.start, range.len().max(1) as f64);
         // The batch's random shift of the second face axis (Cranley–Patterson rotation of a
@@ -112,7 +108,7 @@ impl Tpmc<'_> {
             loop {
                 let speed = v.length();
                 let dir = v / speed;
-                let ray = Ray::new(pos.as_vec3(), dir.as_vec3());
+                let ray = tree.ray(pos, dir);
                 acc.stats.rays += 1;
                 let Some((tri, toi)) = shape.cast_local_ray(&ray, self.max_toi, false) else {
                     break;
