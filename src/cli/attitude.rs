@@ -99,7 +99,7 @@ pub(super) fn stability(a: args::StabilityArgs) -> Result<()> {
 }
 
 /// The outputs of `stability`, checked before any work (`scan`: a centre-of-mass scan asked).
-fn check_stability_outputs(a: &super::Outputs, scan: bool) -> Result<()> {
+fn check_stability_outputs(a: &super::Outputs, scan: bool, mesh: &std::path::Path) -> Result<()> {
     if !matches!(a.format.as_str(), "text" | "json") {
         return Err(Error::parameter("--format", &a.format, "text or json"));
     }
@@ -111,7 +111,13 @@ fn check_stability_outputs(a: &super::Outputs, scan: bool) -> Result<()> {
             ("--response-plot", a.response_plot.as_deref()),
         ],
         None,
+        &std::iter::once(mesh)
+            .chain(a.inputs.iter().map(|p| p.as_path()))
+            .collect::<Vec<_>>(),
     )?;
+    if let Some(p) = &a.response {
+        crate::output::check_extension("--response", p, &["csv"], "the response's CSV")?;
+    }
     if a.cog_scan_plot.is_some() && !scan {
         return Err(Error::parameter(
             "--cog-scan-plot",
@@ -131,7 +137,7 @@ fn check_stability_outputs(a: &super::Outputs, scan: bool) -> Result<()> {
 
 /// Runs a stability analysis; prints its report and writes the files `a` names.
 pub(super) fn run_stability(spec: StabilitySpec, a: &super::Outputs) -> Result<()> {
-    check_stability_outputs(a, spec.cog_scan.is_some())?;
+    check_stability_outputs(a, spec.cog_scan.is_some(), &spec.body.mesh.path)?;
     let mesh_name = spec.body.mesh.label();
     let out = StabilityJob::new(spec, None)
         .and_then(|job| job.run())
@@ -315,7 +321,7 @@ pub(super) fn orbit(a: args::OrbitArgs) -> Result<()> {
 
 /// Flies one orbit and writes its table, plot and summary.
 pub(super) fn run_orbit(spec: OrbitSpec, a: &super::Outputs) -> Result<()> {
-    super::check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
+    super::check_database_outputs(a, &spec.body.mesh.path)?;
     let mesh_label = spec.body.mesh.label();
     let altitude = spec.body.atmosphere.altitude().map_err(rename)?;
     let inclination = spec.body.atmosphere.inclination;
@@ -454,17 +460,9 @@ pub(super) fn perigee(a: args::PerigeeArgs) -> Result<()> {
     run_perigee(spec, &o)
 }
 
-fn check_perigee_outputs(a: &super::Outputs) -> Result<()> {
-    super::check_database_outputs(&a.format, a.out.as_deref(), a.plot.as_deref(), None)?;
-    if let Some(s) = &a.summary {
-        crate::output::check_outputs(&[("--summary", Some(s))], None)?;
-    }
-    Ok(())
-}
-
 /// Flies one perigee pass and writes its history, summary and plot.
 pub(super) fn run_perigee(spec: PerigeeSpec, a: &super::Outputs) -> Result<()> {
-    check_perigee_outputs(a)?;
+    super::check_database_outputs(a, &spec.database)?;
     let database = spec.database.clone();
     let (perigee_km, cost, array) = (spec.perigee_km, spec.cost.name(), spec.array.name());
     let run = PerigeeJob::new(spec)

@@ -67,6 +67,10 @@ pub(super) fn run_case(a: RunArgs) -> Result<()> {
         let o = outputs(&s, a.quiet).map_err(|e| {
             Error::Output(format!("case file {}: [{}]: {e}", a.case.display(), s.name))
         })?;
+        let o = Outputs {
+            inputs: vec![a.case.clone()],
+            ..o
+        };
         runs.push((s.name, s.job, o));
     }
     // The output folder named by `--out-dir` is made when missing (its parent must exist).
@@ -99,7 +103,7 @@ fn run(job: CaseJob, o: &Outputs, case: &Path) -> Result<()> {
         CaseJob::Sweep(spec) => super::run_sweep(spec, o, t0)?,
         CaseJob::Tpmc(spec) => super::tpmc::run_tpmc(spec, o, t0)?,
         CaseJob::Panels(spec) => super::visual::run_panels(spec, Some(case), out, o.quiet)?,
-        CaseJob::Render(spec) => super::visual::run_render(spec, out, o.quiet)?,
+        CaseJob::Render(spec) => super::visual::run_render(spec, Some(case), out, o.quiet)?,
         CaseJob::Stability(spec) => super::attitude::run_stability(spec, o)?,
         CaseJob::Dumping(spec) => super::attitude::run_dumping(spec, o)?,
         CaseJob::Orbit(spec) => super::attitude::run_orbit(spec, o)?,

@@ -137,21 +137,29 @@ pub(crate) fn check_database_format(format: &str) -> Result<()> {
 }
 
 /// The outputs of a database command, checked before any work: `--format` (csv or json),
-/// `--out`, `--plot` (.png or .svg) and the per-panel file `--panel-out`, one file each.
-pub(crate) fn check_database_outputs(
-    format: &str,
-    out: Option<&std::path::Path>,
-    plot: Option<&std::path::Path>,
-    panel_out: Option<&std::path::Path>,
-) -> Result<()> {
-    check_database_format(format)?;
+/// `--out`, `--plot` (.png or .svg), the per-panel file `--panel-out` and the JSON
+/// `--summary`, one file each and none of them `input` (the mesh or table read) or another
+/// input of the run ([`Outputs::inputs`]).
+pub(crate) fn check_database_outputs(o: &Outputs, input: &std::path::Path) -> Result<()> {
+    check_database_format(&o.format)?;
+    let mut inputs = vec![input];
+    inputs.extend(o.inputs.iter().map(|p| p.as_path()));
     crate::output::check_outputs(
-        &[("--out", out), ("--plot", plot), ("--panel-out", panel_out)],
-        Some(format),
+        &[
+            ("--out", o.out.as_deref()),
+            ("--plot", o.plot.as_deref()),
+            ("--panel-out", o.panel_out.as_deref()),
+            ("--summary", o.summary.as_deref()),
+        ],
+        Some(&o.format),
+        &inputs,
     )?;
-    if let Some(p) = plot {
+    if let Some(p) = &o.plot {
         use crate::plot::ImageFormat;
         ImageFormat::of(p, "--plot", &[ImageFormat::Png, ImageFormat::Svg])?;
+    }
+    if let Some(p) = &o.summary {
+        crate::output::check_extension("--summary", p, &["json"], "the JSON summary")?;
     }
     Ok(())
 }
@@ -211,6 +219,9 @@ pub struct Outputs {
     pub timing: bool,
     /// `-q/--quiet`.
     pub quiet: bool,
+    /// Inputs beside the job's own mesh or table that no output may replace (the case file of
+    /// `fmfray run`).
+    pub inputs: Vec<std::path::PathBuf>,
 }
 
 /// Sets up and runs `sweep` ([`crate::jobs::sweep::SweepJob`]) without writing anything, with
@@ -218,7 +229,7 @@ pub struct Outputs {
 /// Errors in the command line's words.
 pub fn sweep_output(spec: crate::jobs::sweep::SweepSpec, o: &Outputs) -> Result<SweepOutput> {
     let run = || -> Result<SweepOutput> {
-        check_database_outputs(&o.format, o.out.as_deref(), o.plot.as_deref(), None)?;
+        check_database_outputs(o, &spec.mesh.path)?;
         if let (Some(_), true) = (&spec.shard, o.plot.is_some()) {
             return Err(per_part("--plot"));
         }
@@ -272,7 +283,7 @@ fn per_part(flag: &str) -> Error {
 }
 
 fn table_build(a: args::TableBuildArgs) -> Result<()> {
-    crate::output::check_outputs(&[("--out", Some(&a.out))], Some("json"))?;
+    crate::output::check_outputs(&[("--out", Some(&a.out))], Some("json"), &[&a.database])?;
     let t = crate::jobs::table::build(&a.database)?;
     write_atomic(&a.out, t.to_json()?.as_bytes())?;
     eprintln!(
@@ -309,7 +320,8 @@ fn table_eval(a: args::TableEvalArgs) -> Result<()> {
 /// `fmfray merge`: reads the parts and writes [`merge_output`]'s database.
 fn merge(a: args::MergeArgs) -> Result<()> {
     check_database_format(&a.format)?;
-    crate::output::check_outputs(&[("--out", a.out.as_deref())], Some(&a.format))?;
+    let parts: Vec<&std::path::Path> = a.parts.iter().map(|p| p.as_path()).collect();
+    crate::output::check_outputs(&[("--out", a.out.as_deref())], Some(&a.format), &parts)?;
     let mut texts = Vec::with_capacity(a.parts.len());
     for path in &a.parts {
         texts.push((

@@ -94,13 +94,8 @@ pub fn srp_output(spec: SrpSpec, o: &super::Outputs, loaded: &LoadedMesh) -> Res
 }
 
 /// The outputs, checked before the mesh loads.
-fn checked(o: &super::Outputs) -> Result<()> {
-    super::check_database_outputs(
-        &o.format,
-        o.out.as_deref(),
-        o.plot.as_deref(),
-        o.panel_out.as_deref(),
-    )?;
+fn checked(o: &super::Outputs, mesh: &std::path::Path) -> Result<()> {
+    super::check_database_outputs(o, mesh)?;
     if let Some(p) = &o.panel_out {
         VtkFormat::of(p)?;
     }
@@ -123,7 +118,7 @@ pub(super) fn srp(a: SrpArgs) -> Result<()> {
 
 /// Runs an SRP job and writes its database, plot and per-panel fields.
 pub(super) fn run_srp(mut spec: SrpSpec, a: &super::Outputs) -> Result<()> {
-    checked(a).map_err(super::flags::rename)?;
+    checked(a, &spec.mesh.path).map_err(super::flags::rename)?;
     spec.panel_fields = a.panel_out.is_some();
     let loaded = spec.mesh.load()?;
     let mesh_path = spec.mesh.path.clone();

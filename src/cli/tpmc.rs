@@ -14,13 +14,8 @@ use std::time::Instant;
 pub use crate::jobs::tpmc::TpmcOutput;
 
 /// Every output path and extension, checked before any work (the mesh is not loaded yet).
-fn checked(o: &super::Outputs) -> Result<()> {
-    super::check_database_outputs(
-        &o.format,
-        o.out.as_deref(),
-        o.plot.as_deref(),
-        o.panel_out.as_deref(),
-    )?;
+fn checked(o: &super::Outputs, mesh: &std::path::Path) -> Result<()> {
+    super::check_database_outputs(o, mesh)?;
     if let Some(p) = &o.panel_out {
         if !matches!(
             p.extension().and_then(|e| e.to_str()),
@@ -114,7 +109,7 @@ pub(super) fn tpmc(a: TpmcArgs) -> Result<()> {
 
 /// Runs a TPMC job and writes its outputs; `t0` is when the command began.
 pub(super) fn run_tpmc(mut spec: TpmcSpec, a: &super::Outputs, t0: Instant) -> Result<()> {
-    checked(a)?;
+    checked(a, &spec.mesh.path)?;
     spec.panel_loads = a.panel_out.is_some();
     let loaded = spec.mesh.load()?;
     let mesh_path = spec.mesh.path.clone();

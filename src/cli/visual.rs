@@ -38,6 +38,11 @@ pub(super) fn panels(a: PanelsArgs) -> Result<()> {
 }
 
 /// Evaluates one attitude's per-panel fields and writes them to `out` (VTK); `case` is the case
+/// A job's inputs, which its outputs may not replace: its mesh and, in a case run, the case file.
+fn inputs<'a>(mesh: &'a Path, case: Option<&'a Path>) -> Vec<&'a Path> {
+    std::iter::once(mesh).chain(case).collect()
+}
+
 /// file it came from, named in the file's title.
 pub(super) fn run_panels(
     spec: FieldsSpec,
@@ -46,7 +51,11 @@ pub(super) fn run_panels(
     quiet: bool,
 ) -> Result<()> {
     let format = VtkFormat::of(out)?;
-    crate::output::check_outputs(&[("--out", Some(out))], None)?;
+    crate::output::check_outputs(
+        &[("--out", Some(out))],
+        None,
+        &inputs(&spec.mesh.path, case),
+    )?;
     let title = format!(
         "fmfray panels {} alpha_deg={} beta_deg={} model={}{}",
         spec.mesh.path.display(),
@@ -189,7 +198,7 @@ pub(super) fn plot_image(
 pub(super) fn plot(a: PlotArgs) -> Result<()> {
     let size = parse_size(&a.size)?;
     ImageFormat::of(&a.out, "--out", &[ImageFormat::Png, ImageFormat::Svg])?;
-    crate::output::check_outputs(&[("--out", Some(&a.out))], None)?;
+    crate::output::check_outputs(&[("--out", Some(&a.out))], None, &[&a.database])?;
     let data = read_database(&a.database, &a.x)?;
     let title = a.title.unwrap_or_else(|| {
         a.database
@@ -221,13 +230,22 @@ pub(super) fn render(a: RenderArgs) -> Result<()> {
             edges: a.edges,
         })
     };
-    run_render(spec().map_err(rename)?, &a.out, a.at.quiet)
+    run_render(spec().map_err(rename)?, None, &a.out, a.at.quiet)
 }
 
 /// Draws one field's picture and writes it to `out` (PNG).
-pub(super) fn run_render(spec: RenderSpec, out: &Path, quiet: bool) -> Result<()> {
+pub(super) fn run_render(
+    spec: RenderSpec,
+    case: Option<&Path>,
+    out: &Path,
+    quiet: bool,
+) -> Result<()> {
     ImageFormat::of(out, "--out", &[ImageFormat::Png])?;
-    crate::output::check_outputs(&[("--out", Some(out))], None)?;
+    crate::output::check_outputs(
+        &[("--out", Some(out))],
+        None,
+        &inputs(&spec.at.mesh.path, case),
+    )?;
     let pic = (|| {
         let job = RenderJob::new(spec, None)?;
         echo(job.fields(), "render", quiet);

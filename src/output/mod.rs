@@ -230,8 +230,10 @@ pub fn format_number(x: f64) -> String {
 ///   replaced; the contents are streamed into it.
 ///
 /// The temporary file is removed on failure and, through [`install_signal_cleanup`], when the
-/// program is interrupted (SIGINT, SIGTERM, SIGHUP). Only a SIGKILL or a power loss during the
-/// final write can leave one behind; it is never the output itself.
+/// program is interrupted (SIGINT, SIGTERM, SIGHUP) at any moment of the write: it is
+/// registered for removal before it is created. Only a SIGKILL or a power loss can leave one
+/// behind; it is never the output itself, and the next write into that folder removes the
+/// temporary files of processes that no longer run ([`remove_stale_temporaries`]).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     write_all(&[(path, contents)])
 }
@@ -255,9 +257,11 @@ pub fn write_all(files: &[(&Path, &[u8])]) -> Result<()> {
     for (k, &(path, contents)) in files.iter().enumerate() {
         match stage(path, contents) {
             Ok(Staged::Stream) => streams.push(k),
-            Ok(Staged::File(target, tmp)) => {
+            Ok(Staged::File(target, tmp, guard)) => {
                 #[cfg(unix)]
-                guards.push(cleanup::Pending::new(&tmp));
+                guards.push(guard);
+                #[cfg(not(unix))]
+                let () = guard;
                 staged.push((target, tmp, k));
             }
             Err(e) => {
@@ -299,9 +303,15 @@ pub fn write_all(files: &[(&Path, &[u8])]) -> Result<()> {
 enum Staged {
     /// A pipe or device: streamed into after the files are in place.
     Stream,
-    /// A regular file (or new name): its final target and the synced temporary beside it.
-    File(std::path::PathBuf, std::path::PathBuf),
+    /// A regular file (or new name): its final target, the synced temporary beside it, and
+    /// the temporary's registration for removal on a signal.
+    File(std::path::PathBuf, std::path::PathBuf, Guard),
 }
+
+#[cfg(unix)]
+type Guard = cleanup::Pending;
+#[cfg(not(unix))]
+type Guard = ();
 
 /// Writes `contents` to a temporary file beside `path`'s final target (or notes a stream).
 fn stage(path: &Path, contents: &[u8]) -> Result<Staged> {
@@ -331,13 +341,19 @@ fn stage(path: &Path, contents: &[u8]) -> Result<Staged> {
         )));
     }
     let tmp = temporary_beside(&target);
+    remove_stale_temporaries(tmp.parent().unwrap_or(Path::new(".")));
+    // Registered before it exists, so that a signal at any moment of the write removes it.
+    #[cfg(unix)]
+    let guard = cleanup::Pending::new(&tmp);
+    #[cfg(not(unix))]
+    let guard = ();
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(contents)?;
         f.sync_all()
     })();
     match result {
-        Ok(()) => Ok(Staged::File(target, tmp)),
+        Ok(()) => Ok(Staged::File(target, tmp, guard)),
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
             Err(io(path)(e))
@@ -357,6 +373,43 @@ fn temporary_beside(target: &Path) -> std::path::PathBuf {
         std::process::id(),
         SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
     ))
+}
+
+/// Removes, in `dir`, the temporary files `.fmf-PID-N.tmp` that [`write_atomic`] left there in
+/// a process that was killed (SIGKILL, a power loss) and no longer runs; a live process's, or
+/// any other file, is left alone. Failures are ignored: this is tidying, not the write.
+pub fn remove_stale_temporaries(dir: &Path) {
+    #[cfg(unix)]
+    {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let Some(pid) = name.to_str().and_then(temporary_pid) else {
+                continue;
+            };
+            // SAFETY: signal 0 only asks whether the process exists.
+            let gone = pid != std::process::id()
+                && unsafe { libc::kill(pid as libc::pid_t, 0) } == -1
+                && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
+            if gone && e.file_type().is_ok_and(|t| t.is_file()) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
+}
+
+/// The PID in a temporary's name `.fmf-PID-N.tmp`, or `None` for any other name.
+fn temporary_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix(".fmf-")?.strip_suffix(".tmp")?;
+    let (pid, n) = rest.split_once('-')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    (digits(pid) && digits(n))
+        .then(|| pid.parse().ok())
+        .flatten()
 }
 
 /// Removes the temporary files of [`write_atomic`] when the program is interrupted, then lets
@@ -449,6 +502,13 @@ mod cleanup {
 /// device, or a file name in an existing folder where a file can be created (tried with a
 /// temporary file, removed at once).
 fn writable(o: &str, p: &Path) -> Result<()> {
+    let text = p.as_os_str().to_string_lossy();
+    if text.ends_with('/') || text.ends_with(std::path::MAIN_SEPARATOR) || p.file_name().is_none() {
+        return Err(Error::Output(format!(
+            "{o} {}: names a folder; give a file name",
+            p.display()
+        )));
+    }
     match std::fs::metadata(p) {
         Ok(m) if m.is_dir() => {
             return Err(Error::Output(format!(
@@ -465,8 +525,13 @@ fn writable(o: &str, p: &Path) -> Result<()> {
         _ => Path::new("."),
     };
     if !dir.is_dir() {
+        let why = if dir.exists() {
+            "is a file, not a folder"
+        } else {
+            "does not exist; create it first"
+        };
         return Err(Error::Output(format!(
-            "{o} {}: the folder {} does not exist; create it first",
+            "{o} {}: {} {why}",
             p.display(),
             dir.display()
         )));
@@ -485,23 +550,78 @@ fn writable(o: &str, p: &Path) -> Result<()> {
     }
 }
 
-/// Refuses, before any work: an output whose folder is missing or not writable, two outputs of
-/// one command on the same file, and a database file whose extension (`.csv`, `.json`) says
-/// another format than `format`: the format is always `format`'s, and a file named for the
-/// other one would be read wrongly by the next tool. `outputs` are (name, path) pairs, named
-/// as the caller's user knows them; with `format` (a database command's), the first is the
-/// database file.
-pub fn check_outputs(outputs: &[(&str, Option<&Path>)], format: Option<&str>) -> Result<()> {
+/// Do `a` and `b` name one file: the same path, or (both existing) the same inode, through
+/// links and hard links alike?
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    let key = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    if key(a) == key(b) {
+        return true;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
+/// The extensions fmfray reads or writes: an output named with one of them must be of that
+/// kind (`--out db.png` for a CSV database is refused; an unknown extension is the user's).
+const KNOWN_EXTENSIONS: [&str; 10] = [
+    "csv", "json", "png", "svg", "vtu", "vtk", "obj", "stl", "toml", "mat",
+];
+
+/// Refuses `path` (output `o`) when its extension is one fmfray knows and not in `allowed`
+/// (`what` says what the file holds, for the message).
+pub fn check_extension(o: &str, path: &Path, allowed: &[&str], what: &str) -> Result<()> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some(e) if KNOWN_EXTENSIONS.contains(&e) && !allowed.contains(&e) => {
+            Err(Error::Output(format!(
+                "{o} {} names a .{e} file, but it gets {what}: name it .{}",
+                path.display(),
+                allowed.join(" or .")
+            )))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Refuses, before any work: an output that names one of the command's `inputs` (the same
+/// file, through links too: writing it would destroy the input), an output whose folder is
+/// missing or not writable or that names a folder, two outputs of one command on the same
+/// file, and a database file whose extension (`.csv`, `.json`, or another kind's such as
+/// `.png`) says another format than `format`: the format is always `format`'s, and a file
+/// named for another kind would be read wrongly by the next tool. `outputs` are (name, path)
+/// pairs, named as the caller's user knows them; with `format` (a database command's), the
+/// first is the database file.
+pub fn check_outputs(
+    outputs: &[(&str, Option<&Path>)],
+    format: Option<&str>,
+    inputs: &[&Path],
+) -> Result<()> {
     let given: Vec<(&str, &Path)> = outputs
         .iter()
         .filter_map(|&(o, p)| p.map(|p| (o, p)))
         .collect();
-    let key = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    for &(o, p) in &given {
+        let is_stream = std::fs::metadata(p).is_ok_and(|m| !m.is_file() && !m.is_dir());
+        if let Some(input) = inputs.iter().find(|i| !is_stream && same_file(p, i)) {
+            return Err(Error::Output(format!(
+                "{o} {} is the input {}: writing there would destroy it; name another file",
+                p.display(),
+                input.display()
+            )));
+        }
+    }
     for (i, &(o1, p1)) in given.iter().enumerate() {
         for &(o2, p2) in &given[..i] {
-            let same = key(p1) == key(p2)
-                || matches!((std::fs::canonicalize(p1), std::fs::canonicalize(p2)), (Ok(a), Ok(b)) if a == b);
-            if same && std::fs::metadata(p1).map_or(true, |m| m.is_file()) {
+            if same_file(p1, p2) && std::fs::metadata(p1).map_or(true, |m| m.is_file()) {
                 return Err(Error::Output(format!(
                     "{o2} and {o1} both name {}: give each output its own file",
                     p1.display()
@@ -525,6 +645,7 @@ pub fn check_outputs(outputs: &[(&str, Option<&Path>)], format: Option<&str>) ->
                 )));
             }
         }
+        check_extension(o, out, &[fmt], &format!("the {fmt} database"))?;
     }
     Ok(())
 }
