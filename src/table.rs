@@ -101,7 +101,8 @@ impl Axis {
                 "{} = {}° is outside the table ({}° … {}°): extend the database's grid (the table \
                  does not extrapolate)",
                 self.name.trim_end_matches("_deg"),
-                x.to_degrees(),
+                // As given: 30°, not the 29.999999999999996° its radians give back.
+                (x.to_degrees() * 1e9).round() / 1e9,
                 self.knots_deg[0],
                 self.knots_deg[n - 1]
             )));

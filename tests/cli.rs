@@ -2291,7 +2291,7 @@ fn work_is_bounded_up_front() {
             "--a-y",
             "1",
         ],
-        &["integration steps", "bound 2e9"],
+        &["integration steps", "bound 2e7"],
     );
     let d = tempfile::tempdir().unwrap();
     let folder = d.path().join("case.toml");
@@ -2856,7 +2856,7 @@ fn srp_command_writes_the_sweeps_columns_at_the_suns_pressure() {
             vec!["specular and diffuse"],
         ),
         (vec!["--diffuse", "1.5"], vec!["invalid --diffuse = 1.5"]),
-        (vec!["--solar-flux=-1"], vec!["--solar-flux", "positive"]),
+        (vec!["--solar-flux=-1"], vec!["--solar-flux", "0 < Φ ≤ 1e5"]),
         (
             vec!["--sun-alpha", "0,10", "--panel-out", "x.vtk"],
             vec!["--panel-out", "a single attitude"],

@@ -1,5 +1,6 @@
 //! Fuzz targets, one per loader (OBJ, binary STL, ASCII STL, TOML case files, database CSV for
-//! `plot`), run by proptest for a bounded number of cases in every `cargo test` (CI included):
+//! `plot` and for `table build`, table JSON, and the shard parts `merge` reads, CSV and JSON),
+//! run by proptest for a bounded number of cases in every `cargo test` (CI included):
 //! inputs are valid seeds mutated at random (bytes flipped, inserted, deleted, lines repeated,
 //! truncated, numbers swapped for extreme ones). Every input must give `Ok` with a mesh that
 //! holds its invariants, or an `Err` naming the file — never a panic. `PROPTEST_CASES=N` runs
@@ -206,4 +207,125 @@ proptest! {
             prop_assert!(e.to_string().contains("db.csv"), "{}", e);
         }
     }
+
+    #[test]
+    fn table_build_from_database_csv(edits in prop::collection::vec(edit(), 1..6)) {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("db.csv");
+        std::fs::write(&p, apply(&seeds().database, &edits)).unwrap();
+        match fmfray::jobs::table::build(&p) {
+            Ok(t) => check_table(&t),
+            Err(e) => prop_assert!(e.to_string().contains("db.csv"), "{}", e),
+        }
+    }
+
+    #[test]
+    fn table_json_loader(edits in prop::collection::vec(edit(), 1..6)) {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.json");
+        std::fs::write(&p, apply(&seeds().table, &edits)).unwrap();
+        match fmfray::jobs::table::load(&p) {
+            Ok(t) => check_table(&t),
+            Err(e) => prop_assert!(e.to_string().contains("t.json"), "{}", e),
+        }
+    }
+
+    #[test]
+    fn merge_of_shard_parts(edits in prop::collection::vec(edit(), 1..6), json in any::<bool>(), which in 0usize..2) {
+        let s = seeds();
+        let parts = if json { &s.parts_json } else { &s.parts_csv };
+        let mut texts: Vec<(String, String)> = parts
+            .iter()
+            .enumerate()
+            .map(|(k, t)| (format!("part{k}"), t.clone()))
+            .collect();
+        texts[which].1 = String::from_utf8_lossy(&apply(texts[which].1.as_bytes(), &edits)).into_owned();
+        match fmfray::cli::merge_output(&texts) {
+            Ok(m) => {
+                // A merge that succeeds writes its whole database, in either format.
+                prop_assert!(m.csv().lines().count() >= 2);
+                prop_assert!(m.json().is_ok());
+            }
+            // Every refusal names a part (or the set of them: "the parts …").
+            Err(e) => {
+                let m = e.to_string();
+                prop_assert!(m.len() < 4000 && (m.contains("part0") || m.contains("part1") || m.contains("parts")), "{}", m);
+            }
+        }
+    }
+}
+
+/// A table that loads answers inside its grid with finite numbers, or an error; never a panic.
+fn check_table(t: &fmfray::table::AeroTable) {
+    let x: Vec<f64> = t
+        .axes
+        .iter()
+        .map(|a| 0.5 * (a.knots[0] + a.knots[a.knots.len() - 1]))
+        .collect();
+    if let Ok(v) = t.eval(&x) {
+        assert_eq!(v.gradient.len(), x.len());
+    }
+}
+
+/// The valid seeds made once by the binary: a small sweep database, its table, and the two
+/// parts of a sharded sweep as CSV and as JSON.
+struct Seeds {
+    database: Vec<u8>,
+    table: Vec<u8>,
+    parts_csv: Vec<String>,
+    parts_json: Vec<String>,
+}
+
+fn seeds() -> &'static Seeds {
+    static S: std::sync::OnceLock<Seeds> = std::sync::OnceLock::new();
+    S.get_or_init(|| {
+        let d = tempfile::tempdir().unwrap();
+        let run = |args: &[&str]| {
+            let o = std::process::Command::new(env!("CARGO_BIN_EXE_fmfray"))
+                .args(args)
+                .current_dir(d.path())
+                .env("NODEVICE_SELECT", "1")
+                .output()
+                .unwrap();
+            assert!(
+                o.status.success(),
+                "{args:?}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        };
+        let mesh = root().join("meshes/cube.obj");
+        let mesh = mesh.to_str().unwrap();
+        let grid = ["--alpha=-20:20:10", "--beta=-10:10:10", "--backend", "cpu"];
+        let sweep = |extra: &[&str]| {
+            let mut a = vec!["-q", "sweep", mesh];
+            a.extend(grid);
+            a.extend(extra);
+            run(&a);
+        };
+        sweep(&["--out", "db.csv"]);
+        run(&["-q", "table", "build", "db.csv", "--out", "t.json"]);
+        let mut parts_csv = Vec::new();
+        let mut parts_json = Vec::new();
+        for k in ["1/2", "2/2"] {
+            let name = k.replace('/', "_");
+            sweep(&["--shard", k, "--out", &format!("{name}.csv")]);
+            sweep(&[
+                "--shard",
+                k,
+                "--format",
+                "json",
+                "--out",
+                &format!("{name}.json"),
+            ]);
+            parts_csv.push(std::fs::read_to_string(d.path().join(format!("{name}.csv"))).unwrap());
+            parts_json
+                .push(std::fs::read_to_string(d.path().join(format!("{name}.json"))).unwrap());
+        }
+        Seeds {
+            database: std::fs::read(d.path().join("db.csv")).unwrap(),
+            table: std::fs::read(d.path().join("t.json")).unwrap(),
+            parts_csv,
+            parts_json,
+        }
+    })
 }

@@ -282,8 +282,10 @@ fn a_binary_stl_whose_header_starts_with_solid_is_binary() {
     );
 }
 
+/// Duplicated faces are refused, naming the first pair's lines and the flag, as zero-area faces
+/// are (issue 29: kept, two copies of every face were twice the drag), and dropped on request.
 #[test]
-fn duplicated_faces_are_reported_and_dropped_on_request() {
+fn duplicated_faces_are_refused_and_dropped_on_request() {
     let d = tempfile::tempdir().unwrap();
     let cube =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/cube.obj"))
@@ -294,13 +296,10 @@ fn duplicated_faces_are_reported_and_dropped_on_request() {
         .map(|l| format!("{l}\n"))
         .collect();
     let twice = write(d.path(), "twice.obj", format!("{cube}{faces}").as_bytes());
-    let (_, r) = load(&twice, &LoadOptions::default()).unwrap();
-    assert_eq!(r.triangles, 24);
-    assert!(
-        (r.total_area_m2 - 12.0).abs() < 1e-12,
-        "kept: area counted twice"
-    );
-    let w = r.warnings.join("\n");
+    let w = load(&twice, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(w.contains("twice.obj"), "{w}");
     assert!(
         w.contains("12 duplicated face(s)") && w.contains("`drop_duplicates`"),
         "{w}"
@@ -326,12 +325,12 @@ fn duplicated_faces_are_reported_and_dropped_on_request() {
         .any(|w| w.starts_with("dropped 12 duplicated face(s)")));
     // A rotated copy (same winding) is a duplicate; the reversed face of a two-sided sheet is not.
     let sheet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 3 2 1\nf 2 3 1\n";
-    let (_, r) = load(
+    let w = load(
         &write(d.path(), "sheet.obj", sheet.as_bytes()),
         &LoadOptions::default(),
     )
-    .unwrap();
-    let w = r.warnings.join("\n");
+    .unwrap_err()
+    .to_string();
     assert!(
         w.contains("1 duplicated face(s)")
             && w.contains("triangle 2 (line 6), a copy of triangle 0 (line 4)"),

@@ -201,7 +201,7 @@ fn shipped(name: &str) -> Panels {
 /// same distance differently: at most 1e-4 of the rays.
 #[test]
 fn twin_closest_hits_match_parry() {
-    use parry3d::query::{Ray, RayCast};
+    use parry3d::query::RayCast;
     for name in [
         "box_wing.obj",
         "cubesat_3u_panels.obj",
@@ -216,15 +216,15 @@ fn twin_closest_hits_match_parry() {
             panels.panels.len(),
             "{name}: no stacked copies"
         );
-        let (parry, _) = fmfray::shadow::raycast::body_bvh(&panels, &co).unwrap();
+        let parry = fmfray::shadow::raycast::BodyBvh::build(&panels, &co).unwrap();
         let hits = TwinRays::new(bvh.clone()).cast(&rays).unwrap();
         let size = (bvh.bounds[1] - bvh.bounds[0]).length() as f32;
         let mut differ = 0;
         let mut hit_count = 0;
         for (q, h) in rays.iter().zip(&hits) {
-            let org = (DVec3::from_array(q.org.map(f64::from)) + bvh.origin).as_vec3();
-            let ray = Ray::new(org, glam::Vec3::from_array(q.dir));
-            let p = parry.cast_local_ray(&ray, q.t_max, false);
+            let org = DVec3::from_array(q.org.map(f64::from)) + bvh.origin;
+            let ray = parry.ray(org, DVec3::from_array(q.dir.map(f64::from)));
+            let p = parry.mesh.cast_local_ray(&ray, q.t_max, false);
             let ours = (h.tri != u32::MAX).then(|| (bvh.tris[h.tri as usize].panel, h.t));
             if q.any != 0 {
                 // Any-hit: only whether something is hit must agree.

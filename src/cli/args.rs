@@ -508,11 +508,7 @@ impl std::str::FromStr for Altitudes {
         if text.contains([',', ':']) {
             return crate::database::parse_range("--altitude-km", text)
                 .map(Altitudes)
-                .map_err(|e| {
-                    e.to_string()
-                        .replace("numbers in degrees", "numbers in km")
-                        .replace("-30:30:5", "150:600:50")
-                });
+                .map_err(|e| e.to_string().replace("-30:30:5", "150:600:50 km"));
         }
         text.trim()
             .parse::<f64>()
@@ -1027,19 +1023,19 @@ pub struct MeshGenArgs {
     /// OBJ on stdout without it.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Output folder for `all`.
-    #[arg(long, default_value = "meshes")]
-    pub dir: PathBuf,
-    /// Icosphere subdivision level (20·4^level triangles).
-    #[arg(long, default_value_t = 3)]
-    pub level: u32,
-    /// Segments around (cylinder, cone).
-    #[arg(long, default_value_t = 128)]
-    pub segments: usize,
-    /// Cylinder length / diameter (diameter 1 m).
-    #[arg(long, default_value_t = 5.0)]
-    pub length_over_diameter: f64,
-    /// Cone half-angle [deg] (base radius 0.5 m).
-    #[arg(long, default_value_t = 18.5)]
-    pub half_angle: f64,
+    /// Output folder for `all` [default: meshes]; `all` only.
+    #[arg(long)]
+    pub dir: Option<PathBuf>,
+    /// Icosphere subdivision level (20·4^level triangles) [default: 3]; icosphere only.
+    #[arg(long)]
+    pub level: Option<u32>,
+    /// Segments around [default: 128]; cylinder and cone only.
+    #[arg(long)]
+    pub segments: Option<usize>,
+    /// Cylinder length / diameter (diameter 1 m) [default: 5]; cylinder only.
+    #[arg(long)]
+    pub length_over_diameter: Option<f64>,
+    /// Cone half-angle [deg] (base radius 0.5 m) [default: 18.5]; cone only.
+    #[arg(long)]
+    pub half_angle: Option<f64>,
 }

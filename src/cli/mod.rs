@@ -26,7 +26,7 @@ pub fn run(cli: Cli) -> Result<()> {
 
 fn dispatch(cli: Cli) -> Result<()> {
     // `-q/--quiet` is global: every command takes it. Commands whose stderr holds only results,
-    // warnings and errors (info, env, plot, bench-shadow, stability, dumping) have
+    // warnings and errors (info, env, plot, bench-shadow, stability, table eval) have
     // nothing for it to silence.
     let quiet = cli.quiet;
     match cli.command {
@@ -69,7 +69,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         Command::Plot(a) => visual::plot(a),
         Command::Merge(a) => merge(a),
         Command::Table(t) => match t {
-            args::TableCommand::Build(a) => table_build(a),
+            args::TableCommand::Build(a) => table_build(a, quiet),
             args::TableCommand::Eval(a) => table_eval(a),
         },
         Command::Perigee(mut a) => {
@@ -282,10 +282,14 @@ fn per_part(flag: &str) -> Error {
     )
 }
 
-fn table_build(a: args::TableBuildArgs) -> Result<()> {
-    crate::output::check_outputs(&[("--out", Some(&a.out))], Some("json"), &[&a.database])?;
+fn table_build(a: args::TableBuildArgs, quiet: bool) -> Result<()> {
+    crate::output::check_outputs(&[("--out", Some(&a.out))], None, &[&a.database])?;
+    crate::output::check_extension("--out", &a.out, &["json"], "the table (JSON)")?;
     let t = crate::jobs::table::build(&a.database)?;
     write_atomic(&a.out, t.to_json()?.as_bytes())?;
+    if quiet {
+        return Ok(());
+    }
     eprintln!(
         "table: {} over {} written to {}",
         t.values.len(),
@@ -444,13 +448,32 @@ fn bench_shadow(a: args::BenchShadowArgs) -> Result<()> {
 }
 
 fn mesh_gen(a: MeshGenArgs) -> Result<()> {
+    let sizes = generate::Sizes {
+        level: a.level,
+        segments: a.segments,
+        length_over_diameter: a.length_over_diameter,
+        half_angle_deg: a.half_angle,
+    };
     if a.kind == "all" {
-        std::fs::create_dir_all(&a.dir).map_err(|source| Error::Io {
-            path: a.dir.clone(),
+        if let Some(out) = &a.out {
+            return Err(Error::parameter(
+                "--out",
+                out.display(),
+                "no file with `all`, which writes every shipped mesh into --dir",
+            ));
+        }
+        if sizes != generate::Sizes::default() {
+            return Err(Error::Input(
+                "fmfray mesh all writes the shipped meshes as shipped: --level, --segments, --length-over-diameter and --half-angle size one generated mesh (give its KIND)".into(),
+            ));
+        }
+        let dir = a.dir.unwrap_or_else(|| "meshes".into());
+        std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+            path: dir.clone(),
             source,
         })?;
         for s in generate::shipped()? {
-            let path = a.dir.join(s.file);
+            let path = dir.join(s.file);
             write_atomic(
                 &path,
                 generate::to_obj(&s.mesh, &format!("{}: {}", s.file, s.description)).as_bytes(),
@@ -465,19 +488,18 @@ fn mesh_gen(a: MeshGenArgs) -> Result<()> {
         }
         return Ok(());
     }
-    let mesh = generate::of_kind(
-        &a.kind,
-        &generate::Sizes {
-            level: a.level,
-            segments: a.segments,
-            length_over_diameter: a.length_over_diameter,
-            half_angle_deg: a.half_angle,
-        },
-    )
-    // `kind` is the positional KIND here.
-    .map_err(|e| {
-        flags::rename(e.renamed(|n| if n == "kind" { "KIND".into() } else { n.into() }))
-    })?;
+    if let Some(dir) = &a.dir {
+        return Err(Error::parameter(
+            "--dir",
+            dir.display(),
+            "no folder for one mesh: --dir is for `all`; name the file with --out",
+        ));
+    }
+    let mesh = generate::of_kind(&a.kind, &sizes)
+        // `kind` is the positional KIND here.
+        .map_err(|e| {
+            flags::rename(e.renamed(|n| if n == "kind" { "KIND".into() } else { n.into() }))
+        })?;
     let comment = format!("fmfray mesh {}", a.kind);
     match a.out.as_deref() {
         Some(p) if has_extension(p, "stl") => write_atomic(p, &generate::to_stl(&mesh, &comment)),

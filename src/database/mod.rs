@@ -30,7 +30,7 @@ pub fn parse_range(name: &str, text: &str) -> Result<Vec<f64>> {
         let v: f64 = s
             .trim()
             .parse()
-            .map_err(|_| bad("numbers in degrees: a:b:step or a,b,c"))?;
+            .map_err(|_| bad("numbers: start:end:step or a,b,c"))?;
         if v.is_finite() {
             Ok(v)
         } else {
@@ -50,8 +50,11 @@ pub fn parse_range(name: &str, text: &str) -> Result<Vec<f64>> {
             return Err(bad("start ≤ end in start:end:step"));
         }
         let n = ((b - a) / step + 1e-9).floor();
-        if n > 1e6 {
-            return Err(bad("at most a million angles"));
+        if n >= 1e6 {
+            return Err(bad(&format!(
+                "at most a million values ({:.3e} asked: a larger step)",
+                n + 1.0
+            )));
         }
         (0..=n as usize).map(|i| a + step * i as f64).collect()
     } else {

@@ -271,6 +271,36 @@ impl Atmosphere {
         {
             return Err(Error::parameter(name, v, "a finite number"));
         }
+        if !(self.surface_mass > 0.0) {
+            return Err(Error::parameter(
+                "surface_mass",
+                self.surface_mass,
+                "a surface molar mass > 0 g/mol",
+            ));
+        }
+        if !(2.4..=3.6).contains(&self.ks) {
+            return Err(Error::parameter(
+                "ks",
+                self.ks,
+                "Goodman's K_s in [2.4, 3.6] (ADBSat's bounds)",
+            ));
+        }
+        let d = Self::default();
+        if self.accommodation_model == AccommodationModel::Constant {
+            // Goodman's inputs shape nothing under a constant accommodation: refused, not ignored.
+            for (name, v, default) in [
+                ("surface_mass", self.surface_mass, d.surface_mass),
+                ("ks", self.ks, d.ks),
+            ] {
+                if v != default {
+                    return Err(Error::parameter(
+                        name,
+                        v,
+                        "`accommodation_model` goodman or sesam as well (it is Goodman's input; the constant model takes `accommodation`)",
+                    ));
+                }
+            }
+        }
         if self.activity.is_some() && (self.f107, self.f107a, self.ap) != (None, None, None) {
             return Err(Error::parameter(
                 "activity",

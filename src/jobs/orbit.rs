@@ -335,8 +335,12 @@ impl OrbitOutput {
         let mut head = vec!["u_deg", "t_s", "lat_deg", "lon_deg", "sunlit"];
         let thetas: Vec<String> = (1..=self.arrays).map(|k| format!("theta{k}_deg")).collect();
         head.extend(thetas.iter().map(String::as_str));
+        // The first tracked array's Sun incidence: no column without one.
+        let tracked = self.arrays > 0;
+        if tracked {
+            head.push("incidence_deg");
+        }
         head.extend([
-            "incidence_deg",
             "alpha_deg",
             "beta_deg",
             "q_pa",
@@ -359,7 +363,10 @@ impl OrbitOutput {
                 f64::from(u8::from(p.sunlit)),
             ];
             v.extend(&p.theta_deg);
-            v.extend([p.incidence_deg, p.alpha_deg, p.beta_deg, p.q_pa]);
+            if tracked {
+                v.push(p.incidence_deg.unwrap_or(f64::NAN));
+            }
+            v.extend([p.alpha_deg, p.beta_deg, p.q_pa]);
             v.extend(p.torque_nm);
             v.extend(p.momentum_nms);
             v.extend([p.drag_n, p.drag_feathered_n]);

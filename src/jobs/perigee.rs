@@ -163,6 +163,79 @@ pub struct PerigeeSpec {
 }
 
 impl PerigeeSpec {
+    /// Refuses an input that shapes nothing in this pass (the pyramid's elevation with
+    /// orthogonal wheels, a free array's inputs with fixed arrays), and checks the numbers of
+    /// those that do, so that none is accepted and ignored.
+    fn check_applies(&self) -> Result<()> {
+        let d = Self::new("", Vec::new());
+        if self.wheels == WheelLayout::Orthogonal
+            && self.pyramid_deg.to_bits() != d.pyramid_deg.to_bits()
+        {
+            return Err(Error::parameter(
+                "pyramid_deg",
+                self.pyramid_deg,
+                "`wheels` pyramid as well (the pyramid's elevation; orthogonal wheels have none)",
+            ));
+        }
+        if self.wheels == WheelLayout::Pyramid
+            && !(self.pyramid_deg > 0.0 && self.pyramid_deg < 90.0)
+        {
+            return Err(Error::parameter(
+                "pyramid_deg",
+                self.pyramid_deg,
+                "the wheels' elevation from the x–y plane, 0 < deg < 90",
+            ));
+        }
+        match self.array {
+            ArrayMode::Fixed => {
+                let free_only = [
+                    (
+                        "array_range",
+                        self.array_range.is_some(),
+                        format!("{:?}", self.array_range),
+                    ),
+                    (
+                        "array_axis",
+                        self.array_axis.is_some(),
+                        format!("{:?}", self.array_axis.map(|v| v.to_array())),
+                    ),
+                    (
+                        "sun_face",
+                        self.sun_face.is_some(),
+                        format!("{:?}", self.sun_face.map(|v| v.to_array())),
+                    ),
+                    (
+                        "array_rate",
+                        self.array_rate.to_bits() != d.array_rate.to_bits(),
+                        self.array_rate.to_string(),
+                    ),
+                    (
+                        "sun_max_deg",
+                        self.sun_max_deg.to_bits() != d.sun_max_deg.to_bits(),
+                        self.sun_max_deg.to_string(),
+                    ),
+                ];
+                if let Some((name, _, v)) = free_only.iter().find(|f| f.1) {
+                    return Err(Error::parameter(
+                        name,
+                        v,
+                        "`array` free as well (a fixed array has no range, axis, face, rate or Sun limit)",
+                    ));
+                }
+            }
+            ArrayMode::Free => {
+                if !(self.array_rate.is_finite() && self.array_rate > 0.0) {
+                    return Err(Error::parameter(
+                        "array_rate",
+                        self.array_rate,
+                        "the arrays' largest rate in deg/s, > 0",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// A pass of the table `database` for a body of `inertia` with the command line's defaults:
     /// a 250 km × GEO transfer at 27°, three orthogonal wheels of 50 N·m·s and 0.2 N·m, the
     /// final momentum as cost, fixed arrays at 0°, 50 intervals of 8 points.
@@ -242,6 +315,7 @@ impl PerigeeJob {
     /// Checks `spec`, reads the table and sets the pass up.
     pub fn new(spec: PerigeeSpec) -> Result<Self> {
         let s = &spec;
+        s.check_applies()?;
         let table = super::table::load_table(&s.database)?;
         let orbit = EllipticOrbit::from_altitudes(
             s.perigee_km * 1e3,

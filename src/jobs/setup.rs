@@ -244,6 +244,34 @@ impl FlowInputs {
         accommodation: Option<f64>,
     ) -> Result<FlowSetup> {
         let species = self.gas;
+        // What the atmosphere sets is refused from the inputs, not silently replaced.
+        let d = Self::default();
+        if stream.is_some() {
+            let given = match self.stream {
+                StreamInput::SpeedRatio(s) => Some(("speed_ratio", s.to_string())),
+                StreamInput::Velocity { speed, .. } => Some(("velocity", speed.to_string())),
+                StreamInput::Default if self.t_inf.to_bits() != d.t_inf.to_bits() => {
+                    Some(("t_inf", self.t_inf.to_string()))
+                }
+                StreamInput::Default => None,
+            };
+            if let Some((name, v)) = given {
+                return Err(Error::parameter(
+                    name,
+                    v,
+                    "no value with `altitude_km`: NRLMSISE-00 gives the speed, T∞ and the gas there (drop it, or drop `altitude_km`)",
+                ));
+            }
+        }
+        if accommodation.is_some()
+            && self.surface.accommodation.to_bits() != d.surface.accommodation.to_bits()
+        {
+            return Err(Error::parameter(
+                "accommodation",
+                self.surface.accommodation,
+                "no value with `accommodation_model` goodman or sesam, which sets α_E (per material: `materials`)",
+            ));
+        }
         let (stream, speed_ratio_source) = match stream {
             Some(given) => given,
             None => match self.stream {

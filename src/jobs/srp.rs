@@ -102,12 +102,26 @@ impl<'m> SrpJob<'m> {
                 "a single attitude (one `sun_alpha` and one `sun_beta` value)",
             ));
         }
-        for (name, v) in [
-            ("solar_flux", spec.solar_flux),
-            ("distance_au", spec.distance_au),
+        // The Sun seen from 0.01 AU (two solar radii) to 100 AU, and a star up to ~70 times as
+        // bright: the pressure stays below 3.3 Pa, so every load is finite.
+        for (name, v, lo, hi, what) in [
+            (
+                "solar_flux",
+                spec.solar_flux,
+                0.0,
+                1e5,
+                "an irradiance at 1 AU in W/m², 0 < Φ ≤ 1e5 (the Sun: 1361)",
+            ),
+            (
+                "distance_au",
+                spec.distance_au,
+                0.01,
+                100.0,
+                "a distance from the Sun in AU, 0.01 to 100",
+            ),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::parameter(name, v, "a positive number"));
+            if !(v.is_finite() && v > lo && v <= hi) || (name == "distance_au" && v < lo) {
+                return Err(Error::parameter(name, v, what));
             }
         }
         let pressure = crate::srp::pressure(spec.solar_flux, spec.distance_au);

@@ -95,9 +95,12 @@ impl Default for ResponseSettings {
 /// of latitude).
 const ORBIT_SAMPLES: usize = 72;
 
-/// About 10 M RK4 steps a second here: a response that would take more than a few minutes is
-/// refused.
-const MAX_STEPS: f64 = 2e9;
+/// About 3.6 M RK4 steps a second on this project's machine (1.9e8 took 53 s): a response of
+/// more than 2e7 steps (about 6 s) is refused.
+const MAX_STEPS: f64 = 2e7;
+
+/// The largest growth `ln(|x|/|x0|)` a response may reach (e^600 ≈ 1e260, near f64's range).
+const MAX_GROWTH: f64 = 600.0;
 
 impl ResponseSettings {
     /// The ranges of every field.
@@ -161,23 +164,48 @@ impl ResponseSettings {
         })
     }
 
-    /// Refuses a response of `sys` that would take minutes.
+    /// Refuses a response of `sys` that would take minutes, or that grows past what f64 holds
+    /// (by more than e^600, over the run or over the one orbit of the Floquet multipliers).
     fn check_work(&self, sys: &Linear) -> Result<()> {
+        let rate = sys.growth_bound();
+        let per_orbit = 2.0 * std::f64::consts::PI * rate;
+        if per_orbit > MAX_GROWTH {
+            return Err(Error::parameter(
+                "a_p/a_y",
+                format!("{}/{}", sys.a_p, sys.a_y),
+                &format!(
+                    "a stiffness whose motion grows less than e^{MAX_GROWTH} per orbit (this one: up to e^{per_orbit:.0}, a body that tumbles at once): |a| up to about {:.0e} when negative",
+                    (MAX_GROWTH / (2.0 * std::f64::consts::PI)).powi(2)
+                ),
+            ));
+        }
+        if per_orbit * self.orbits > MAX_GROWTH {
+            return Err(Error::parameter(
+                "orbits",
+                self.orbits,
+                &format!(
+                    "at most {:.3} orbits: the motion grows by up to e^{per_orbit:.1} per orbit (unstable), past e^{MAX_GROWTH} over {} orbits, where no linear response means anything; the Floquet multipliers give the growth per orbit",
+                    MAX_GROWTH / per_orbit,
+                    self.orbits
+                ),
+            ));
+        }
         let work = sys.work_estimate(self.orbits, self.samples_per_orbit);
         if work > MAX_STEPS {
             return Err(Error::parameter(
                 "orbits",
                 self.orbits,
                 &format!(
-                    "fewer orbits: this stiffness needs about {work:.1e} integration steps (bound {MAX_STEPS:.0e}, minutes); the linear response of so stiff a system is a fast oscillation whose envelope the Floquet multipliers already give"
+                    "fewer orbits: this stiffness needs about {work:.1e} integration steps (bound {MAX_STEPS:.0e}, about 6 s); the linear response of so stiff a system is a fast oscillation whose envelope the Floquet multipliers already give"
                 ),
             ));
         }
         Ok(())
     }
 
-    /// Integrates `sys` from the initial state (its work checked by [`Self::check_work`]).
-    fn integrate(&self, sys: &Linear) -> ResponseOutput {
+    /// Integrates `sys` from the initial state (its work checked by [`Self::check_work`]); an
+    /// error when the motion outgrew f64 (a gyroscopic instability over many orbits).
+    fn integrate(&self, sys: &Linear) -> Result<ResponseOutput> {
         let (x0, r0) = (self.initial_deg, self.initial_rates);
         // d/dτ with τ = n t: a rate of r deg per orbit is r·(π/180)/(2π) rad per unit τ.
         let per_tau = |r: f64| r.to_radians() / (2.0 * std::f64::consts::PI);
@@ -193,15 +221,26 @@ impl ResponseSettings {
             self.orbits,
             self.samples_per_orbit,
         );
+        let rows = (self.orbits * self.samples_per_orbit as f64).round() as usize + 1;
+        if path.len() < rows {
+            let at = path.last().map_or(0.0, |p| p.0) / (2.0 * std::f64::consts::PI);
+            return Err(Error::parameter(
+                "orbits",
+                self.orbits,
+                &format!(
+                    "at most {at:.2} orbits: the motion grows past 1e150 times its start there (unstable); the Floquet multipliers give the growth per orbit"
+                ),
+            ));
+        }
         let (pitch, roll_yaw) = (sys.pitch_floquet(), sys.roll_yaw_floquet());
-        ResponseOutput {
+        Ok(ResponseOutput {
             path,
             pitch_max_abs: spectral_radius(&pitch),
             roll_yaw_max_abs: spectral_radius(&roll_yaw),
             pitch,
             roll_yaw,
             modulation: sys.modulation.clone(),
-        }
+        })
     }
 }
 
@@ -390,7 +429,7 @@ impl ResponseJob {
     /// # Ok::<(), fmfray::Error>(())
     /// ```
     pub fn run(&self) -> Result<ResponseOutput> {
-        Ok(self.settings.integrate(&self.sys))
+        self.settings.integrate(&self.sys)
     }
 }
 
@@ -514,7 +553,7 @@ impl<'m> StabilityJob<'m> {
                     modulation: m.clone(),
                 };
                 r.check_work(&sys)?;
-                Some(r.integrate(&sys))
+                Some(r.integrate(&sys)?)
             }
             _ => None,
         };

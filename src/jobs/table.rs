@@ -10,13 +10,25 @@ use std::path::Path;
 /// `NAME_deg`; the rows must fill the grid).
 pub fn build(database: &Path) -> Result<AeroTable> {
     let text = crate::input::read_text(database, "database CSV", 4 << 30)?;
-    AeroTable::from_database(&text, &database.display().to_string())
+    let name = database.display().to_string();
+    AeroTable::from_database(&text, &name).map_err(|e| naming(e, &name))
 }
 
 /// Reads a table written by [`build`] (`AeroTable::to_json`).
 pub fn load(path: &Path) -> Result<AeroTable> {
     let text = crate::input::read_text(path, "table (JSON)", 1 << 30)?;
-    AeroTable::from_json(&text, &path.display().to_string())
+    let name = path.display().to_string();
+    AeroTable::from_json(&text, &name).map_err(|e| naming(e, &name))
+}
+
+/// `e` with the file it is about in front, unless it names it already (every table error
+/// says which file: a perigee pass or a Python session may read several).
+fn naming(e: Error, file: &str) -> Error {
+    if e.to_string().contains(file) {
+        e
+    } else {
+        Error::Input(format!("{file}: {e}"))
+    }
 }
 
 /// A table (`.json`) or a database CSV (any `sweep`/`tpmc` output, built into a table here).
@@ -58,6 +70,28 @@ pub fn eval_csv(
             ))
         }
     };
+    // Each point is a row of ~30 numbers (about 600 bytes): bounded as a sweep's attitudes.
+    let points = alpha.len() as u128 * beta.len() as u128 * hinges.len() as u128;
+    if points > crate::database::MAX_ATTITUDES as u128 {
+        return Err(Error::parameter(
+            "alpha/beta",
+            format!(
+                "{} × {}{} = {points} points",
+                alpha.len(),
+                beta.len(),
+                if hinge.is_some() {
+                    format!(" × {}", hinges.len())
+                } else {
+                    String::new()
+                }
+            ),
+            &format!(
+                "at most {} points per evaluation (about {} GB of CSV): a larger step, or several evaluations",
+                crate::database::MAX_ATTITUDES,
+                crate::database::MAX_ATTITUDES * 600 / 1_000_000_000
+            ),
+        ));
+    }
     let names: Vec<&str> = t.axes.iter().map(|x| x.name.as_str()).collect();
     let mut head: Vec<String> = names.iter().map(|s| s.to_string()).collect();
     head.extend(COLUMNS.iter().map(|c| c.to_string()));

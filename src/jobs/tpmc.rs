@@ -93,6 +93,9 @@ pub struct TpmcJob<'m> {
     setup: DatabaseSetup<'m>,
 }
 
+/// The most attitudes one TPMC run (or shard) takes.
+pub const MAX_TPMC_ATTITUDES: usize = 100_000;
+
 impl<'m> TpmcJob<'m> {
     /// Checks `spec` and sets it up ([`DatabaseSetup::new`], and TPMC's own checks: one gas,
     /// per-panel loads and batch sums of one geometry and altitude); `lent` is a mesh already
@@ -113,6 +116,27 @@ impl<'m> TpmcJob<'m> {
                     ));
                 }
             }
+        }
+        // Each attitude holds its inflow and batch sums (about 10 kB) and costs ~0.3 s of tracing
+        // at the default particles: a million is days and gigabytes. Bounded up front per run
+        // (a shard is its own run).
+        let attitudes = spec.grid.alpha_deg.len() * spec.grid.beta_deg.len();
+        let per_run = attitudes.div_ceil(spec.shard.map_or(1, |s| s.n.max(1)));
+        if per_run > MAX_TPMC_ATTITUDES {
+            return Err(Error::parameter(
+                "alpha/beta",
+                format!(
+                    "{} × {} = {attitudes} attitudes{}",
+                    spec.grid.alpha_deg.len(),
+                    spec.grid.beta_deg.len(),
+                    spec.shard.map_or(String::new(), |s| format!(", {per_run} in shard {s}"))
+                ),
+                &format!(
+                    "at most {MAX_TPMC_ATTITUDES} attitudes per TPMC run (about {:.0} h here at the default particles): a coarser grid, or split it with `shard` K/N over {} runs or more",
+                    MAX_TPMC_ATTITUDES as f64 * 0.3 / 3600.0,
+                    attitudes.div_ceil(MAX_TPMC_ATTITUDES)
+                ),
+            ));
         }
         if spec.atmosphere.species != SpeciesMode::Mean {
             return Err(Error::parameter(

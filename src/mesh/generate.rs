@@ -576,30 +576,61 @@ pub fn shipped() -> Result<Vec<Shipped>> {
     Ok(out)
 }
 
-/// The sizes of the generators that take them ([`of_kind`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The sizes of the generators that take them ([`of_kind`]); `None` is the default shown, and
+/// a size given to a kind that has none is refused.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sizes {
-    /// Icosphere subdivision level (20·4^level triangles).
-    pub level: u32,
+    /// Icosphere subdivision level (20·4^level triangles; default 3).
+    pub level: Option<u32>,
     /// Segments around a cylinder or cone, 3 … 2^20 (a million segments is already 16M
-    /// triangles, 1.5 GB of panels).
-    pub segments: usize,
-    /// Cylinder length over diameter (diameter 1 m), > 0.
-    pub length_over_diameter: f64,
-    /// Cone half-angle \[deg\], in (0, 90) (base radius 0.5 m).
-    pub half_angle_deg: f64,
+    /// triangles, 1.5 GB of panels; default 128).
+    pub segments: Option<usize>,
+    /// Cylinder length over diameter (diameter 1 m), > 0 (default 5).
+    pub length_over_diameter: Option<f64>,
+    /// Cone half-angle \[deg\], in (0, 90) (base radius 0.5 m; default 18.5).
+    pub half_angle_deg: Option<f64>,
 }
 
 /// The generated mesh of `kind` (`fmfray mesh KIND`): flat-plate, cube, cuboid-3u, icosphere,
 /// cylinder, cone, cubesat-3u-panels, box-wing, v-groove.
 pub fn of_kind(kind: &str, sizes: &Sizes) -> Result<Mesh> {
+    let takes: &[&str] = match kind {
+        "icosphere" => &["level"],
+        "cylinder" => &["segments", "length_over_diameter"],
+        "cone" => &["segments", "half_angle"],
+        _ => &[],
+    };
+    for (name, given) in [
+        ("level", sizes.level.map(|v| v.to_string())),
+        ("segments", sizes.segments.map(|v| v.to_string())),
+        (
+            "length_over_diameter",
+            sizes.length_over_diameter.map(|v| v.to_string()),
+        ),
+        ("half_angle", sizes.half_angle_deg.map(|v| v.to_string())),
+    ] {
+        if let Some(v) = given.filter(|_| !takes.contains(&name)) {
+            let which = match name {
+                "level" => "icosphere",
+                "segments" => "cylinder and cone",
+                "length_over_diameter" => "cylinder",
+                _ => "cone",
+            };
+            return Err(Error::parameter(
+                name,
+                v,
+                &format!("no value for {kind}: it sizes the {which} only"),
+            ));
+        }
+    }
     let segments = || {
-        if (3..=1 << 20).contains(&sizes.segments) {
-            Ok(sizes.segments)
+        let n = sizes.segments.unwrap_or(128);
+        if (3..=1 << 20).contains(&n) {
+            Ok(n)
         } else {
             Err(Error::parameter(
                 "segments",
-                sizes.segments,
+                n,
                 "3 to 1048576 segments around",
             ))
         }
@@ -608,16 +639,16 @@ pub fn of_kind(kind: &str, sizes: &Sizes) -> Result<Mesh> {
         "flat-plate" => flat_plate(1.0)?,
         "cube" => cuboid(DVec3::ONE, [1, 1, 1], "default", "cube")?,
         "cuboid-3u" => cuboid(DVec3::new(0.3405, 0.1, 0.1), [1, 1, 1], "default", "cuboid_3u")?,
-        "icosphere" => icosphere(sizes.level, 1.0)?,
+        "icosphere" => icosphere(sizes.level.unwrap_or(3), 1.0)?,
         "cylinder" => {
-            let lod = sizes.length_over_diameter;
+            let lod = sizes.length_over_diameter.unwrap_or(5.0);
             if !(lod.is_finite() && lod > 0.0) {
                 return Err(Error::parameter("length_over_diameter", lod, "a value > 0"));
             }
             cylinder(0.5, lod, segments()?, 4)?
         }
         "cone" => {
-            let h = sizes.half_angle_deg;
+            let h = sizes.half_angle_deg.unwrap_or(18.5);
             if !(h > 0.0 && h < 90.0) {
                 return Err(Error::parameter(
                     "half_angle",

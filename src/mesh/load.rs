@@ -222,18 +222,16 @@ pub fn finish(
             let inc = Incidence::new(&mesh)?;
             analysis = analyse(&mesh, &inc, lines.as_deref(), opts.lenient);
         } else {
-            let hint = format!(
-                "{n} duplicated face(s): the same vertices and winding as an earlier face (first: {f}, a copy of {g}); \
-                 each copy adds its area, forces and volume again. Pass `drop_duplicates` to drop them"
-            );
-            analysis.report = analysis.report.map_err(|e| match e {
-                Error::Mesh { path, message } => Error::Mesh {
-                    path,
-                    message: format!("{message} (also: {hint})"),
-                },
-                e => e,
-            });
-            warnings.push(hint);
+            // Refused, as zero-area faces are: a copy would add its area, forces and volume
+            // again (two copies of every face: twice the drag), and no surface is meant twice
+            // (a two-sided sheet's reversed face is not a copy).
+            return Err(Error::mesh(
+                path,
+                format!(
+                    "{n} duplicated face(s): the same vertices and winding as an earlier face (first: {f}, a copy of {g}); \
+                     each copy would add its area, forces and volume again. Pass `drop_duplicates` to drop them, or fix the mesh"
+                ),
+            ));
         }
     }
     let mut report = analysis.report?;

@@ -156,8 +156,10 @@ pub struct OrbitPoint {
     pub sunlit: bool,
     /// Each array's angle θ \[deg\].
     pub theta_deg: Vec<f64>,
-    /// The first array's sun incidence (normal to Sun) \[deg\] (90: edge-on; > 90: cells away).
-    pub incidence_deg: f64,
+    /// The first array's sun incidence (normal to Sun) \[deg\] (90: edge-on; > 90: cells away);
+    /// `None` (and no `incidence_deg` key or column) when no array tracks the Sun.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub incidence_deg: Option<f64>,
     /// Flow angles \[deg\].
     pub alpha_deg: f64,
     /// Sideslip \[deg\].
@@ -335,7 +337,7 @@ pub fn fly(
                 }
             })
             .collect();
-        let incidence = setup.arrays.first().map_or(f64::NAN, |a| {
+        let incidence = setup.arrays.first().map(|a| {
             let k_axis = a.drive.axis;
             let nrm = a.sun_face * thetas[0].cos() + k_axis.cross(a.sun_face) * thetas[0].sin();
             nrm.dot(w.sun_body).clamp(-1.0, 1.0).acos().to_degrees()
@@ -483,7 +485,7 @@ mod tests {
                     lon_deg: 0.0,
                     sunlit: true,
                     theta_deg: vec![],
-                    incidence_deg: 0.0,
+                    incidence_deg: None,
                     alpha_deg: 0.0,
                     beta_deg: 0.0,
                     q_pa: 0.0,

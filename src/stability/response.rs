@@ -86,6 +86,30 @@ impl Linear {
     /// 300 per radian of the fastest natural frequency `ω = √max|stiffness|` (per unit τ), which
     /// the error control needs at [`RTOL`]. Used to refuse runs of hours up front.
     pub fn work_estimate(&self, orbits: f64, samples_per_orbit: usize) -> f64 {
+        let stiff = self.stiffness_bounds().1;
+        let per_orbit =
+            (samples_per_orbit as f64).max(300.0 * 2.0 * std::f64::consts::PI * stiff.sqrt());
+        orbits * per_orbit
+    }
+
+    /// The scale of the motion's exponential growth rate per unit τ where a restoring
+    /// stiffness is negative: `√s + c`, with `s` the most negative stiffness over the orbit's
+    /// `q` (pitch `3k2 + a_p g`, roll `4k1`, yaw `k3 + a_y g`) and `c = |k1 − 1| + |1 − k3|` the
+    /// gyroscopic coupling's size; 0 when every stiffness restores (a gyroscopic instability
+    /// there grows at a rate of order 1, which [`Linear::integrate`] stops at 1e150 if need be).
+    pub fn growth_bound(&self) -> f64 {
+        let [k1, _, k3] = self.k;
+        let s = self.stiffness_bounds().0;
+        if s > 0.0 {
+            s.sqrt() + (k1 - 1.0).abs() + (1.0 - k3).abs()
+        } else {
+            0.0
+        }
+    }
+
+    /// `(largest negative stiffness (as a positive number, 0 if none), largest |stiffness|,
+    /// at least 1)` over the modulation's range of `q`.
+    fn stiffness_bounds(&self) -> (f64, f64) {
         let g = match &self.modulation {
             Modulation::Constant => 1.0,
             Modulation::DayNight { ratio } => 1.0 + ((ratio - 1.0) / (ratio + 1.0)).abs(),
@@ -99,9 +123,13 @@ impl Linear {
         ]
         .into_iter()
         .fold(1.0f64, f64::max);
-        let per_orbit =
-            (samples_per_orbit as f64).max(300.0 * 2.0 * std::f64::consts::PI * stiff.sqrt());
-        orbits * per_orbit
+        // Most negative restoring terms: q's factor runs over [0, g] (a table's or the
+        // day-night range within it), so each stiffness's worst value is at 0 or g.
+        let worst = |c: f64, a: f64| (c.min(c + a * g)).min(0.0).abs();
+        let negative = worst(3.0 * k2, self.a_p)
+            .max(worst(4.0 * k1, 0.0))
+            .max(worst(k3, self.a_y));
+        (negative, stiff)
     }
 
     /// Integrates from `τ = 0` over `orbits` orbits, returning `(τ, state)` at
@@ -122,6 +150,11 @@ impl Linear {
         for k in 1..=n {
             let t_end = k as f64 * dt;
             while t < t_end - 1e-12 * dt {
+                // Grown past anything f64 holds (refused up front by the jobs, with the
+                // growth bound): stop, leaving the path short.
+                if !(norm(&x) <= 1e150 * scale0) {
+                    return out;
+                }
                 let step = h.min(t_end - t);
                 let big = self.rk4(t, &x, step);
                 let half = self.rk4(t, &x, 0.5 * step);
@@ -178,7 +211,12 @@ impl Linear {
         for (j, &c) in idx.iter().enumerate() {
             let mut x0 = [0.0; 6];
             x0[c] = 1.0;
-            let end = self.integrate(x0, 1.0, 1).last().unwrap().1;
+            let path = self.integrate(x0, 1.0, 1);
+            // A short path overflowed: its multipliers are infinite.
+            let end = match path.as_slice() {
+                [_, (_, end)] => *end,
+                _ => [f64::INFINITY; 6],
+            };
             for (i, &r) in idx.iter().enumerate() {
                 m[i][j] = end[r];
             }
@@ -199,8 +237,13 @@ impl Linear {
 }
 
 /// Largest `|λ|` of a set of multipliers.
+/// Largest `|λ|` of a set of multipliers; infinite when one is not finite (an overflowed
+/// monodromy), so that the verdict is "growing".
 pub fn spectral_radius(l: &[(f64, f64)]) -> f64 {
-    l.iter().map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max)
+    l.iter()
+        .map(|(a, b)| a.hypot(*b))
+        .map(|r| if r.is_nan() { f64::INFINITY } else { r })
+        .fold(0.0, f64::max)
 }
 
 /// Eigenvalues of a small real matrix as `(re, im)`: the characteristic polynomial by
