@@ -271,7 +271,7 @@ impl Atmosphere {
         {
             return Err(Error::parameter(name, v, "a finite number"));
         }
-        if !(self.surface_mass > 0.0) {
+        if !(self.surface_mass.is_finite() && self.surface_mass > 0.0) {
             return Err(Error::parameter(
                 "surface_mass",
                 self.surface_mass,

@@ -152,7 +152,7 @@ impl Linear {
             while t < t_end - 1e-12 * dt {
                 // Grown past anything f64 holds (refused up front by the jobs, with the
                 // growth bound): stop, leaving the path short.
-                if !(norm(&x) <= 1e150 * scale0) {
+                if x.iter().any(|v| !v.is_finite()) || norm(&x) > 1e150 * scale0 {
                     return out;
                 }
                 let step = h.min(t_end - t);
@@ -161,6 +161,10 @@ impl Linear {
                 let small = self.rk4(t + 0.5 * step, &half, 0.5 * step);
                 let diff: State = std::array::from_fn(|i| small[i] - big[i]);
                 let err = norm(&diff) / 15.0;
+                if diff.iter().any(|v| !v.is_finite()) {
+                    // The step itself overflowed: no smaller one is finite for long.
+                    return out;
+                }
                 let tol = RTOL * norm(&x).max(scale0);
                 if err <= tol {
                     t += step;
