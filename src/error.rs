@@ -46,6 +46,16 @@ pub enum Error {
     /// The caller asked the job to stop ([`crate::interrupt`]); nothing was computed to the end.
     #[error("interrupted")]
     Interrupted,
+    /// A result was computed and written but fails its acceptance checks (a perigee pass whose
+    /// KKT residuals, re-flight or solver stop are outside tolerance): the message says which
+    /// and where the outputs are. The command line exits with [`Error::NOT_ACCEPTED_STATUS`].
+    #[error("NOT ACCEPTED: {0}")]
+    NotAccepted(String),
+}
+
+impl Error {
+    /// The exit status of a result that is written but not accepted (1 is any other error).
+    pub const NOT_ACCEPTED_STATUS: u8 = 3;
 }
 
 impl Error {

@@ -25,6 +25,10 @@ fn main() -> ExitCode {
     let cli = fmfray::cli::args::Cli::parse();
     match fmfray::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e @ fmfray::Error::NotAccepted(_)) => {
+            eprintln!("fmfray: {e}");
+            ExitCode::from(fmfray::Error::NOT_ACCEPTED_STATUS)
+        }
         Err(e) => {
             eprintln!("fmfray: error: {e}");
             ExitCode::FAILURE

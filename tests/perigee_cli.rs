@@ -300,3 +300,175 @@ fn the_geo_case_expands_in_order() {
         "shared mesh keys stay out: {p}"
     );
 }
+
+/// Issue 28, defect 1: the acceptance re-flight flies each interval's own control polynomial.
+/// A time fraction that rounded just below an interval's start used to pick the previous
+/// interval's polynomial, extrapolated, so on this pass (an offset sphere ×4, pyramid wheels,
+/// products of inertia, 240 × 20,000 km at 51.6°) the re-flight missed by 6.5e-2 N·m·s at 7
+/// intervals and 4.5e-2 at 14, and the optimum was NOT ACCEPTED. Now it is accepted, and the
+/// re-flight error is small and falls with the mesh.
+#[test]
+fn the_reflight_flies_each_intervals_own_control() {
+    let d = tempfile::tempdir().unwrap();
+    let mesh = d.path().join("ico4.obj");
+    let db = d.path().join("ico_db.csv");
+    let run = |args: &[&str]| {
+        let o = fmfray(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        stderr(&o)
+    };
+    run(&[
+        "-q",
+        "mesh",
+        "icosphere",
+        "--level",
+        "4",
+        "--out",
+        mesh.to_str().unwrap(),
+    ]);
+    run(&[
+        "-q",
+        "sweep",
+        mesh.to_str().unwrap(),
+        "--scale",
+        "4",
+        "--ref-point",
+        "0.3,0.2,-0.4",
+        "--altitude-km",
+        "240",
+        "--alpha=-60:60:5",
+        "--beta=-40:40:10",
+        "--backend",
+        "cpu",
+        "--out",
+        db.to_str().unwrap(),
+    ]);
+    let reflight = |intervals: &str| {
+        let e = run(&[
+            "perigee",
+            db.to_str().unwrap(),
+            "--perigee-km",
+            "240",
+            "--apogee-km",
+            "20000",
+            "--inclination",
+            "51.6",
+            "--raan",
+            "40",
+            "--arg-perigee",
+            "120",
+            "--ceiling-km",
+            "450",
+            "--date",
+            "2023-09-15T06:00:00Z",
+            "--f107",
+            "155",
+            "--f107a",
+            "150",
+            "--ap",
+            "9",
+            "--inertia",
+            "7000,5000,8000,150,-200,100",
+            "--wheels",
+            "pyramid",
+            "--wheel-momentum",
+            "30",
+            "--wheel-torque",
+            "0.15",
+            "--wheel-h0",
+            "8,-6,10,-4",
+            "--rate-max",
+            "0.4",
+            "--intervals",
+            intervals,
+            "--nodes",
+            "6",
+            "--out",
+            "/dev/null",
+        ]);
+        assert!(!e.contains("NOT ACCEPTED"), "{intervals} intervals: {e}");
+        let at = e.find("re-propagation |Δh| ").expect("the re-flight line")
+            + "re-propagation |Δh| ".len();
+        let v: f64 = e[at..].split_whitespace().next().unwrap().parse().unwrap();
+        v
+    };
+    let (e7, e14) = (reflight("7"), reflight("14"));
+    assert!(
+        e7 < 1e-4 && e14 < e7,
+        "re-flight |Δh|: {e7:e} at 7 intervals, {e14:e} at 14"
+    );
+}
+
+/// Issue 28, item 3: a pass that is not accepted (here the iteration cap) writes its outputs
+/// marked `accepted: false` with the reasons, says why on stderr under `-q` too, and exits
+/// with status 3 (it exited 0, and said nothing under `-q`).
+#[test]
+fn a_pass_not_accepted_exits_3_and_says_why_under_q() {
+    let d = tempfile::tempdir().unwrap();
+    let db = database(d.path(), false);
+    let (csv, sum) = (d.path().join("p.csv"), d.path().join("p.json"));
+    let mut args = vec!["-q", "perigee", db.to_str().unwrap(), "--max-iter", "3"];
+    args.extend(COMMON);
+    args.extend([
+        "--out",
+        csv.to_str().unwrap(),
+        "--summary",
+        sum.to_str().unwrap(),
+    ]);
+    let o = fmfray(&args);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{e}");
+    assert!(
+        e.contains("NOT ACCEPTED") && e.contains("iteration cap") && e.contains("accepted: false"),
+        "{e}"
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+    assert_eq!(s["accepted"], false);
+    let why = s["not_accepted_because"].as_array().unwrap();
+    assert!(
+        why.iter()
+            .any(|w| w.as_str().unwrap().starts_with("iteration cap")),
+        "{why:?}"
+    );
+    assert!(std::fs::read_to_string(&csv).unwrap().lines().count() > 1);
+}
+
+/// Issue 28, item 4: a body-rate limit below the rate that holds the nominal attitude at the
+/// pass's ends (about the orbit rate at perigee, 0.08 deg/s here) is refused with that rate;
+/// it panicked in the initial guess. A slow limit just above it flies.
+#[test]
+fn a_rate_limit_below_the_orbit_rate_is_refused_with_the_rate() {
+    let d = tempfile::tempdir().unwrap();
+    let db = database(d.path(), false);
+    let mut args = vec!["perigee", db.to_str().unwrap(), "--rate-max", "0.02"];
+    args.extend(COMMON);
+    let o = fmfray(&args);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        !e.contains("panicked") && e.contains("--rate-max") && e.contains("deg/s or more"),
+        "{e}"
+    );
+    let at = e.find("a limit of ").unwrap() + "a limit of ".len();
+    let need: f64 = e[at..].split_whitespace().next().unwrap().parse().unwrap();
+    assert!((0.05..0.2).contains(&need), "{need}");
+    let r = format!("{}", need * 1.5);
+    let mut args = vec![
+        "-q",
+        "perigee",
+        db.to_str().unwrap(),
+        "--rate-max",
+        &r,
+        "--out",
+        "/dev/null",
+    ];
+    args.extend(COMMON);
+    let o = fmfray(&args);
+    assert!(
+        o.status.code() == Some(0) || o.status.code() == Some(3),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("panicked"));
+}

@@ -65,7 +65,10 @@ pub enum Command {
     Table(TableCommand),
     /// Optimal attitude manoeuvre through the perigee pass of a transfer orbit (thesis ch. 6):
     /// the Gauss pseudospectral method over a smooth aerodynamic table, reaction wheels,
-    /// gravity gradient; CSV history, JSON summary, plots (docs/physics.md §10).
+    /// gravity gradient; CSV history, JSON summary, plots (docs/physics.md §9.2). A pass that
+    /// is not accepted (KKT residuals, re-flight or the iteration cap outside tolerance) still
+    /// writes its outputs, marked `accepted: false` with the reasons in the JSON and the
+    /// summary, says why on stderr (under -q too) and exits with status 3.
     Perigee(Box<PerigeeArgs>),
     /// Picture of the mesh coloured by a panel field, with a colour bar (.png).
     Render(Box<RenderArgs>),
@@ -223,7 +226,7 @@ pub struct DumpingArgs {
 pub struct PerigeeArgs {
     /// The aerodynamics: a table (`fmfray table build`, .json) or a database CSV (`fmfray sweep`
     /// or `tpmc`, built into a table here) over α, β and optionally the arrays' hinge angle,
-    /// with moments about the centre of mass (give the sweep `--cog`).
+    /// with moments about the centre of mass (give the sweep `--ref-point`).
     pub database: PathBuf,
     /// Perigee altitude [km] over the equatorial radius.
     #[arg(long, default_value_t = 250.0)]

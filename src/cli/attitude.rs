@@ -514,5 +514,23 @@ pub(super) fn run_perigee(spec: PerigeeSpec, a: &super::Outputs) -> Result<()> {
     if !a.quiet {
         eprint!("{}", run.text());
     }
+    // Written for inspection, marked (`accepted: false` and the reasons in the JSON and the
+    // summary), and refused by the exit status, under `-q` too.
+    if !run.optimal.accepted {
+        let written: Vec<String> = [a.out.as_deref(), a.summary.as_deref(), a.plot.as_deref()]
+            .into_iter()
+            .flatten()
+            .map(|p| p.display().to_string())
+            .collect();
+        return Err(Error::NotAccepted(format!(
+            "{}; the outputs ({}) are written for inspection, marked accepted: false",
+            run.optimal.not_accepted_because.join("; "),
+            if written.is_empty() {
+                "stdout".to_string()
+            } else {
+                written.join(", ")
+            }
+        )));
+    }
     Ok(())
 }

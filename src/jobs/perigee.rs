@@ -769,6 +769,7 @@ impl PerigeeRun {
             "cost": o.cost,
             "objective_scaled": o.objective,
             "accepted": o.accepted,
+            "not_accepted_because": o.not_accepted_because,
             "wheel_momentum_entry_nms": first.h_nms,
             "optimal": block(&o.rows),
             "nominal": block(&self.nominal),
@@ -836,9 +837,9 @@ impl PerigeeRun {
             o.repropagation.h_nms,
             o.momentum_balance_error,
             if o.accepted {
-                ""
+                String::new()
             } else {
-                "\nNOT ACCEPTED: the KKT residuals or the re-propagation are outside tolerance"
+                format!("\nNOT ACCEPTED: {}", o.not_accepted_because.join("; "))
             }
         )
     }

@@ -219,6 +219,17 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
                 )));
             }
         }
+        // The end points hold both their own bounds and the path's: an empty intersection is
+        // a problem with no solution (and no starting point inside the bounds).
+        for (what, (lo, hi)) in [("initial", &bounds.x0), ("final", &bounds.xf)] {
+            if let Some(i) = (0..nx).find(|&i| lo[i].max(bounds.x.0[i]) > hi[i].min(bounds.x.1[i]))
+            {
+                return Err(Error::Input(format!(
+                    "the {what} state {i} must lie in [{}, {}], outside its path bounds [{}, {}]: no trajectory can start or end there",
+                    lo[i], hi[i], bounds.x.0[i], bounds.x.1[i]
+                )));
+            }
+        }
         let (tau, w) = gauss_points(mesh.nodes);
         let d = differentiation_matrix(&tau);
         let s = mesh.breaks.len() - 1;
@@ -548,7 +559,9 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
         Ok(sol)
     }
 
-    /// The control at time `t`: within each interval, the polynomial through its Gauss points.
+    /// The control at time `t`: within each interval, the polynomial through its Gauss points
+    /// (at a break, the later interval's). A caller that knows the interval it integrates over
+    /// uses [`Gpm::control_in`]: a time rounded at a break may fall in either.
     pub fn control_at(&self, sol: &OcpSolution, t: f64) -> Vec<f64> {
         let t0 = self.bounds.t0;
         let frac = ((t - t0) / (sol.tf - t0)).clamp(0.0, 1.0);
@@ -556,8 +569,16 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
             0 => 0,
             p => (p - 1).min(self.intervals() - 1),
         };
+        self.control_in(sol, s, t)
+    }
+
+    /// The control at time `t` by interval `s`'s polynomial (`t` clamped into the interval, so
+    /// a time that rounds a hair outside it never extrapolates the polynomial).
+    pub fn control_in(&self, sol: &OcpSolution, s: usize, t: f64) -> Vec<f64> {
+        let t0 = self.bounds.t0;
+        let frac = (t - t0) / (sol.tf - t0);
         let (a, b) = (self.mesh.breaks[s], self.mesh.breaks[s + 1]);
-        let tau = 2.0 * (frac - a) / (b - a) - 1.0;
+        let tau = (2.0 * (frac - a) / (b - a) - 1.0).clamp(-1.0, 1.0);
         let l = lagrange_weights(&self.tau, tau);
         let k_n = self.mesh.nodes;
         (0..self.ocp.nu())
@@ -579,9 +600,11 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
         let mut xs = sol.x[0].clone();
         let mut ends = Vec::new();
         let mut err = vec![0.0f64; nx];
-        let f = |t: f64, x: &[f64]| -> Result<Vec<f64>> {
+        // Each step flies its own interval's control polynomial (issue 28: a time fraction
+        // rounded below an interval's start used to pick the previous interval's, extrapolated).
+        let f = |s: usize, t: f64, x: &[f64]| -> Result<Vec<f64>> {
             let mut d = vec![0.0; nx];
-            if !self.ocp.dynamics(t, x, &self.control_at(sol, t), &mut d) {
+            if !self.ocp.dynamics(t, x, &self.control_in(sol, s, t), &mut d) {
                 return Err(Error::Input(format!(
                     "the re-propagation left the model's domain at t = {t} s"
                 )));
@@ -595,17 +618,15 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
             );
             let h = (tb - ta) / steps as f64;
             for i in 0..steps {
-                // Stay inside the interval so the control polynomial is the interval's own.
                 let t = ta + i as f64 * h;
-                let tm = (t + h / 2.0).min(tb - 1e-12 * h.abs());
-                let te = (t + h).min(tb - 1e-12 * h.abs());
-                let k1 = f(t, &xs)?;
+                let (tm, te) = (t + h / 2.0, t + h);
+                let k1 = f(s, t, &xs)?;
                 let y: Vec<f64> = xs.iter().zip(&k1).map(|(x, k)| x + h / 2.0 * k).collect();
-                let k2 = f(tm, &y)?;
+                let k2 = f(s, tm, &y)?;
                 let y: Vec<f64> = xs.iter().zip(&k2).map(|(x, k)| x + h / 2.0 * k).collect();
-                let k3 = f(tm, &y)?;
+                let k3 = f(s, tm, &y)?;
                 let y: Vec<f64> = xs.iter().zip(&k3).map(|(x, k)| x + h * k).collect();
-                let k4 = f(te, &y)?;
+                let k4 = f(s, te, &y)?;
                 for j in 0..nx {
                     xs[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
                 }

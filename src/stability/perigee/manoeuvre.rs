@@ -247,6 +247,29 @@ impl<'a> Manoeuvre<'a> {
                 "a positive body-rate limit [deg/s]",
             ));
         }
+        // The pass starts and ends on the nominal attitude's rate (about the orbit rate at
+        // perigee): a limit below it leaves no trajectory at all (issue 28: it panicked in the
+        // initial guess).
+        let (w0, wf) = (self.ends.w0, self.ends.wf);
+        let needed = w0.abs().max(wf.abs()).max_element();
+        if needed > self.rate_max {
+            let (at, w) = if w0.abs().max_element() >= wf.abs().max_element() {
+                ("entry", w0)
+            } else {
+                ("exit", wf)
+            };
+            return Err(Error::parameter(
+                "rate_max",
+                self.rate_max.to_degrees(),
+                &format!(
+                    "at least the body rate that holds the nominal attitude at the pass's {at}: ({:.4}, {:.4}, {:.4}) deg/s in body axes, so a limit of {:.3} deg/s or more (the pass cannot start or end within a lower one)",
+                    w.x.to_degrees(),
+                    w.y.to_degrees(),
+                    w.z.to_degrees(),
+                    (needed.to_degrees() * 1000.0).ceil() / 1000.0
+                ),
+            ));
+        }
         if !(self.effort_weight.is_finite() && self.effort_weight >= 0.0) {
             return Err(Error::parameter(
                 "effort_weight",

@@ -53,8 +53,12 @@ pub struct ManoeuvreResult {
     pub objective: f64,
     /// KKT residuals.
     pub kkt: crate::optimal::Kkt,
-    /// Whether the KKT residuals pass.
+    /// Whether the KKT residuals, the re-flight and the solver's stop all pass.
     pub accepted: bool,
+    /// What failed when not accepted, one line each (KKT, re-flight, iteration cap); empty when
+    /// accepted.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub not_accepted_because: Vec<String>,
     /// Re-propagation error: the largest |RK4 − collocation| at interval ends over the wheel
     /// momenta \[N·m·s\], the rates \[rad/s\] and the quaternion.
     pub repropagation: Repropagation,
@@ -232,10 +236,34 @@ impl Manoeuvre<'_> {
             w_rad_s: err[4..7].iter().fold(0.0f64, |a, b| a.max(*b)) * self.w_scale(),
             q: err[..4].iter().fold(0.0f64, |a, b| a.max(*b)),
         };
-        // Accepted by first-order optimality and by the re-flight, not by the solver's word.
-        let accepted = sol.kkt.accepted(1e-6, 1e-7)
-            && repropagation.h_nms <= REFLIGHT_TOL * w.h_max
-            && repropagation.q <= REFLIGHT_TOL;
+        // Accepted by first-order optimality and by the re-flight, not by the solver's word;
+        // each failure said.
+        let mut not_accepted_because = Vec::new();
+        if !sol.kkt.accepted(1e-6, 1e-7) {
+            let k = &sol.kkt;
+            not_accepted_because.push(format!(
+                "KKT: stationarity {:.1e} (tolerance {:.1e}), primal {:.1e} (1e-7), complementarity {:.1e} (1e-3)",
+                k.stationarity,
+                1e-6 * k.gradient_scale.max(1.0),
+                k.primal,
+                k.complementarity
+            ));
+        }
+        if !(repropagation.h_nms <= REFLIGHT_TOL * w.h_max && repropagation.q <= REFLIGHT_TOL) {
+            not_accepted_because.push(format!(
+                "re-flight: |Δh| {:.1e} N·m·s (tolerance {:.1e}), |Δq| {:.1e} ({REFLIGHT_TOL:.0e})",
+                repropagation.h_nms,
+                REFLIGHT_TOL * w.h_max,
+                repropagation.q
+            ));
+        }
+        if out.status.to_ascii_lowercase().contains("iter") {
+            not_accepted_because.push(format!(
+                "iteration cap: the solver stopped after {} iterations ({}); raise `max_iter`",
+                out.iterations, out.status
+            ));
+        }
+        let accepted = not_accepted_because.is_empty();
         let rows: Vec<HistoryRow> = sol
             .t
             .iter()
@@ -256,6 +284,7 @@ impl Manoeuvre<'_> {
             objective: sol.cost,
             kkt: sol.kkt,
             accepted,
+            not_accepted_because,
             repropagation,
             momentum_balance_error,
             quaternion_norm_error,
