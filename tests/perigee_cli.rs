@@ -344,9 +344,12 @@ fn the_reflight_flies_each_intervals_own_control() {
         db.to_str().unwrap(),
     ]);
     let reflight = |intervals: &str| {
+        let sum = d.path().join(format!("s{intervals}.json"));
         let e = run(&[
             "perigee",
             db.to_str().unwrap(),
+            "--summary",
+            sum.to_str().unwrap(),
             "--perigee-km",
             "240",
             "--apogee-km",
@@ -390,12 +393,19 @@ fn the_reflight_flies_each_intervals_own_control() {
         let at = e.find("re-propagation |Δh| ").expect("the re-flight line")
             + "re-propagation |Δh| ".len();
         let v: f64 = e[at..].split_whitespace().next().unwrap().parse().unwrap();
-        v
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
+        (v, s["quaternion_norm_error"].as_f64().unwrap())
     };
-    let (e7, e14) = (reflight("7"), reflight("14"));
+    let ((e7, q7), (e14, q14)) = (reflight("7"), reflight("14"));
     assert!(
         e7 < 1e-4 && e14 < e7,
         "re-flight |Δh|: {e7:e} at 7 intervals, {e14:e} at 14"
+    );
+    // |q| = 1 holds to the collocation's accuracy (docs/physics.md §9.2): 2.8e-6 and 7.9e-7.
+    assert!(
+        q7 < 1e-5 && q14 < 0.5 * q7,
+        "||q| − 1|: {q7:e} at 7, {q14:e} at 14"
     );
 }
 
