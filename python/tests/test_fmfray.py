@@ -18,12 +18,13 @@ BIN = pathlib.Path(os.environ.get("FMFRAY_BIN", ROOT / "target" / "release" / "f
 os.environ.setdefault("NODEVICE_SELECT", "1")
 
 
-def cli(*args):
-    """The command line's stdout (the f64 CPU path, as the Python calls below)."""
+def cli(*args, status=0):
+    """The command line's stdout (the f64 CPU path, as the Python calls below); `status` the exit
+    status it must end with (3: a perigee pass written but not accepted)."""
     if not BIN.exists():
         pytest.skip(f"{BIN} not built (cargo build --release)")
     out = subprocess.run([str(BIN), *args], capture_output=True, text=True, cwd=ROOT)
-    assert out.returncode == 0, out.stderr
+    assert out.returncode == status, out.stderr
     return out.stdout
 
 
@@ -299,10 +300,14 @@ def test_response_dumping_render_and_perigee_equal_the_command_line(tmp_path):
         "--out", str(db), "-q")
     opts = dict(inertia=(900, 400, 950), wheel_h0=[1, -1, 2], intervals=4, nodes=4, tol=1e-6)
     p = fmfray.perigee(db, **opts)
-    text = cli("perigee", str(db), "--inertia", "900,400,950", "--wheel-h0", "1,-1,2", "--intervals", "4",
-               "--nodes", "4", "--tol", "1e-6", "-q")
-    assert p.to_csv() == text and p.columns[0] == "t_s"
     doc = json.loads(p.to_json())
+    # This coarse pass (4 × 4 points) misses the primal tolerance: the command line writes it and
+    # exits 3; Python returns it, `accepted` false, with the same reasons.
+    accepted = doc["summary"]["accepted"]
+    assert accepted or doc["summary"]["not_accepted_because"]
+    text = cli("perigee", str(db), "--inertia", "900,400,950", "--wheel-h0", "1,-1,2", "--intervals", "4",
+               "--nodes", "4", "--tol", "1e-6", "-q", status=0 if accepted else 3)
+    assert p.to_csv() == text and p.columns[0] == "t_s"
     assert doc["inputs"]["cost"] == "final" and doc["summary"]["wheel_limit_nms"] == 50.0
     with pytest.raises(fmfray.Error, match=re.escape("invalid wheel_h0")):
         fmfray.perigee(db, inertia=(900, 400, 950), wheel_h0=[1, 2])
