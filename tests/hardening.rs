@@ -40,6 +40,26 @@ fn fails(args: &[&str], needles: &[&str]) {
     fails_in(None, args, needles)
 }
 
+/// A temporary folder holding `db.csv`: the cube swept over α, β = −20…20° by 10°.
+fn database_dir() -> tempfile::TempDir {
+    let d = tempfile::tempdir().unwrap();
+    let db = d.path().join("db.csv");
+    let o = run_in(
+        None,
+        &[
+            "-q",
+            "sweep",
+            "meshes/cube.obj",
+            "--alpha=-20:20:10",
+            "--beta=-20:20:10",
+            "--out",
+            db.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    d
+}
+
 /// Items 5, 6, 8: an output that is an input (also through a link) is refused before any
 /// work, for the mesh, a table, merge parts and a case file; two outputs of one command on one
 /// file (perigee's history and summary too); a database named `.png`; an `--out` naming a
@@ -158,109 +178,85 @@ fn outputs_that_are_inputs_or_collide_are_refused_up_front() {
 /// nothing in the run are refused, not ignored.
 #[test]
 fn every_option_is_checked_or_refused_where_it_does_not_apply() {
-    let perigee = |extra: &[&str]| {
-        let mut a = vec![
-            "perigee",
-            "nosuch.csv",
-            "--perigee-km",
-            "240",
-            "--apogee-km",
-            "20000",
-            "--inclination",
-            "51.6",
-            "--date",
-            "2023-09-15T06:00:00Z",
-            "--inertia",
-            "7000,5000,8000",
-        ];
-        a.extend(extra);
-        a.into_iter().map(String::from).collect::<Vec<_>>()
-    };
-    let orbit = |extra: &[&str]| {
-        let mut a = vec![
-            "orbit",
-            "meshes/box_wing.obj",
-            "--cog",
-            "0,0,0",
-            "--altitude-km",
-            "300",
-            "--inclination",
-            "50",
-            "--raan",
-            "0",
-            "--date",
-            "2024-01-01T00:00:00Z",
-        ];
-        a.extend(extra);
-        a.into_iter().map(String::from).collect::<Vec<_>>()
-    };
-    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+    const PERIGEE: [&str; 12] = [
+        "perigee",
+        "nosuch.csv",
+        "--perigee-km",
+        "240",
+        "--apogee-km",
+        "20000",
+        "--inclination",
+        "51.6",
+        "--date",
+        "2023-09-15T06:00:00Z",
+        "--inertia",
+        "7000,5000,8000",
+    ];
+    const ORBIT: [&str; 12] = [
+        "orbit",
+        "meshes/box_wing.obj",
+        "--cog",
+        "0,0,0",
+        "--altitude-km",
+        "300",
+        "--inclination",
+        "50",
+        "--raan",
+        "0",
+        "--date",
+        "2024-01-01T00:00:00Z",
+    ];
+    let perigee = |extra: &[&'static str]| [&PERIGEE[..], extra].concat();
+    let orbit = |extra: &[&'static str]| [&ORBIT[..], extra].concat();
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
         (
-            ["env", "--altitude-km", "300", "--arg-latitude", "nan"]
-                .map(String::from)
-                .to_vec(),
+            vec!["env", "--altitude-km", "300", "--arg-latitude", "nan"],
             vec!["--arg-latitude"],
         ),
         (
-            ["response", "--inertia", "3,2,1", "--a-p=-1e9"]
-                .map(String::from)
-                .to_vec(),
+            vec!["response", "--inertia", "3,2,1", "--a-p=-1e9"],
             vec!["--a-p", "grows"],
         ),
         (
-            ["response", "--inertia", "3,2,1", "--a-y=-1e9"]
-                .map(String::from)
-                .to_vec(),
+            vec!["response", "--inertia", "3,2,1", "--a-y=-1e9"],
             vec!["--a-y", "grows"],
         ),
         (
-            [
+            vec![
                 "response",
                 "--inertia",
                 "3,2,1",
                 "--a-p=-100",
                 "--orbits",
                 "10",
-            ]
-            .map(String::from)
-            .to_vec(),
+            ],
             vec!["--orbits", "at most"],
         ),
         (
-            ["srp", "meshes/cube.obj", "--distance-au", "1e-160"]
-                .map(String::from)
-                .to_vec(),
+            vec!["srp", "meshes/cube.obj", "--distance-au", "1e-160"],
             vec!["--distance-au", "0.01 to 100"],
         ),
         (
-            [
+            vec![
                 "srp",
                 "meshes/cube.obj",
                 "--solar-flux",
                 "1e308",
                 "--aref",
                 "1e9",
-            ]
-            .map(String::from)
-            .to_vec(),
+            ],
             vec!["--solar-flux"],
         ),
         (
-            ["env", "--altitude-km", "300", "--surface-mass=-5"]
-                .map(String::from)
-                .to_vec(),
+            vec!["env", "--altitude-km", "300", "--surface-mass=-5"],
             vec!["--surface-mass", "> 0"],
         ),
         (
-            ["env", "--altitude-km", "300", "--surface-mass", "50"]
-                .map(String::from)
-                .to_vec(),
+            vec!["env", "--altitude-km", "300", "--surface-mass", "50"],
             vec!["--surface-mass", "--accommodation-model goodman or sesam"],
         ),
         (
-            ["env", "--altitude-km", "300", "--ks", "3"]
-                .map(String::from)
-                .to_vec(),
+            vec!["env", "--altitude-km", "300", "--ks", "3"],
             vec!["--ks", "--accommodation-model"],
         ),
         (
@@ -286,20 +282,18 @@ fn every_option_is_checked_or_refused_where_it_does_not_apply() {
             vec!["--velocity"],
         ),
         (
-            [
+            vec![
                 "sweep",
                 "meshes/cube.obj",
                 "--altitude-km",
                 "300",
                 "--speed-ratio",
                 "5",
-            ]
-            .map(String::from)
-            .to_vec(),
+            ],
             vec!["--speed-ratio", "cannot be used with"],
         ),
         (
-            [
+            vec![
                 "sweep",
                 "meshes/cube.obj",
                 "--altitude-km",
@@ -308,37 +302,28 @@ fn every_option_is_checked_or_refused_where_it_does_not_apply() {
                 "goodman",
                 "--accommodation",
                 "0.5",
-            ]
-            .map(String::from)
-            .to_vec(),
+            ],
             vec!["--accommodation", "sets α_E"],
         ),
         (
-            ["mesh", "cube", "--length-over-diameter", "nan"]
-                .map(String::from)
-                .to_vec(),
+            vec!["mesh", "cube", "--length-over-diameter", "nan"],
             vec!["--length-over-diameter", "cylinder only"],
         ),
         (
-            ["mesh", "cube", "--half-angle", "nan"]
-                .map(String::from)
-                .to_vec(),
+            vec!["mesh", "cube", "--half-angle", "nan"],
             vec!["--half-angle", "cone only"],
         ),
         (
-            ["mesh", "icosphere", "--segments", "12"]
-                .map(String::from)
-                .to_vec(),
+            vec!["mesh", "icosphere", "--segments", "12"],
             vec!["--segments"],
         ),
         (
-            ["mesh", "cube", "--dir", "x"].map(String::from).to_vec(),
+            vec!["mesh", "cube", "--dir", "x"],
             vec!["--dir", "for `all`"],
         ),
     ];
     for (args, needles) in &cases {
-        let a: Vec<&str> = args.iter().map(String::as_str).collect();
-        fails(&a, needles);
+        fails(args, needles);
     }
     // The library refuses it too, where no parser stands before it (a case file, Python).
     let d = tempfile::tempdir().unwrap();
@@ -487,22 +472,8 @@ fn unbounded_work_is_refused_up_front_with_counts() {
         &["sweep", "meshes/cube.obj", "--altitude-km", "80:1000:1e-9"],
         &["at most a million values", "9.200e11 asked"],
     );
-    let d = tempfile::tempdir().unwrap();
+    let d = database_dir();
     let dir = Some(d.path());
-    let db = d.path().join("db.csv");
-    let o = run_in(
-        None,
-        &[
-            "-q",
-            "sweep",
-            "meshes/cube.obj",
-            "--alpha=-20:20:10",
-            "--beta=-20:20:10",
-            "--out",
-            db.to_str().unwrap(),
-        ],
-    );
-    assert!(o.status.success(), "{}", text(&o.stderr));
     let o = run_in(dir, &["-q", "table", "build", "db.csv", "--out", "t.json"]);
     assert!(
         o.status.success() && o.stderr.is_empty(),
@@ -574,22 +545,8 @@ fn duplicated_faces_are_refused_by_every_command() {
 /// `table build` does not have).
 #[test]
 fn table_messages_name_the_value_and_the_fix() {
-    let d = tempfile::tempdir().unwrap();
+    let d = database_dir();
     let dir = Some(d.path());
-    let db = d.path().join("db.csv");
-    let o = run_in(
-        None,
-        &[
-            "-q",
-            "sweep",
-            "meshes/cube.obj",
-            "--alpha=-20:20:10",
-            "--beta=-20:20:10",
-            "--out",
-            db.to_str().unwrap(),
-        ],
-    );
-    assert!(o.status.success());
     fails_in(
         dir,
         &["table", "build", "db.csv", "--out", "t.csv"],

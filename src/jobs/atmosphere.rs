@@ -353,22 +353,9 @@ impl Atmosphere {
     }
 
     /// Energy accommodation from the accommodation model (`None` for constant), with a note
-    /// saying how it was found.
+    /// saying how it was found; `M_s` and `K_s` as [`Atmosphere::check`] (which
+    /// [`Atmosphere::resolve`] runs first) leaves them.
     pub fn accommodation(&self, env: &Environment) -> Result<Option<(f64, String)>> {
-        if !(self.surface_mass.is_finite() && self.surface_mass > 0.0) {
-            return Err(Error::parameter(
-                "surface_mass",
-                self.surface_mass,
-                "a surface molar mass > 0 g/mol",
-            ));
-        }
-        if !(2.4..=3.6).contains(&self.ks) {
-            return Err(Error::parameter(
-                "ks",
-                self.ks,
-                "Goodman's K_s in [2.4, 3.6] (ADBSat's bounds)",
-            ));
-        }
         let g = goodman(env.mean_molar_mass, self.surface_mass, self.ks);
         Ok(match self.accommodation_model {
             AccommodationModel::Constant => None,

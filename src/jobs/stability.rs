@@ -95,8 +95,8 @@ impl Default for ResponseSettings {
 /// of latitude).
 const ORBIT_SAMPLES: usize = 72;
 
-/// About 3.6 M RK4 steps a second on this project's machine (1.9e8 took 53 s): a response of
-/// more than 2e7 steps (about 6 s) is refused.
+/// About 3.6 M RK4 steps a second on this project's machine (issue 29 measured 53 s for a run
+/// estimated at 1.9e8 steps): a response of more than 2e7 steps (about 6 s) is refused.
 const MAX_STEPS: f64 = 2e7;
 
 /// The largest growth `ln(|x|/|x0|)` a response may reach (e^600 ≈ 1e260, near f64's range).
