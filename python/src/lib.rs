@@ -398,13 +398,17 @@ struct PyResult_ {
     inputs: String,
     /// TPMC: the panel method's columns at the same attitudes.
     panel_method: Option<(Vec<String>, Vec<Vec<f64>>)>,
+    /// The database command (`sweep`, `tpmc`, `srp`) whose rows these are, for `to_mat`; empty
+    /// for other results.
+    command: String,
 }
 
-/// A pickled `Result`: column names, columns, the CSV / JSON / inputs texts, the panel method.
+/// A pickled `Result`: column names, columns, the CSV / JSON / inputs texts and the command,
+/// the panel method.
 type ResultState = (
     Vec<String>,
     Vec<Vec<f64>>,
-    [String; 3],
+    [String; 4],
     Option<(Vec<String>, Vec<Vec<f64>>)>,
 );
 
@@ -471,6 +475,31 @@ impl PyResult_ {
         self.json.clone()
     }
 
+    /// The database as `--format mat` writes it: ADBSat's AEDB struct (variable `aedb`, as
+    /// ADBSat's `mergeAEDB.m` makes it, fmfray's extras in `aedb.fmfray`) as the bytes of a MAT
+    /// v7 file, for MATLAB/Octave's `load` or `scipy.io.loadmat` (docs/guide.md, "MATLAB and
+    /// Octave"). Results of `sweep`, `tpmc`, `srp` and `merge` only.
+    fn to_mat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        if !matches!(self.command.as_str(), "sweep" | "tpmc" | "srp") {
+            return Err(PyValueError::new_err(
+                "to_mat: only the databases of sweep, tpmc, srp and merge have a MAT form",
+            ));
+        }
+        let inputs: serde_json::Value = serde_json::from_str(&self.inputs).map_err(err)?;
+        let table = engine::output::mat::Table {
+            names: &self.names,
+            columns: &self.columns,
+        };
+        let panel = self
+            .panel_method
+            .as_ref()
+            .map(|(names, columns)| engine::output::mat::Table { names, columns });
+        let bytes = py
+            .detach(|| engine::output::mat::aedb_bytes(&self.command, table, panel, &inputs))
+            .map_err(err)?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
     /// The inputs as recorded in `--format json` (`inputs`): mesh, model, flow, materials,
     /// reference, grid, shadow method, atmosphere, backend.
     #[getter]
@@ -485,7 +514,12 @@ impl PyResult_ {
         let state = (
             r.names.clone(),
             r.columns.clone(),
-            [r.csv.clone(), r.json.clone(), r.inputs.clone()],
+            [
+                r.csv.clone(),
+                r.json.clone(),
+                r.inputs.clone(),
+                r.command.clone(),
+            ],
             r.panel_method.clone(),
         );
         Ok((slf.get_type().getattr("_from_state")?, (state,)))
@@ -494,7 +528,7 @@ impl PyResult_ {
     /// The result from [`PyResult_::__reduce__`]'s state.
     #[staticmethod]
     fn _from_state(state: ResultState) -> Self {
-        let (names, columns, [csv, json, inputs], panel_method) = state;
+        let (names, columns, [csv, json, inputs, command], panel_method) = state;
         Self {
             names,
             columns,
@@ -502,6 +536,7 @@ impl PyResult_ {
             json,
             inputs,
             panel_method,
+            command,
         }
     }
 
@@ -541,12 +576,26 @@ fn result_of(csv: String, json: String, inputs: &serde_json::Value) -> PyResult<
         json,
         inputs: inputs.to_string(),
         panel_method: None,
+        command: String::new(),
     })
+}
+
+/// The result of a database command (`sweep`, `tpmc`, `srp`): [`result_of`] that `to_mat` can
+/// write.
+fn database_of(
+    command: &str,
+    csv: String,
+    json: String,
+    inputs: &serde_json::Value,
+) -> PyResult<PyResult_> {
+    let mut r = result_of(csv, json, inputs)?;
+    r.command = command.to_string();
+    Ok(r)
 }
 
 /// A TPMC result with the panel method's columns beside it.
 fn tpmc_result(out: &engine::jobs::tpmc::TpmcOutput) -> PyResult<PyResult_> {
-    let mut r = result_of(out.csv(), out.json().map_err(err)?, &out.inputs)?;
+    let mut r = database_of("tpmc", out.csv(), out.json().map_err(err)?, &out.inputs)?;
     let panel = engine::output::to_csv(
         &out.result.panel_rows,
         out.reference.area,
@@ -625,7 +674,7 @@ fn sweep(
         warn(&job.echo());
         job.run(&progress_of(progress))
     })?;
-    result_of(out.csv(), out.json().map_err(err)?, &out.inputs)
+    database_of("sweep", out.csv(), out.json().map_err(err)?, &out.inputs)
 }
 
 /// The typed TPMC run of a call: the sweep's keywords (default α 0, shadow raycast) and
@@ -742,7 +791,7 @@ fn merge(py: Python<'_>, parts: Vec<String>) -> PyResult<PyResult_> {
         .map_err(err)?;
     match &merged {
         engine::jobs::merge::Merged::Sweep(o) => {
-            result_of(o.csv(), o.json().map_err(err)?, &o.inputs)
+            database_of("sweep", o.csv(), o.json().map_err(err)?, &o.inputs)
         }
         engine::jobs::merge::Merged::Tpmc(o) => tpmc_result(o),
     }
@@ -880,7 +929,7 @@ fn srp(
     let out = run_job(py, move || {
         engine::jobs::srp::SrpJob::new(spec, loaded.as_deref())?.run(&progress_of(progress))
     })?;
-    result_of(out.csv(), out.json().map_err(err)?, &out.inputs)
+    database_of("srp", out.csv(), out.json().map_err(err)?, &out.inputs)
 }
 
 /// `fmfray env`: the atmosphere (NRLMSISE-00) and flow at `altitude_km` \[km\] (a number, a

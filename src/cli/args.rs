@@ -666,7 +666,7 @@ pub struct SweepArgs {
     /// Shadow method and its settings.
     #[command(flatten)]
     pub shadows: ShadowOpts,
-    /// Output format: csv or json.
+    /// Output format: csv, json, or mat (ADBSat's AEDB struct in a MAT file for MATLAB/Octave; needs --out FILE.mat).
     #[arg(long, default_value = "csv")]
     pub format: String,
     /// Output file (written whole or not at all) [default: stdout].
@@ -729,7 +729,7 @@ pub struct SrpArgs {
     /// Distance from the Sun [AU] (the pressure falls with its square).
     #[arg(long, default_value_t = 1.0)]
     pub distance_au: f64,
-    /// Output format: csv or json.
+    /// Output format: csv, json, or mat (ADBSat's AEDB with the solar fields; needs --out FILE.mat).
     #[arg(long, default_value = "csv")]
     pub format: String,
     /// Output file (written whole or not at all) [default: stdout].
@@ -807,7 +807,7 @@ pub struct TpmcArgs {
     /// Also plot the database with error bars (.png or .svg).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// Output format: csv or json.
+    /// Output format: csv, json, or mat (ADBSat's AEDB, 1 σ errors in aedb.fmfray.err; needs --out FILE.mat).
     #[arg(long, default_value = "csv")]
     pub format: String,
     /// Output file (written whole or not at all) [default: stdout].
@@ -934,7 +934,7 @@ pub struct MergeArgs {
     /// The parts: JSON databases of `fmfray sweep --shard K/N --format json`, in any order.
     #[arg(required = true)]
     pub parts: Vec<PathBuf>,
-    /// Output format of the whole database: csv or json.
+    /// Output format of the whole database: csv, json, or mat (ADBSat's AEDB; needs --out FILE.mat).
     #[arg(long, default_value = "csv")]
     pub format: String,
     /// Output file [default: stdout].

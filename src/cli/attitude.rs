@@ -356,7 +356,7 @@ pub(super) fn run_orbit(spec: OrbitSpec, a: &super::Outputs) -> Result<()> {
     };
     super::visual::write_outputs(
         a.out.as_deref(),
-        &text,
+        text.as_bytes(),
         image.map(|(p, b)| (p.as_path(), b)),
     )?;
     if a.out.is_none() {
@@ -500,7 +500,7 @@ pub(super) fn run_perigee(spec: PerigeeSpec, a: &super::Outputs) -> Result<()> {
     };
     super::visual::write_outputs(
         a.out.as_deref(),
-        &text,
+        text.as_bytes(),
         image.map(|(p, b)| (p.as_path(), b)),
     )?;
     if let Some(s) = &a.summary {

@@ -94,6 +94,17 @@ fn has_extension(path: &std::path::Path, ext: &str) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case(ext))
 }
 
+/// Writes `bytes` to stdout.
+pub(crate) fn emit_bytes(bytes: &[u8]) -> Result<()> {
+    let mut so = std::io::stdout().lock();
+    so.write_all(bytes)
+        .and_then(|_| so.flush())
+        .map_err(|source| Error::Io {
+            path: "<stdout>".into(),
+            source,
+        })
+}
+
 pub(crate) fn emit(out: Option<&std::path::Path>, text: &str) -> Result<()> {
     match out {
         Some(p) => write_atomic(p, text.as_bytes()),
@@ -127,12 +138,16 @@ fn info(a: InfoArgs) -> Result<()> {
     emit(None, &text)
 }
 
-/// `--format` of a database command: csv or json.
-pub(crate) fn check_database_format(format: &str) -> Result<()> {
-    if matches!(format, "csv" | "json") {
-        Ok(())
-    } else {
-        Err(Error::parameter("--format", format, "csv or json"))
+/// `--format` of a database command: csv, json or mat (ADBSat's AEDB, a binary file: it needs
+/// `out`, the `--out` file).
+pub(crate) fn check_database_format(format: &str, out: Option<&std::path::Path>) -> Result<()> {
+    match format {
+        "csv" | "json" => Ok(()),
+        "mat" if out.is_some() => Ok(()),
+        "mat" => Err(Error::Output(
+            "--format mat writes a binary MAT file: give --out FILE.mat".into(),
+        )),
+        _ => Err(Error::parameter("--format", format, "csv, json or mat")),
     }
 }
 
@@ -141,7 +156,7 @@ pub(crate) fn check_database_format(format: &str) -> Result<()> {
 /// `--summary`, one file each and none of them `input` (the mesh or table read) or another
 /// input of the run ([`Outputs::inputs`]).
 pub(crate) fn check_database_outputs(o: &Outputs, input: &std::path::Path) -> Result<()> {
-    check_database_format(&o.format)?;
+    check_database_format(&o.format, o.out.as_deref())?;
     let mut inputs = vec![input];
     inputs.extend(o.inputs.iter().map(|p| p.as_path()));
     crate::output::check_outputs(
@@ -230,8 +245,15 @@ pub struct Outputs {
 pub fn sweep_output(spec: crate::jobs::sweep::SweepSpec, o: &Outputs) -> Result<SweepOutput> {
     let run = || -> Result<SweepOutput> {
         check_database_outputs(o, &spec.mesh.path)?;
-        if let (Some(_), true) = (&spec.shard, o.plot.is_some()) {
-            return Err(per_part("--plot"));
+        if spec.shard.is_some() {
+            for (flag, given) in [
+                ("--plot", o.plot.is_some()),
+                ("--format mat", o.format == "mat"),
+            ] {
+                if given {
+                    return Err(per_part(flag));
+                }
+            }
         }
         let job = crate::jobs::sweep::SweepJob::new(spec, None)?;
         print_notices(&job.setup().notices, o.quiet);
@@ -323,7 +345,7 @@ fn table_eval(a: args::TableEvalArgs) -> Result<()> {
 
 /// `fmfray merge`: reads the parts and writes [`merge_output`]'s database.
 fn merge(a: args::MergeArgs) -> Result<()> {
-    check_database_format(&a.format)?;
+    check_database_format(&a.format, a.out.as_deref())?;
     let parts: Vec<&std::path::Path> = a.parts.iter().map(|p| p.as_path()).collect();
     crate::output::check_outputs(&[("--out", a.out.as_deref())], Some(&a.format), &parts)?;
     let mut texts = Vec::with_capacity(a.parts.len());
@@ -334,14 +356,14 @@ fn merge(a: args::MergeArgs) -> Result<()> {
         ));
     }
     let merged = merge_output(&texts).map_err(flags::rename)?;
-    let text = if a.format == "csv" {
-        merged.csv()
-    } else {
-        merged.json()?
+    let bytes = match a.format.as_str() {
+        "csv" => merged.csv().into_bytes(),
+        "mat" => merged.mat()?,
+        _ => merged.json()?.into_bytes(),
     };
     match &a.out {
-        Some(p) => write_atomic(p, text.as_bytes()),
-        None => emit(None, &text),
+        Some(p) => write_atomic(p, &bytes),
+        None => emit_bytes(&bytes),
     }
 }
 
@@ -368,8 +390,13 @@ fn sweep(a: SweepArgs) -> Result<()> {
 fn run_sweep(spec: crate::jobs::sweep::SweepSpec, a: &Outputs, t0: Instant) -> Result<()> {
     let out = sweep_output(spec, a)?;
     let t_sweep = t0.elapsed();
-    let (text, csv) =
-        visual::database_texts(&a.format, a.plot.is_some(), || out.csv(), || out.json())?;
+    let (text, csv) = visual::database_texts(
+        &a.format,
+        a.plot.is_some(),
+        || out.csv(),
+        || out.json(),
+        || out.mat(),
+    )?;
     visual::write_database(
         a.out.as_deref(),
         &text,

@@ -123,8 +123,13 @@ pub(super) fn run_srp(mut spec: SrpSpec, a: &super::Outputs) -> Result<()> {
     let loaded = spec.mesh.load()?;
     let mesh_path = spec.mesh.path.clone();
     let out = srp_output(spec, a, &loaded)?;
-    let (text, csv) =
-        visual::database_texts(&a.format, a.plot.is_some(), || out.csv(), || out.json())?;
+    let (text, csv) = visual::database_texts(
+        &a.format,
+        a.plot.is_some(),
+        || out.csv(),
+        || out.json(),
+        || out.mat(),
+    )?;
     visual::write_database(
         a.out.as_deref(),
         &text,

@@ -72,6 +72,7 @@ pub fn tpmc_output(
                 ("--panel-out", o.panel_out.is_some()),
                 ("--plot", o.plot.is_some()),
                 ("--compare", o.compare),
+                ("--format mat", o.format == "mat"),
             ] {
                 if given {
                     return Err(super::per_part(flag));
@@ -120,8 +121,13 @@ pub(super) fn run_tpmc(mut spec: TpmcSpec, a: &super::Outputs, t0: Instant) -> R
     for w in out.result.warnings(&out.opts) {
         eprintln!("fmfray: warning: {w}");
     }
-    let (data, csv) =
-        super::visual::database_texts(&a.format, a.plot.is_some(), || out.csv(), || out.json())?;
+    let (data, csv) = super::visual::database_texts(
+        &a.format,
+        a.plot.is_some(),
+        || out.csv(),
+        || out.json(),
+        || out.mat(),
+    )?;
     // The database and the plot are made before either is written, then written together
     // (the per-panel file, checked up front, follows).
     let rows = &out.result.rows;
@@ -136,7 +142,7 @@ pub(super) fn run_tpmc(mut spec: TpmcSpec, a: &super::Outputs, t0: Instant) -> R
     if a.compare {
         emit(None, &out.comparison())?;
     } else if a.out.is_none() {
-        emit(None, &data)?;
+        super::emit_bytes(&data)?;
     }
     if let (Some(path), Some((fields, hits))) = (&a.panel_out, &out.result.fields) {
         let (al, be) = (rows[0].row.alpha_deg, rows[0].row.beta_deg);

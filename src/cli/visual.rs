@@ -121,13 +121,16 @@ pub(super) fn database_texts(
     plot: bool,
     csv: impl FnOnce() -> String,
     json: impl FnOnce() -> Result<String>,
-) -> Result<(String, Option<String>)> {
-    if format == "csv" {
-        let text = csv();
-        let plot_csv = plot.then(|| text.clone());
-        Ok((text, plot_csv))
-    } else {
-        Ok((json()?, plot.then(csv)))
+    mat: impl FnOnce() -> Result<Vec<u8>>,
+) -> Result<(Vec<u8>, Option<String>)> {
+    match format {
+        "csv" => {
+            let text = csv();
+            let plot_csv = plot.then(|| text.clone());
+            Ok((text.into_bytes(), plot_csv))
+        }
+        "mat" => Ok((mat()?, plot.then(csv))),
+        _ => Ok((json()?.into_bytes(), plot.then(csv))),
     }
 }
 
@@ -136,13 +139,13 @@ pub(super) fn database_texts(
 /// `title`, all made before any is written.
 pub(super) fn write_database(
     out: Option<&Path>,
-    text: &str,
+    text: &[u8],
     plot: Option<(&Path, &str)>,
     title: &str,
 ) -> Result<()> {
     write_database_and_plot(out, text, plot.map(|(p, csv)| (p, csv, title)))?;
     if out.is_none() {
-        super::emit(None, text)?;
+        super::emit_bytes(text)?;
     }
     Ok(())
 }
@@ -151,7 +154,7 @@ pub(super) fn write_database(
 /// the plot is drawn first, then both are written by [`crate::output::write_all`].
 pub(super) fn write_database_and_plot(
     out: Option<&Path>,
-    text: &str,
+    text: &[u8],
     plot: Option<(&Path, &str, &str)>,
 ) -> Result<()> {
     let image = match plot {
@@ -168,12 +171,12 @@ pub(super) fn write_database_and_plot(
 /// when given) together, all or none ([`crate::output::write_all`]).
 pub(super) fn write_outputs(
     out: Option<&Path>,
-    text: &str,
+    text: &[u8],
     image: Option<(&Path, Vec<u8>)>,
 ) -> Result<()> {
     let mut files: Vec<(&Path, &[u8])> = Vec::new();
     if let Some(out) = out {
-        files.push((out, text.as_bytes()));
+        files.push((out, text));
     }
     if let Some((p, bytes)) = &image {
         files.push((p, bytes));

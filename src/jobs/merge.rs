@@ -22,6 +22,14 @@ impl Merged {
         }
     }
 
+    /// The database as `--format mat` writes it.
+    pub fn mat(&self) -> Result<Vec<u8>> {
+        match self {
+            Merged::Sweep(o) => o.mat(),
+            Merged::Tpmc(o) => o.mat(),
+        }
+    }
+
     /// The database as `--format json` writes it.
     pub fn json(&self) -> Result<String> {
         match self {

@@ -297,6 +297,12 @@ impl SrpOutput {
         )
     }
 
+    /// The database as ADBSat's AEDB in a MAT file (`format` mat, [`crate::output::mat`]):
+    /// `aedb.solar`, with `aedb.aero` NaN.
+    pub fn mat(&self) -> Result<Vec<u8>> {
+        crate::output::mat::aedb_of_csv("srp", &self.csv(), None, &self.inputs)
+    }
+
     /// JSON.
     pub fn json(&self) -> Result<String> {
         let doc = serde_json::json!({

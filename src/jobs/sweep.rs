@@ -288,6 +288,11 @@ impl SweepOutput {
         )
     }
 
+    /// The database as ADBSat's AEDB in a MAT file (`format` mat, [`crate::output::mat`]).
+    pub fn mat(&self) -> Result<Vec<u8>> {
+        crate::output::mat::aedb_of_csv("sweep", &self.csv(), None, &self.inputs)
+    }
+
     /// The database as JSON (`blocks`: the outer dimensions' columns and values, when there
     /// are any).
     pub fn json(&self) -> Result<String> {

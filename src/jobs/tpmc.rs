@@ -429,6 +429,26 @@ impl TpmcOutput {
         )
     }
 
+    /// The database as ADBSat's AEDB in a MAT file (`format` mat, [`crate::output::mat`]), with
+    /// the 1 σ errors, counts and panel-method values in `aedb.fmfray`.
+    pub fn mat(&self) -> Result<Vec<u8>> {
+        crate::output::mat::aedb_of_csv("tpmc", &self.csv(), Some(&self.panel_csv()), &self.inputs)
+    }
+
+    /// The panel method's rows at the same attitudes as CSV (the sweep's columns, row for row
+    /// with [`TpmcOutput::csv`]'s).
+    pub fn panel_csv(&self) -> String {
+        to_csv_with(
+            &self.result.panel_rows,
+            self.reference.area,
+            self.reference.length,
+            self.q,
+            self.blocks.as_ref(),
+            &[],
+            &[],
+        )
+    }
+
     /// The database as JSON.
     pub fn json(&self) -> Result<String> {
         let mut doc = serde_json::json!({

@@ -1,5 +1,6 @@
 //! Writers for the coefficient database: CSV and JSON, written whole or not at all.
 
+pub mod mat;
 pub mod vtk;
 
 use crate::database::Row;
@@ -637,7 +638,7 @@ pub fn check_outputs(
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
-        if let Some(ext @ ("csv" | "json")) = ext.as_deref() {
+        if let Some(ext @ ("csv" | "json" | "mat")) = ext.as_deref() {
             if ext != fmt {
                 return Err(Error::Output(format!(
                     "{o} {} names a .{ext} file but `format` is {fmt}: pass `format` {ext}, or name the file .{fmt}",

@@ -61,6 +61,9 @@ class Result:
         """Exactly what `fmfray sweep … --format csv` writes."""
     def to_json(self) -> str:
         """Exactly what `--format json` writes (a part for `merge` when run with shard="K/N")."""
+    def to_mat(self) -> bytes:
+        """Exactly what `--format mat` writes: ADBSat's AEDB struct `aedb` in MAT v7 bytes
+        (sweep, tpmc, srp and merge results; `scipy.io.loadmat(io.BytesIO(r.to_mat()))`)."""
     @property
     def inputs(self) -> dict[str, Any]:
         """The inputs' JSON record (`inputs` of --format json)."""
