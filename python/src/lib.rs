@@ -1217,6 +1217,18 @@ impl PyTable {
             .collect()
     }
 
+    /// Reference area \[m²\] of the coefficients.
+    #[getter]
+    fn aref_m2(&self) -> f64 {
+        self.0.aref_m2
+    }
+
+    /// Reference length \[m\] of the coefficients.
+    #[getter]
+    fn lref_m(&self) -> f64 {
+        self.0.lref_m
+    }
+
     /// The coefficients and their derivatives per radian at points given in degrees (numbers or
     /// equal-length sequences/arrays; `hinge_deg` for a table with a hinge axis): a dict of arrays
     /// `cd` … `cmz` and `d{coefficient}_d{axis}` (e.g. `dcmy_dalpha`, per radian). Points outside
@@ -1289,6 +1301,20 @@ fn version() -> &'static str {
     env!("CARGO_PKG_VERSION")
 }
 
+/// The Earth as fmfray models it (docs/physics.md §8): equatorial radius \[m\] (WGS-84),
+/// gravitational parameter \[m³/s²\], rotation rate \[rad/s\], and WGS-84's flattening.
+#[pyfunction]
+fn _earth() -> (f64, f64, f64, f64) {
+    use engine::environment::{MU_EARTH, OMEGA_EARTH, R_EARTH};
+    (R_EARTH, MU_EARTH, OMEGA_EARTH, 1.0 / 298.257_223_563)
+}
+
+/// Greenwich mean sidereal time \[rad\] at Julian Date `jd` (UT): `orbit::gmst`, Meeus eq. 12.4.
+#[pyfunction]
+fn _gmst(jd: f64) -> f64 {
+    engine::orbit::gmst(jd)
+}
+
 #[pymodule]
 #[pyo3(name = "_fmfray")]
 fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -1322,5 +1348,7 @@ fn fmfray(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_tpmc_join, m)?)?;
     m.add_function(wrap_pyfunction!(_plan, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add_function(wrap_pyfunction!(_earth, m)?)?;
+    m.add_function(wrap_pyfunction!(_gmst, m)?)?;
     Ok(())
 }

@@ -7,7 +7,8 @@ run by the same Rust code with the same defaults, checks and numbers. Each takes
 (`fmfray::jobs`) directly, and raises `fmfray.Error` naming the keyword and what it takes.
 Units are SI; angles are degrees at this interface; coefficients and forces are in the body
 frame (x forward, y right, z down) unless a name says otherwise. `fmfray.distributed` spreads
-sweeps and TPMC runs over a Dask cluster. README, "Python", has examples.
+sweeps and TPMC runs over a Dask cluster; `fmfray.basilisk` flies the aerodynamics in a Basilisk
+simulation; `Result.to_mat()` gives ADBSat's AEDB for MATLAB. README, "Python", has examples.
 """
 
 from ._fmfray import (

@@ -243,6 +243,12 @@ class Table:
     def load(path: str | PathLike[str]) -> Table: ...
     def to_json(self) -> str: ...
     @property
+    def aref_m2(self) -> float:
+        """Reference area [m²] of the coefficients."""
+    @property
+    def lref_m(self) -> float:
+        """Reference length [m] of the coefficients."""
+    @property
     def axes(self) -> list[tuple[str, list[float]]]: ...
     def eval(self, alpha_deg: Any, beta_deg: Any, hinge_deg: Any = None) -> dict[str, Any]:
         """cd … cmz and d{coefficient}_d{axis} per radian at the points [deg]."""
