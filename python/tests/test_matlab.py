@@ -106,3 +106,34 @@ def test_tpmc_and_srp_mat():
     assert np.isnan(sub(aedb, "aero").Cf_wX).all()
     with pytest.raises(ValueError, match="MAT form"):
         fmfray.env(altitude_km=300).to_mat()
+
+
+def test_adbsats_plotting_code_runs_on_it_in_octave():
+    """ADBSat's own plot (docs/matlab/plot_aedb.m: example_ADBSatFcn.m's last lines) in GNU
+    Octave on the command line's file; the values Octave prints are the CSV's to 17 digits."""
+    import shutil
+
+    octave = shutil.which("octave-cli") or shutil.which("octave")
+    if octave is None:
+        pytest.skip("GNU Octave not installed (apt-get install octave; .ci/run installs it)")
+    if not BIN.exists():
+        pytest.skip(f"{BIN} not built (cargo build --release)")
+    mesh = str(MESHES / "box_wing.obj")
+    args = ["sweep", mesh, "--alpha=-20:20:2", "--beta=-10:10:2", "--shadow", "panel", "--backend", "cpu", "-q"]
+    with tempfile.TemporaryDirectory() as d:
+        db, png = pathlib.Path(d) / "db.mat", pathlib.Path(d) / "cd.png"
+        subprocess.run([str(BIN), *args, "--format", "mat", "--out", str(db)], check=True, cwd=ROOT)
+        csv = subprocess.run([str(BIN), *args], check=True, cwd=ROOT, capture_output=True, text=True).stdout
+        script = ROOT / "docs" / "matlab" / "plot_aedb.m"
+        out = subprocess.run([octave, "-q", "--no-gui", "--eval", f"file='{db}'; out='{png}'; run('{script}')"],
+                             capture_output=True, text=True, cwd=d, timeout=120)
+        line = next((l for l in out.stdout.splitlines() if l.startswith("grid ")), None)
+        assert line is not None, out.stdout + out.stderr
+        assert png.stat().st_size > 5000, "the contour plot was drawn"
+        t = table(csv)
+        k = int(np.flatnonzero((t["alpha_deg"] == 0) & (t["beta_deg"] == 0))[0])
+        words = line.replace(";", "").replace(",", "").split()
+        assert words[1:4] == ["21", "x", "11"], line
+        assert float(words[words.index("Cf_wX") + 1]) == -t["cd"][k]
+        assert float(words[words.index("Cm_BY") + 1]) == t["cmy"][k]
+        assert "model sentman" in line and "shadow panel" in line
