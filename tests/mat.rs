@@ -561,3 +561,42 @@ fn adbsat_definitions_rebuild_the_struct() {
         }
     }
 }
+
+/// A MATLAB user's `a:step:b` (`-45:1:45`) read as fmfray's `start:end:step` gave only −45 and 0,
+/// quietly; now it is refused with the range written the other way round.
+#[test]
+fn matlab_order_ranges_are_refused_not_misread() {
+    for (range, fix) in [("-45:1:45", "-45:45:1"), ("0:10:20", "0:20:10")] {
+        let o = run(&[
+            "sweep",
+            "meshes/cube.obj",
+            &format!("--alpha={range}"),
+            "--beta",
+            "0",
+        ]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{range} should be refused");
+        assert!(
+            e.contains("MATLAB's order is start:step:end") && e.contains(&format!("write {fix}")),
+            "{range}: {e}"
+        );
+    }
+    // A step that does not land on the end is still fine (0, 3, 6, 9; 0, 6), and so are a single
+    // value and a negative range.
+    for (range, rows) in [
+        ("0:10:3", 4),
+        ("0:10:6", 2),
+        ("5:5:1", 1),
+        ("-90:-30:10", 7),
+    ] {
+        let csv = ok(&[
+            "sweep",
+            "meshes/cube.obj",
+            &format!("--alpha={range}"),
+            "--beta",
+            "0",
+            "-q",
+        ]);
+        assert_eq!(csv.lines().count(), rows + 1, "{range}");
+    }
+}

@@ -482,3 +482,44 @@ fn a_rate_limit_below_the_orbit_rate_is_refused_with_the_rate() {
     );
     assert!(!stderr(&o).contains("panicked"));
 }
+
+/// A table the nominal pass leaves (here α from +10.5° to −10.5° over a table from 5° up) is
+/// refused before the solve, naming the time, the angles, the table's range and the range to
+/// build (issue 28: it said only "the optimal point cannot be evaluated").
+#[test]
+fn a_table_the_pass_leaves_is_refused_with_the_range_to_build() {
+    let d = tempfile::tempdir().unwrap();
+    let db = d.path().join("narrow.csv");
+    let o = fmfray(&[
+        "-q",
+        "sweep",
+        "meshes/box_wing.obj",
+        "--scale",
+        "3",
+        "--ref-point",
+        "0.3,0.15,-0.3",
+        "--altitude-km",
+        "250",
+        "--alpha=5:30:5",
+        "--beta=-20:20:10",
+        "--backend",
+        "cpu",
+        "--out",
+        db.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut args = vec!["perigee", db.to_str().unwrap(), "--wheel-h0", "10,-15,20"];
+    args.extend(COMMON);
+    args.extend(["--out", "/dev/null"]);
+    let o = fmfray(&args);
+    let e = stderr(&o);
+    assert!(!o.status.success() && !e.contains("panicked"), "{e}");
+    for needle in [
+        "alpha 5.00° … 30.00°",
+        "covers the nominal pass",
+        "s after entry the nominal attitude flies α",
+        "build the database over at least alpha -12:12",
+    ] {
+        assert!(e.contains(needle), "'{needle}' not in {e}");
+    }
+}

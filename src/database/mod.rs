@@ -50,6 +50,21 @@ pub fn parse_range(name: &str, text: &str) -> Result<Vec<f64>> {
             return Err(bad("start ≤ end in start:end:step"));
         }
         let n = ((b - a) / step + 1e-9).floor();
+        // MATLAB's and ADBSat's a:step:b, read here as start:end:step, gives one or two values
+        // short of the end where MATLAB gives many (-45:1:45: only −45 and 0, quietly).
+        let short = a + n * step < b - 1e-9 * (b - a).abs().max(1.0);
+        let matlab = if b > 0.0 && step >= a {
+            ((step - a) / b + 1e-9).floor() + 1.0
+        } else {
+            0.0
+        };
+        if short && n < 2.0 && matlab > n + 1.0 {
+            return Err(bad(&format!(
+                "start:end:step (MATLAB's order is start:step:end): this reads as {a} to {b} in steps \
+                 of {step}, {} short of the end; for {a} to {step} in steps of {b} write {a}:{step}:{b}",
+                if n < 1.0 { "one value" } else { "two values" }
+            )));
+        }
         if n >= 1e6 {
             return Err(bad(&format!(
                 "at most a million values ({:.3e} asked: a larger step)",

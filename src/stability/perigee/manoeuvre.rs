@@ -352,7 +352,77 @@ impl<'a> Manoeuvre<'a> {
                     .map_err(|e| Error::parameter("array_angle", d.to_degrees(), &e.to_string()))?;
             }
         }
-        Ok(())
+        self.check_table_covers_the_pass()
+    }
+
+    /// The manoeuvre starts and ends on the nominal attitude and starts from the nominal pass:
+    /// where that pass flies α or β outside the table's grid (beyond the linear continuation
+    /// at its ends, or at all at entry and exit, which the path constraints must hold), nothing
+    /// can be solved. Refused naming the time, the angles, the table's range and the range to
+    /// build it over (issue 28: it said only "the optimal point cannot be evaluated").
+    fn check_table_covers_the_pass(&self) -> Result<()> {
+        let Some(a) = self.craft.aero else {
+            return Ok(());
+        };
+        let (t0, tf) = self.pass.span();
+        const SAMPLES: usize = 200;
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let mut worst: Option<(f64, f64, f64)> = None;
+        for k in 0..=SAMPLES {
+            let t = t0 + (tf - t0) * k as f64 / SAMPLES as f64;
+            let qn = nominal(&self.pass.at(t)).0.to_array();
+            let q = [qn[3], qn[0], qn[1], qn[2]];
+            let c = self.pass.at(t);
+            let v = rotate_back(q, c.wind.to_array());
+            let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let ab = [v[2].atan2(v[0]), (v[1] / speed).asin()];
+            let at_end = k == 0 || k == SAMPLES;
+            for (i, x) in ab.iter().enumerate() {
+                lo[i] = lo[i].min(*x);
+                hi[i] = hi[i].max(*x);
+                let ax = &a.table.axes[i];
+                let (klo, khi) = (ax.knots[0], *ax.knots.last().expect("knots"));
+                let allowed = if at_end { TABLE_MARGIN } else { -EDGE_SLACK };
+                if (*x < klo + allowed || *x > khi - allowed) && worst.is_none() {
+                    worst = Some((t - t0, ab[0], ab[1]));
+                }
+            }
+        }
+        let Some((t, al, be)) = worst else {
+            return Ok(());
+        };
+        let range = |i: usize| {
+            let ax = &a.table.axes[i];
+            format!(
+                "{} {:.2}° … {:.2}°",
+                ax.name.trim_end_matches("_deg"),
+                ax.knots[0].to_degrees(),
+                ax.knots.last().expect("knots").to_degrees()
+            )
+        };
+        let need = |i: usize| {
+            let pad = 1.0;
+            format!(
+                "{:.0}:{:.0}",
+                (lo[i].to_degrees() - pad).floor() + 0.0,
+                (hi[i].to_degrees() + pad).ceil() + 0.0
+            )
+        };
+        Err(Error::parameter(
+            "table",
+            format!("{} and {}", range(0), range(1)),
+            &format!(
+                "a table that covers the nominal pass: {t:.1} s after entry the nominal attitude flies α {:.2}°, β {:.2}° (over the pass α {:.2}° … {:.2}°, β {:.2}° … {:.2}°); build the database over at least alpha {} and beta {}",
+                al.to_degrees(),
+                be.to_degrees(),
+                lo[0].to_degrees(),
+                hi[0].to_degrees(),
+                lo[1].to_degrees(),
+                hi[1].to_degrees(),
+                need(0),
+                need(1)
+            ),
+        ))
     }
 
     /// The torques and flow angles at state `x` (layout of this manoeuvre) and time `t`.
