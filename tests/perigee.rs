@@ -370,3 +370,88 @@ fn exact_derivatives_match_differences() {
     assert!(worst_g < 1e-7, "gradient {worst_g}");
     assert!(worst_h < 1e-6, "Hessian {worst_h}");
 }
+
+/// `--format json`'s multipliers let the optimum be checked outside the solver: at every Gauss
+/// point `∂H/∂u + ζ_u = 0` with `H = L + λᵀf` (finite differences of the model's own running
+/// cost and dynamics), on a slew within its torque limit (ζ_u = 0) and on one that saturates
+/// it (ζ_u ≠ 0 exactly where |u| = 1, with the bound's sign). Issue 28, item 5.
+#[test]
+fn the_multipliers_satisfy_control_stationarity() {
+    use fmfray::optimal::Ocp;
+    let (theta, big_t) = (30f64.to_radians(), 60.0);
+    let inertia = DMat3::from_diagonal(DVec3::new(150.0, 220.0, 300.0));
+    // The unconstrained optimum's peak torque is 6 I Θ/T² = 0.26 N·m about z.
+    for tau_max in [5.0, 0.2] {
+        let craft = Spacecraft {
+            inertia,
+            wheels: Wheels::orthogonal(50.0, tau_max).unwrap(),
+            aero: None,
+            gravity_gradient: false,
+        };
+        let pass = Quiet { duration: big_t };
+        let m = Manoeuvre {
+            craft: &craft,
+            pass: &pass,
+            cost: Cost::Effort,
+            effort_weight: 0.0,
+            h0: vec![0.0; 3],
+            rate_max: 5f64.to_radians(),
+            array: ArrayAngle::Fixed(0.0),
+            ends: rest_to_rest(DQuat::IDENTITY, DQuat::from_rotation_z(theta)),
+        };
+        let r = m.solve(Mesh::uniform(6, 8), &Ripopt, &settings()).unwrap();
+        assert!(r.accepted, "τ_max {tau_max}: {:?}", r.not_accepted_because);
+        let mu = &r.multipliers;
+        assert_eq!(mu.t_s.len(), 48);
+        assert_eq!(mu.x.len(), 48);
+        assert_eq!(
+            mu.control_names,
+            ["tau1/tau_max", "tau2/tau_max", "tau3/tau_max"]
+        );
+        let nx = m.nx();
+        let (mut worst, mut active) = (0.0f64, 0);
+        for p in 0..mu.t_s.len() {
+            let (t, x, u, lam, zu) = (
+                mu.t_s[p],
+                &mu.x[p],
+                &mu.u[p],
+                &mu.costate[p],
+                &mu.control_bounds[p],
+            );
+            for j in 0..u.len() {
+                let e = 1e-6;
+                let (mut up, mut um) = (u.clone(), u.clone());
+                up[j] += e;
+                um[j] -= e;
+                let (mut fp, mut fm) = (vec![0.0; nx], vec![0.0; nx]);
+                assert!(m.dynamics(t, x, &up, &mut fp) && m.dynamics(t, x, &um, &mut fm));
+                let dl = (m.running_cost(t, x, &up) - m.running_cost(t, x, &um)) / (2.0 * e);
+                let terms: Vec<f64> = (0..nx)
+                    .map(|i| lam[i] * (fp[i] - fm[i]) / (2.0 * e))
+                    .collect();
+                let dh = dl + terms.iter().sum::<f64>() + zu[j];
+                let scale = dl.abs() + terms.iter().map(|v| v.abs()).sum::<f64>() + zu[j].abs();
+                worst = worst.max(dh.abs() / scale.max(1e-12));
+                if zu[j].abs() > 1e-6 * scale {
+                    active += 1;
+                    assert!(
+                        (u[j] - zu[j].signum()).abs() < 1e-6,
+                        "ζ {} at u {} (point {p}, control {j})",
+                        zu[j],
+                        u[j]
+                    );
+                }
+            }
+        }
+        eprintln!("τ_max {tau_max} N·m: stationarity residual {worst:.2e}, bound active at {active} point-controls");
+        assert!(
+            worst < 1e-6,
+            "τ_max {tau_max}: stationarity residual {worst:.2e}"
+        );
+        if tau_max < 1.0 {
+            assert!(active >= 4, "the torque limit is active at {active} points");
+        } else {
+            assert_eq!(active, 0);
+        }
+    }
+}

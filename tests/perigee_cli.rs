@@ -188,7 +188,31 @@ fn perigee_with_a_free_array() {
     ]);
     for doc in [&fixed, &free] {
         assert_eq!(doc["summary"]["accepted"], true, "{}", doc["summary"]);
+        // The multipliers (issue 28, item 5): one entry per Gauss point, sized by the names.
+        let m = &doc["multipliers"];
+        let points = m["t_s"].as_array().unwrap().len();
+        assert_eq!(points, 30 * 6);
+        for (key, names) in [
+            ("x", "state_names"),
+            ("costate", "state_names"),
+            ("state_bounds", "state_names"),
+            ("u", "control_names"),
+            ("control_bounds", "control_names"),
+            ("path", "path_names"),
+        ] {
+            let rows = m[key].as_array().unwrap();
+            assert_eq!(rows.len(), points, "{key}");
+            assert_eq!(
+                rows[0].as_array().unwrap().len(),
+                m[names].as_array().unwrap().len(),
+                "{key}"
+            );
+        }
     }
+    assert_eq!(
+        free["multipliers"]["path_names"],
+        serde_json::json!(["alpha", "beta", "sun_incidence"])
+    );
     let exit = |d: &serde_json::Value| d["summary"]["optimal"]["exit_norm_nms"].as_f64().unwrap();
     assert!(
         exit(&free) <= exit(&fixed) + 1e-6,

@@ -794,6 +794,7 @@ impl PerigeeRun {
             "summary": self.summary(),
             "rows": self.optimal.rows,
             "nominal_rows": self.nominal,
+            "multipliers": self.optimal.multipliers,
         })
     }
 

@@ -131,6 +131,15 @@ pub struct OcpSolution {
     pub u: Vec<Vec<f64>>,
     /// Costate estimates at the Gauss points (from the collocation and quadrature multipliers).
     pub costate: Vec<Vec<f64>>,
+    /// Path-constraint multipliers ν at the Gauss points, in continuous time: the NLP's
+    /// multipliers over `w_k h_s/2` (the quadrature weight of the point), so that with
+    /// `H = L + λᵀf` the control stationarity reads `∂H/∂u + νᵀ ∂c/∂u + ζ_u = 0` (docs/physics.md
+    /// §9.6; ν > 0 pushes on an upper bound).
+    pub path_multipliers: Vec<Vec<f64>>,
+    /// Control-bound multipliers ζ_u = (z_U − z_L)/(w_k h_s/2) at the Gauss points.
+    pub control_bound_multipliers: Vec<Vec<f64>>,
+    /// State-bound multipliers ζ_x = (z_U − z_L)/(w_k h_s/2) at the Gauss points.
+    pub state_bound_multipliers: Vec<Vec<f64>>,
     /// The final time \[s\].
     pub tf: f64,
     /// The cost.
@@ -526,23 +535,41 @@ impl<'a, P: Ocp, const N: usize> Gpm<'a, P, N> {
             t_u: Vec::new(),
             u: Vec::new(),
             costate: Vec::new(),
+            path_multipliers: Vec::new(),
+            control_bound_multipliers: Vec::new(),
+            state_bound_multipliers: Vec::new(),
             tf,
             cost,
             kkt: kkt_residuals(self, out),
         };
+        let nc = self.ocp.nc();
         for s in 0..self.intervals() {
             let start = s * (k_n + 1);
             sol.t.push(t0 + (tf - t0) * self.mesh.breaks[s]);
             sol.x.push(x[self.xi(start)..self.xi(start) + nx].to_vec());
-            let (row, quad_row, _) = self.rows_of(s);
+            let (row, quad_row, path_row) = self.rows_of(s);
             for k in 0..k_n {
-                let t = t0 + (tf - t0) * self.fraction(s, k).0;
+                let (frac, len) = self.fraction(s, k);
+                let t = t0 + (tf - t0) * frac;
+                // The point's quadrature weight w_k h_s/2 [s]: NLP multipliers over it are the
+                // continuous-time ones.
+                let weight = self.w[k] * (tf - t0) * len / 2.0;
+                let bound = |i: usize| (out.z_upper[i] - out.z_lower[i]) / weight;
                 let xp = self.xi(start + 1 + k);
                 sol.t.push(t);
                 sol.x.push(x[xp..xp + nx].to_vec());
                 sol.t_u.push(t);
                 let up = self.ui(s, k);
                 sol.u.push(x[up..up + nu].to_vec());
+                sol.path_multipliers.push(
+                    (0..nc)
+                        .map(|j| out.lambda[path_row + k * nc + j] / weight)
+                        .collect(),
+                );
+                sol.control_bound_multipliers
+                    .push((up..up + nu).map(bound).collect());
+                sol.state_bound_multipliers
+                    .push((xp..xp + nx).map(bound).collect());
                 // λ(τ_k) = −(Λ_k / w_k + Λ_quad) with L = f + Λᵀg (§9.6).
                 sol.costate.push(
                     (0..nx)

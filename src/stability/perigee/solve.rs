@@ -74,6 +74,43 @@ pub struct ManoeuvreResult {
     /// [`NOMINAL_STEPS`] RK4 steps.
     #[serde(skip)]
     pub nominal: Vec<HistoryRow>,
+    /// The optimum's states, controls and multipliers at the Gauss points (`--format json`'s
+    /// `multipliers`), for checking it outside fmfray.
+    #[serde(skip)]
+    pub multipliers: Multipliers,
+}
+
+/// The optimum at the Gauss points in the transcription's scaled variables, with its
+/// continuous-time multipliers (docs/physics.md §9.6): with `H = L + λᵀf`, the control
+/// stationarity `∂H/∂u + νᵀ ∂c/∂u + ζ_u = 0` holds at every point (tested), and ν, ζ vanish
+/// where their constraint or bound is inactive.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Multipliers {
+    /// How to read the arrays.
+    pub convention: &'static str,
+    /// The states' names (scaled variables: `wx/w_s` is ω_x over `scales.rate_rad_s`).
+    pub state_names: Vec<String>,
+    /// The controls' names (`tau1/tau_max`, and `array_rate/array_rate_max` with a free array).
+    pub control_names: Vec<String>,
+    /// The path constraints' names (`alpha`, `beta` [rad]; `peak_h1` …; `sun_incidence`).
+    pub path_names: Vec<String>,
+    /// The scales: body rate \[rad/s\], wheel momentum \[N·m·s\], wheel torque \[N·m\], array
+    /// rate \[rad/s\] (0 without a free array).
+    pub scales: [f64; 4],
+    /// Times of the Gauss points \[s\].
+    pub t_s: Vec<f64>,
+    /// States there.
+    pub x: Vec<Vec<f64>>,
+    /// Controls there.
+    pub u: Vec<Vec<f64>>,
+    /// Costates λ.
+    pub costate: Vec<Vec<f64>>,
+    /// Path-constraint multipliers ν (> 0 on an upper bound).
+    pub path: Vec<Vec<f64>>,
+    /// State-bound multipliers ζ_x (> 0 on an upper bound).
+    pub state_bounds: Vec<Vec<f64>>,
+    /// Control-bound multipliers ζ_u (> 0 on an upper bound).
+    pub control_bounds: Vec<Vec<f64>>,
 }
 
 /// Re-propagation errors.
@@ -298,7 +335,67 @@ impl Manoeuvre<'_> {
             },
             active,
             nominal,
+            multipliers: self.multipliers(&sol),
         })
+    }
+
+    /// [`Multipliers`] of a solution.
+    fn multipliers(&self, sol: &OcpSolution) -> Multipliers {
+        let l = self.layout();
+        let n = l.n;
+        let mut state_names: Vec<String> = ["q0", "q1", "q2", "q3", "wx/w_s", "wy/w_s", "wz/w_s"]
+            .map(String::from)
+            .to_vec();
+        state_names.extend((1..=n).map(|i| format!("h{i}/h_max")));
+        if l.delta.is_some() {
+            state_names.push("array_rad".into());
+        }
+        if l.peak.is_some() {
+            state_names.push("peak".into());
+        }
+        let mut control_names: Vec<String> = (1..=n).map(|i| format!("tau{i}/tau_max")).collect();
+        let mut path_names = Vec::new();
+        if self.craft.aero.is_some() {
+            path_names.extend(["alpha".to_string(), "beta".to_string()]);
+        }
+        if l.peak.is_some() {
+            path_names.extend((1..=n).map(|i| format!("peak_h{i}")));
+        }
+        let array_rate = match self.array {
+            ArrayAngle::Free { array, .. } => {
+                control_names.push("array_rate/array_rate_max".into());
+                path_names.push("sun_incidence".into());
+                array.rate_max
+            }
+            ArrayAngle::Fixed(_) => 0.0,
+        };
+        // The state points interleave interval starts with the Gauss points: take the latter.
+        let gauss: Vec<Vec<f64>> = sol
+            .t
+            .iter()
+            .zip(&sol.x)
+            .filter(|(t, _)| sol.t_u.iter().any(|tu| tu == *t))
+            .map(|(_, x)| x.clone())
+            .collect();
+        Multipliers {
+            convention: "Gauss points of the transcription (docs/physics.md §9.6), scaled variables; H = L + λᵀf with L the running cost and f the dynamics in these variables; at every point ∂H/∂u + νᵀ ∂c/∂u + ζ_u = 0, ν and ζ > 0 pushing on an upper bound, < 0 on a lower one, 0 when inactive",
+            state_names,
+            control_names,
+            path_names,
+            scales: [
+                self.w_scale(),
+                self.craft.wheels.h_max,
+                self.craft.wheels.tau_max,
+                array_rate,
+            ],
+            t_s: sol.t_u.clone(),
+            x: if gauss.len() == sol.t_u.len() { gauss } else { Vec::new() },
+            u: sol.u.clone(),
+            costate: sol.costate.clone(),
+            path: sol.path_multipliers.clone(),
+            state_bounds: sol.state_bound_multipliers.clone(),
+            control_bounds: sol.control_bound_multipliers.clone(),
+        }
     }
 
     /// `|ΔH − ∫ R(q) T_ext dt|` with the integral by each interval's Gauss quadrature.
