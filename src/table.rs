@@ -10,6 +10,11 @@ use crate::error::{Error, Result};
 /// The coefficients a table holds, in this order.
 pub const COLUMNS: [&str; 9] = ["cd", "cs", "cl", "cx", "cy", "cz", "cmx", "cmy", "cmz"];
 
+/// The largest `|C_F|·A_ref` a table takes \[m²\] (the force over `q`).
+pub const MAX_FORCE_AREA: f64 = 1e4;
+/// The largest `|C_M|·A_ref·L_ref` a table takes \[m³\] (the moment over `q`).
+pub const MAX_MOMENT_VOLUME: f64 = 1e6;
+
 /// The most knots along one axis.
 pub const MAX_KNOTS: usize = 2000;
 
@@ -390,6 +395,26 @@ impl AeroTable {
                 *v = db.number(r, i)?;
             }
             let refs = (db.number(r, ia)?, db.number(r, il)?);
+            // F/q = C·A_ref and M/q = C·A_ref·L_ref of any spacecraft are far below these (the
+            // ISS's arrays total ~2,500 m²); one corrupt value beyond them made the perigee
+            // solve run for minutes (issue 28).
+            for (k, v) in c.iter().enumerate() {
+                let (size, max, unit) = if k < 6 {
+                    ((v * refs.0).abs(), MAX_FORCE_AREA, "m²")
+                } else {
+                    ((v * refs.0 * refs.1).abs(), MAX_MOMENT_VOLUME, "m³")
+                };
+                if !(size <= max) {
+                    return Err(db.error(
+                        db.rows[r].0,
+                        &format!(
+                            "{} = {v:e} gives |C|·A_ref{} = {size:.3e} {unit}, beyond any spacecraft's {max:e} {unit}: a corrupt value, or a reference area or length far too small",
+                            COLUMNS[k],
+                            if k < 6 { "" } else { "·L_ref" }
+                        ),
+                    ));
+                }
+            }
             if *reference.get_or_insert(refs) != refs {
                 return Err(db.error(
                     db.rows[r].0,

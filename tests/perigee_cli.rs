@@ -270,6 +270,38 @@ fn perigee_refuses_bad_input() {
     check(&["--wheels", "five"], &["--wheels", "pyramid"]);
     check(&["--rate-max", "0"], &["--rate-max"]);
     check(&["--array-angle", "80"], &["--array-angle"]);
+    // Absurd limits and table values: refused up front (each ran for minutes, issue 28 item 4).
+    check(&["--rate-max", "1e6"], &["--rate-max", "up to 360 deg/s"]);
+    for (flag, needle) in [
+        ("--wheel-torque", "up to 1e3 N·m"),
+        ("--wheel-momentum", "up to 1e5 N·m·s"),
+    ] {
+        let o = fmfray(&["perigee", dbs, "--inertia", "9000,4000,9500", flag, "1e9"]);
+        let e = stderr(&o);
+        assert!(
+            !o.status.success() && e.contains(flag) && e.contains(needle),
+            "{e}"
+        );
+    }
+    let text = std::fs::read_to_string(&db).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let col = lines[0].split(',').position(|c| c == "cmy").unwrap();
+    let mut cells: Vec<String> = lines[5].split(',').map(String::from).collect();
+    cells[col] = "1e12".into();
+    lines[5] = cells.join(",");
+    let huge = d.path().join("huge.csv");
+    std::fs::write(&huge, lines.join("\n") + "\n").unwrap();
+    let mut args = vec!["perigee", huge.to_str().unwrap()];
+    args.extend(COMMON);
+    let o = fmfray(&args);
+    let e = stderr(&o);
+    assert!(
+        !o.status.success()
+            && e.contains("huge.csv:6")
+            && e.contains("cmy = 1e12")
+            && e.contains("beyond any spacecraft's"),
+        "{e}"
+    );
     // An inertia that breaks the triangle inequality, and a malformed one.
     let o = fmfray(&["perigee", dbs, "--inertia", "100,100,500"]);
     assert!(

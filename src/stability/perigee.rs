@@ -45,4 +45,4 @@ mod wheels;
 pub use conditions::{Conditions, Pass, PassConditions, Quiet};
 pub use manoeuvre::*;
 pub use solve::*;
-pub use wheels::Wheels;
+pub use wheels::{Wheels, MAX_RATE, MAX_WHEEL_MOMENTUM, MAX_WHEEL_TORQUE};

@@ -240,11 +240,11 @@ impl<'a> Manoeuvre<'a> {
                 &format!("momenta within the wheels' limit ±{} N·m·s", w.h_max),
             ));
         }
-        if !(self.rate_max.is_finite() && self.rate_max > 0.0) {
+        if !(self.rate_max.is_finite() && self.rate_max > 0.0 && self.rate_max <= MAX_RATE) {
             return Err(Error::parameter(
                 "rate_max",
                 self.rate_max.to_degrees(),
-                "a positive body-rate limit [deg/s]",
+                "a positive body-rate limit up to 360 deg/s [deg/s] (beyond it the solve only loses its scaling: 10⁶ deg/s ran for minutes)",
             ));
         }
         // The pass starts and ends on the nominal attitude's rate (about the orbit rate at

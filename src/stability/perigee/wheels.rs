@@ -14,6 +14,13 @@ pub struct Wheels {
     pub tau_max: f64,
 }
 
+/// The largest wheel momentum accepted \[N·m·s\].
+pub const MAX_WHEEL_MOMENTUM: f64 = 1e5;
+/// The largest wheel torque accepted \[N·m\].
+pub const MAX_WHEEL_TORQUE: f64 = 1e3;
+/// The largest body-rate limit accepted \[rad/s\] (one turn per second).
+pub const MAX_RATE: f64 = std::f64::consts::TAU;
+
 impl Wheels {
     /// Three wheels on the body axes.
     pub fn orthogonal(h_max: f64, tau_max: f64) -> Result<Self> {
@@ -44,9 +51,18 @@ impl Wheels {
     }
 
     pub(super) fn checked(axes: Vec<DVec3>, h_max: f64, tau_max: f64) -> Result<Self> {
-        for (flag, v) in [("wheel_momentum", h_max), ("wheel_torque", tau_max)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::parameter(flag, v, "a positive limit per wheel"));
+        // Beyond the largest control-moment gyroscopes flown (a few thousand N·m·s, about
+        // 10³ N·m) the solve only loses its scaling: 10⁹ N·m ran for minutes (issue 28).
+        for (flag, v, max, unit) in [
+            ("wheel_momentum", h_max, MAX_WHEEL_MOMENTUM, "N·m·s"),
+            ("wheel_torque", tau_max, MAX_WHEEL_TORQUE, "N·m"),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                return Err(Error::parameter(
+                    flag,
+                    v,
+                    &format!("a positive limit per wheel up to {max:e} {unit} (beyond any wheel or control-moment gyroscope)"),
+                ));
             }
         }
         Ok(Self {
