@@ -404,10 +404,10 @@ impl AeroTable {
                 } else {
                     ((v * refs.0 * refs.1).abs(), MAX_MOMENT_VOLUME, "m³")
                 };
-                if !(size <= max) {
+                if size.is_nan() || size > max {
                     return Err(db.error(
                         db.rows[r].0,
-                        &format!(
+                        format!(
                             "{} = {v:e} gives |C|·A_ref{} = {size:.3e} {unit}, beyond any spacecraft's {max:e} {unit}: a corrupt value, or a reference area or length far too small",
                             COLUMNS[k],
                             if k < 6 { "" } else { "·L_ref" }
