@@ -2,7 +2,11 @@
 //! solves in ≤ 10 s"): the shipped box-wing ×3 (centre of mass off centre, Sentman, s = 8,
 //! back-face shadows) tabulated over α ±60°, β ±40°, through a 250 km perigee with an
 //! exponential atmosphere, three wheels, the final-momentum cost, 50 intervals × 8 Gauss points
-//! (400 nodes; 10 states, 3 controls). `cargo bench --bench perigee`; the figure is in the README.
+//! (400 nodes; 10 states, 3 controls). And the free-array case of the guide (issue 28, item 6:
+//! "11 states, 4 controls, 400 nodes … under 10 s"), end to end through the jobs as
+//! `fmfray perigee … --array free` runs it: the ray-cast database over α, β and the wing angle,
+//! NRLMSISE-00 along the pass, the solve and its acceptance. `cargo bench --bench perigee`; the
+//! figures are in the README.
 
 #![expect(missing_docs, reason = "criterion_group! generates undocumented items")]
 
@@ -100,6 +104,74 @@ fn bench(c: &mut Criterion) {
         b.iter(|| m.solve(Mesh::uniform(50, 8), &Ripopt, &settings).unwrap())
     });
     g.finish();
+    free_array(c);
+}
+
+/// The guide's free-array pass: `fmfray sweep meshes/box_wing.obj --scale 3 --ref-point
+/// 0.3,0.15,-0.3 --altitude-km 250 --alpha=-60:60:5 --beta=-40:40:10 --hinge
+/// 'wing=array:axis=0,1,0:point=0,0,0' --hinge-angles wing=-90:90:15 --shadow raycast`, then
+/// `fmfray perigee DB --inertia 9000,4000,9500 --wheel-momentum 50 --wheel-torque 0.25
+/// --wheel-h0 10,-15,20 --array free --array-axis 0,1,0 --sun-face 0,0,1 --sun-max-deg 45
+/// --array-rate 0.5` (50 intervals × 8 points: 11 states, 4 controls).
+fn free_array(c: &mut Criterion) {
+    use fmfray::database::AngleGrid;
+    use fmfray::jobs::perigee::{ArrayMode, PerigeeJob, PerigeeSpec};
+    use fmfray::jobs::setup::{DriveInput, HingeInput, MeshInput};
+    use fmfray::jobs::sweep::{SweepJob, SweepSpec};
+    use fmfray::jobs::Quiet;
+    let mut mesh = MeshInput::new(concat!(env!("CARGO_MANIFEST_DIR"), "/meshes/box_wing.obj"));
+    mesh.options.scale = 3.0;
+    let grid = AngleGrid::parse("-60:60:5", "-40:40:10").unwrap();
+    let mut sweep = SweepSpec::new(mesh, grid);
+    sweep.reference.point = Some(DVec3::new(0.3, 0.15, -0.3));
+    sweep.atmosphere.altitudes_km = vec![250.0];
+    sweep.shadow = fmfray::shadow::ShadowKind::Raycast;
+    sweep.backend = fmfray::jobs::backend::BackendChoice::Cpu;
+    sweep.hinges = vec![HingeInput {
+        name: "wing".into(),
+        drive: DriveInput {
+            material: "array".into(),
+            side: None,
+            axis: DVec3::Y,
+            point: DVec3::ZERO,
+            sense: 1.0,
+        },
+        angles_deg: (-6..=6).map(|k| f64::from(k) * 15.0).collect(),
+    }];
+    let db = SweepJob::new(sweep, None).unwrap().run(&Quiet).unwrap();
+    let path =
+        std::env::temp_dir().join(format!("fmfray_bench_perigee_{}.csv", std::process::id()));
+    fmfray::output::write_atomic(&path, db.csv().as_bytes()).unwrap();
+    let spec = || {
+        let mut s = PerigeeSpec::new(&path, vec![9000.0, 4000.0, 9500.0]);
+        s.wheel_momentum = 50.0;
+        s.wheel_torque = 0.25;
+        s.wheel_h0 = Some(vec![10.0, -15.0, 20.0]);
+        s.array = ArrayMode::Free;
+        s.array_axis = Some(DVec3::Y);
+        s.sun_face = Some(DVec3::Z);
+        s.sun_max_deg = 45.0;
+        s.array_rate = 0.5;
+        s
+    };
+    let run = PerigeeJob::new(spec()).unwrap().run(&Quiet).unwrap();
+    let sum = run.summary();
+    eprintln!(
+        "perigee free-array bench: {} variables, {} iterations, {:.2} s in the solver, accepted {}",
+        sum["solver"]["variables"],
+        sum["solver"]["iterations"],
+        sum["solver"]["seconds"].as_f64().unwrap_or(f64::NAN),
+        sum["accepted"]
+    );
+    let mut g = c.benchmark_group("perigee");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(90));
+    g.bench_function("box_wing_geo_free_array_400_nodes_11_states", |b| {
+        b.iter(|| PerigeeJob::new(spec()).unwrap().run(&Quiet).unwrap())
+    });
+    g.finish();
+    let _ = std::fs::remove_file(&path);
 }
 
 criterion_group!(benches, bench);
