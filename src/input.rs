@@ -114,6 +114,17 @@ impl<'a> DatabaseText<'a> {
             .ok_or_else(|| self.error(1, format!("no column '{name}'")))
     }
 
+    /// Every column by name, each as numbers (finite, or an error naming the line).
+    pub fn columns(&self) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+        let mut columns = vec![Vec::with_capacity(self.rows.len()); self.header.len()];
+        for r in 0..self.rows.len() {
+            for (i, c) in columns.iter_mut().enumerate() {
+                c.push(self.number(r, i)?);
+            }
+        }
+        Ok((self.header.iter().map(|h| h.to_string()).collect(), columns))
+    }
+
     /// Field `i` of row `r` as a finite number, or an error naming the line.
     pub fn number(&self, r: usize, i: usize) -> Result<f64> {
         let (line, f) = &self.rows[r];

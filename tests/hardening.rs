@@ -5,6 +5,22 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// A perigee pass whose database does not exist (refusals come before it is read).
+const PERIGEE: [&str; 12] = [
+    "perigee",
+    "nosuch.csv",
+    "--perigee-km",
+    "240",
+    "--apogee-km",
+    "20000",
+    "--inclination",
+    "51.6",
+    "--date",
+    "2023-09-15T06:00:00Z",
+    "--inertia",
+    "7000,5000,8000",
+];
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -136,24 +152,7 @@ fn outputs_that_are_inputs_or_collide_are_refused_up_front() {
     // Collisions, kinds, folders.
     fails_in(
         dir,
-        &[
-            "perigee",
-            "nosuch.csv",
-            "--perigee-km",
-            "240",
-            "--apogee-km",
-            "20000",
-            "--inclination",
-            "51.6",
-            "--date",
-            "2023-09-15T06:00:00Z",
-            "--inertia",
-            "7000,5000,8000",
-            "--out",
-            "x.csv",
-            "--summary",
-            "x.csv",
-        ],
+        &[&PERIGEE[..], &["--out", "x.csv", "--summary", "x.csv"]].concat(),
         &["--out and --summary both name x.csv"],
     );
     fails_in(
@@ -178,20 +177,6 @@ fn outputs_that_are_inputs_or_collide_are_refused_up_front() {
 /// nothing in the run are refused, not ignored.
 #[test]
 fn every_option_is_checked_or_refused_where_it_does_not_apply() {
-    const PERIGEE: [&str; 12] = [
-        "perigee",
-        "nosuch.csv",
-        "--perigee-km",
-        "240",
-        "--apogee-km",
-        "20000",
-        "--inclination",
-        "51.6",
-        "--date",
-        "2023-09-15T06:00:00Z",
-        "--inertia",
-        "7000,5000,8000",
-    ];
     const ORBIT: [&str; 12] = [
         "orbit",
         "meshes/box_wing.obj",

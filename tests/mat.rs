@@ -55,7 +55,10 @@ fn aedb_and_csv(
     );
     let mut file = matrw::load_matfile_from_u8(&bytes).unwrap();
     let aedb = file.take("aedb").expect("the variable aedb");
-    let (names, columns) = fmfray::output::mat::parse_csv(&csv).unwrap();
+    let (names, columns) = fmfray::input::DatabaseText::parse(&csv, "csv")
+        .unwrap()
+        .columns()
+        .unwrap();
     (aedb, names, columns)
 }
 

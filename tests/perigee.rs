@@ -24,6 +24,32 @@ fn rest_to_rest(q0: DQuat, qf: DQuat) -> Ends {
     }
 }
 
+/// A body of `inertia` with three wheels of torque limit `tau_max` \[N·m\], no external torque,
+/// over `duration` \[s\].
+fn slew_body(inertia: DMat3, tau_max: f64, duration: f64) -> (Spacecraft<'static>, Quiet) {
+    let craft = Spacecraft {
+        inertia,
+        wheels: Wheels::orthogonal(50.0, tau_max).unwrap(),
+        aero: None,
+        gravity_gradient: false,
+    };
+    (craft, Quiet { duration })
+}
+
+/// The least-effort rest-to-rest slew of `craft` by `theta` \[rad\] about z.
+fn slew_about_z<'a>(craft: &'a Spacecraft<'a>, pass: &'a Quiet, theta: f64) -> Manoeuvre<'a> {
+    Manoeuvre {
+        craft,
+        pass,
+        cost: Cost::Effort,
+        effort_weight: 0.0,
+        h0: vec![0.0; 3],
+        rate_max: 5f64.to_radians(),
+        array: ArrayAngle::Fixed(0.0),
+        ends: rest_to_rest(DQuat::IDENTITY, DQuat::from_rotation_z(theta)),
+    }
+}
+
 /// Rest-to-rest slew about one principal axis with no external torque: the least
 /// `½ ∫ |τ|² dt` is `6 I² Θ² / T³` (θ(t) cubic), for a spherical and an asymmetric body.
 #[test]
@@ -33,23 +59,8 @@ fn single_axis_slew_matches_the_closed_form() {
         DMat3::from_diagonal(DVec3::splat(100.0)),
         DMat3::from_diagonal(DVec3::new(150.0, 220.0, 300.0)),
     ] {
-        let craft = Spacecraft {
-            inertia,
-            wheels: Wheels::orthogonal(50.0, 5.0).unwrap(),
-            aero: None,
-            gravity_gradient: false,
-        };
-        let pass = Quiet { duration: big_t };
-        let m = Manoeuvre {
-            craft: &craft,
-            pass: &pass,
-            cost: Cost::Effort,
-            effort_weight: 0.0,
-            h0: vec![0.0; 3],
-            rate_max: 5f64.to_radians(),
-            array: ArrayAngle::Fixed(0.0),
-            ends: rest_to_rest(DQuat::IDENTITY, DQuat::from_rotation_z(theta)),
-        };
+        let (craft, pass) = slew_body(inertia, 5.0, big_t);
+        let m = slew_about_z(&craft, &pass, theta);
         let r = m.solve(Mesh::uniform(6, 8), &Ripopt, &settings()).unwrap();
         let iz = inertia.z_axis.z;
         let exact = 6.0 * iz * iz * theta * theta / big_t.powi(3);
@@ -382,23 +393,8 @@ fn the_multipliers_satisfy_control_stationarity() {
     let inertia = DMat3::from_diagonal(DVec3::new(150.0, 220.0, 300.0));
     // The unconstrained optimum's peak torque is 6 I Θ/T² = 0.26 N·m about z.
     for tau_max in [5.0, 0.2] {
-        let craft = Spacecraft {
-            inertia,
-            wheels: Wheels::orthogonal(50.0, tau_max).unwrap(),
-            aero: None,
-            gravity_gradient: false,
-        };
-        let pass = Quiet { duration: big_t };
-        let m = Manoeuvre {
-            craft: &craft,
-            pass: &pass,
-            cost: Cost::Effort,
-            effort_weight: 0.0,
-            h0: vec![0.0; 3],
-            rate_max: 5f64.to_radians(),
-            array: ArrayAngle::Fixed(0.0),
-            ends: rest_to_rest(DQuat::IDENTITY, DQuat::from_rotation_z(theta)),
-        };
+        let (craft, pass) = slew_body(inertia, tau_max, big_t);
+        let m = slew_about_z(&craft, &pass, theta);
         let r = m.solve(Mesh::uniform(6, 8), &Ripopt, &settings()).unwrap();
         assert!(r.accepted, "τ_max {tau_max}: {:?}", r.not_accepted_because);
         let mu = &r.multipliers;

@@ -23,7 +23,17 @@ fn stderr(o: &Output) -> String {
 
 /// A small database: the box-wing ×3, centre of mass off centre, α ±30°, β ±20°.
 fn database(dir: &std::path::Path, hinge: bool) -> PathBuf {
-    let out = dir.join(if hinge { "db_hinge.csv" } else { "db.csv" });
+    database_over(
+        dir,
+        if hinge { "db_hinge.csv" } else { "db.csv" },
+        "--alpha=-30:30:10",
+        hinge,
+    )
+}
+
+/// [`database`] over the α grid `alpha` (a `--alpha=…` argument), written to `dir/name`.
+fn database_over(dir: &std::path::Path, name: &str, alpha: &str, hinge: bool) -> PathBuf {
+    let out = dir.join(name);
     let mut args = vec![
         "-q",
         "sweep",
@@ -34,7 +44,7 @@ fn database(dir: &std::path::Path, hinge: bool) -> PathBuf {
         "0.3,0.15,-0.3",
         "--altitude-km",
         "250",
-        "--alpha=-30:30:10",
+        alpha,
         "--beta=-20:20:10",
         "--backend",
         "cpu",
@@ -545,25 +555,7 @@ fn a_rate_limit_below_the_orbit_rate_is_refused_with_the_rate() {
 #[test]
 fn a_table_the_pass_leaves_is_refused_with_the_range_to_build() {
     let d = tempfile::tempdir().unwrap();
-    let db = d.path().join("narrow.csv");
-    let o = fmfray(&[
-        "-q",
-        "sweep",
-        "meshes/box_wing.obj",
-        "--scale",
-        "3",
-        "--ref-point",
-        "0.3,0.15,-0.3",
-        "--altitude-km",
-        "250",
-        "--alpha=5:30:5",
-        "--beta=-20:20:10",
-        "--backend",
-        "cpu",
-        "--out",
-        db.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let db = database_over(d.path(), "narrow.csv", "--alpha=5:30:5", false);
     let mut args = vec!["perigee", db.to_str().unwrap(), "--wheel-h0", "10,-15,20"];
     args.extend(COMMON);
     args.extend(["--out", "/dev/null"]);

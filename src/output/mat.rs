@@ -66,35 +66,6 @@ impl<'a> Table<'a> {
     }
 }
 
-/// Names and columns of a database CSV (`--format csv`'s text).
-pub fn parse_csv(csv: &str) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
-    let mut lines = csv.lines();
-    let names: Vec<String> = lines
-        .next()
-        .unwrap_or_default()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let mut columns = vec![Vec::new(); names.len()];
-    for (i, line) in lines.enumerate() {
-        let values: Vec<&str> = line.split(',').collect();
-        if values.len() != names.len() {
-            return Err(Error::Output(format!(
-                "database row {}: {} values for {} columns",
-                i + 1,
-                values.len(),
-                names.len()
-            )));
-        }
-        for (c, x) in columns.iter_mut().zip(values) {
-            c.push(x.parse::<f64>().map_err(|_| {
-                Error::Output(format!("database row {}: '{x}' is not a number", i + 1))
-            })?);
-        }
-    }
-    Ok((names, columns))
-}
-
 /// Where each row goes in the arrays: the distinct angles and outer values, sorted, and the
 /// column-major linear index of each row.
 struct Layout {
@@ -178,24 +149,11 @@ impl Layout {
         })
     }
 
-    /// The array of a per-row column, in place.
-    fn array(&self, column: &[f64]) -> MatVariable {
+    /// The array of a per-row column times `sign` (±1: exact), in place.
+    fn array(&self, column: &[f64], sign: f64) -> MatVariable {
         let mut v = vec![f64::NAN; self.index.len()];
         for (x, &at) in column.iter().zip(&self.index) {
-            v[at] = *x;
-        }
-        numeric(self.shape.clone(), v)
-    }
-
-    /// The array of `f` of each row's values of `columns`.
-    fn array_with(&self, columns: &[&[f64]], f: impl Fn(&[f64]) -> f64) -> MatVariable {
-        let mut v = vec![f64::NAN; self.index.len()];
-        let mut row = vec![0.0; columns.len()];
-        for (i, &at) in self.index.iter().enumerate() {
-            for (r, c) in row.iter_mut().zip(columns) {
-                *r = c[i];
-            }
-            v[at] = f(&row);
+            v[at] = sign * x;
         }
         numeric(self.shape.clone(), v)
     }
@@ -405,7 +363,7 @@ pub fn aedb(
         Loads::Aero
     };
     let signed = |t: &Table, column: &str, sign: f64| -> Result<MatVariable> {
-        Ok(l.array_with(&[t.need(column)?], |v| sign * v[0]))
+        Ok(l.array(t.need(column)?, sign))
     };
     let group = |fields: &[(&'static str, &str, f64)], of: Loads| -> Result<MatVariable> {
         let mut out = Vec::with_capacity(fields.len());
@@ -479,18 +437,18 @@ pub fn aedb(
     if command == "tpmc" {
         let mut err = Vec::with_capacity(AERO_FIELDS.len());
         for &(name, column, _) in &AERO_FIELDS {
-            err.push((name, l.array(table.need(&format!("{column}_err"))?)));
+            err.push((name, l.array(table.need(&format!("{column}_err"))?, 1.0)));
         }
         extras.push(("err", structure(err)));
         for c in ["particles", "rays", "multi_hit_frac"] {
-            extras.push((c, l.array(table.need(c)?)));
+            extras.push((c, l.array(table.need(c)?, 1.0)));
         }
         if let Some(p) = &panel {
             let mut fields = Vec::with_capacity(AERO_FIELDS.len() + 1);
             for &(name, column, sign) in &AERO_FIELDS {
                 fields.push((name, signed(p, column, sign)?));
             }
-            fields.push(("AreaProj", l.array(p.need("aproj_m2")?)));
+            fields.push(("AreaProj", l.array(p.need("aproj_m2")?, 1.0)));
             extras.push(("panel", structure(fields)));
         }
     }
@@ -503,7 +461,7 @@ pub fn aedb(
         ("aos", aos),
         ("AreaRef", scalar(first("aref_m2")?)),
         ("LenRef", scalar(first("lref_m")?)),
-        ("AreaProj", l.array(table.need("aproj_m2")?)),
+        ("AreaProj", l.array(table.need("aproj_m2")?, 1.0)),
         ("aero", aero),
         ("solar", solar),
         ("param_eq", param_eq(inputs, loads)),
@@ -528,8 +486,9 @@ pub fn aedb_of_csv(
     panel_csv: Option<&str>,
     inputs: &serde_json::Value,
 ) -> Result<Vec<u8>> {
-    let (names, columns) = parse_csv(csv)?;
-    let panel = panel_csv.map(parse_csv).transpose()?;
+    let columns_of = |text| crate::input::DatabaseText::parse(text, "the database")?.columns();
+    let (names, columns) = columns_of(csv)?;
+    let panel = panel_csv.map(columns_of).transpose()?;
     aedb_bytes(
         command,
         Table {

@@ -78,18 +78,21 @@ def geodetic(r_ecef: Sequence[float]) -> tuple[float, float, float]:
     e2 = f * (2.0 - f)
     p = math.hypot(x, y)
     lon = math.degrees(math.atan2(y, x))
+
+    def height(lat: float) -> tuple[float, float]:
+        """Prime-vertical radius and height at latitude `lat` (by z near the poles)."""
+        n = a / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
+        if abs(lat) < math.radians(89.0):
+            return n, p / math.cos(lat) - n
+        return n, z / math.sin(lat) - n * (1.0 - e2)
+
     lat = math.atan2(z, p * (1.0 - e2))
     for _ in range(10):
-        n = a / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
-        h = p / math.cos(lat) - n if abs(lat) < math.radians(89.0) else z / math.sin(lat) - n * (1.0 - e2)
-        nxt = math.atan2(z, p * (1.0 - e2 * n / (n + h)))
-        if abs(nxt - lat) < 1e-12:
-            lat = nxt
+        n, h = height(lat)
+        lat, previous = math.atan2(z, p * (1.0 - e2 * n / (n + h))), lat
+        if abs(lat - previous) < 1e-12:
             break
-        lat = nxt
-    n = a / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
-    h = p / math.cos(lat) - n if abs(lat) < math.radians(89.0) else z / math.sin(lat) - n * (1.0 - e2)
-    return math.degrees(lat), lon, h / 1e3
+    return math.degrees(lat), lon, height(lat)[1] / 1e3
 
 
 def mrp_to_dcm(sigma: Sequence[float]) -> np.ndarray:

@@ -370,9 +370,9 @@ impl<'a> Manoeuvre<'a> {
         let mut worst: Option<(f64, f64, f64)> = None;
         for k in 0..=SAMPLES {
             let t = t0 + (tf - t0) * k as f64 / SAMPLES as f64;
-            let qn = nominal(&self.pass.at(t)).0.to_array();
-            let q = [qn[3], qn[0], qn[1], qn[2]];
             let c = self.pass.at(t);
+            let qn = nominal(&c).0.to_array();
+            let q = [qn[3], qn[0], qn[1], qn[2]];
             let v = rotate_back(q, c.wind.to_array());
             let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             let ab = [v[2].atan2(v[0]), (v[1] / speed).asin()];

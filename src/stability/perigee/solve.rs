@@ -335,12 +335,12 @@ impl Manoeuvre<'_> {
             },
             active,
             nominal,
-            multipliers: self.multipliers(&sol),
+            multipliers: self.multipliers(&sol, mesh.nodes),
         })
     }
 
-    /// [`Multipliers`] of a solution.
-    fn multipliers(&self, sol: &OcpSolution) -> Multipliers {
+    /// [`Multipliers`] of a solution on a mesh of `per` Gauss points per interval.
+    fn multipliers(&self, sol: &OcpSolution, per: usize) -> Multipliers {
         let l = self.layout();
         let n = l.n;
         let mut state_names: Vec<String> = ["q0", "q1", "q2", "q3", "wx/w_s", "wy/w_s", "wz/w_s"]
@@ -369,14 +369,6 @@ impl Manoeuvre<'_> {
             }
             ArrayAngle::Fixed(_) => 0.0,
         };
-        // The state points interleave interval starts with the Gauss points: take the latter.
-        let gauss: Vec<Vec<f64>> = sol
-            .t
-            .iter()
-            .zip(&sol.x)
-            .filter(|(t, _)| sol.t_u.iter().any(|tu| tu == *t))
-            .map(|(_, x)| x.clone())
-            .collect();
         Multipliers {
             convention: "Gauss points of the transcription (docs/physics.md §9.6), scaled variables; H = L + λᵀf with L the running cost and f the dynamics in these variables; at every point ∂H/∂u + νᵀ ∂c/∂u + ζ_u = 0, ν and ζ > 0 pushing on an upper bound, < 0 on a lower one, 0 when inactive",
             state_names,
@@ -389,7 +381,10 @@ impl Manoeuvre<'_> {
                 array_rate,
             ],
             t_s: sol.t_u.clone(),
-            x: if gauss.len() == sol.t_u.len() { gauss } else { Vec::new() },
+            // The state points interleave interval starts with the Gauss points (as `active`).
+            x: (0..sol.u.len())
+                .map(|i| sol.x[i / per + 1 + i].clone())
+                .collect(),
             u: sol.u.clone(),
             costate: sol.costate.clone(),
             path: sol.path_multipliers.clone(),
